@@ -1,0 +1,77 @@
+"""The ``mountopt`` command line: a thin layer over the public API.
+
+Each subcommand lives in its own module, which defines ``HELP`` (one line), ``add_arguments``
+(argparse setup) and ``run(args) -> int``, in the manner of OpenMDAO's ``om`` command. Modules are
+imported only when their subcommand runs, so that ``mountopt --help`` stays fast.
+
+Every :class:`~mountopt.errors.MountoptError` (bad input, solver failure) becomes one line on
+stderr and exit status 2; there is never a traceback for a user error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["main", "COMMANDS"]
+
+COMMANDS = {
+    "analyze": ("mountopt.cli.analyze", "modal, energy and TRA analysis of a problem file"),
+}
+"""Subcommand name → (module, one-line help)."""
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """An argparse parser whose usage errors are one line and exit status 2."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
+    parser = _OneLineParser(
+        prog="mountopt",
+        description="Powerplant mounting-system design for automotive NVH.",
+    )
+    parser.add_argument("--version", action="version", version=f"mountopt {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module, help_text) in COMMANDS.items():
+        sub.add_parser(name, help=help_text, add_help=False)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``mountopt`` console script; returns the exit status."""
+    from ..errors import MountoptError
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    top = _parser()
+    if not argv or argv[0] not in COMMANDS:
+        args = top.parse_args(argv)  # prints help / version / usage error and exits
+        top.print_help()
+        return 0 if args.command is None and not argv else 2
+    name = argv[0]
+    module_name, help_text = COMMANDS[name]
+    module = importlib.import_module(module_name)
+    parser = _OneLineParser(prog=f"mountopt {name}", description=module.HELP)
+    module.add_arguments(parser)
+    args = parser.parse_args(argv[1:])
+    try:
+        return int(module.run(args) or 0)
+    except MountoptError as exc:
+        print(f"mountopt {name}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"mountopt {name}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""Validation helpers for problem files.
+
+A :class:`FileReader` knows the file it reads, so every error names the file, the key path,
+the value received and what is allowed. The other layers (analysis settings, identification,
+optimisation) validate their own sections with the same reader, so all messages look alike.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from ..errors import ProblemFileError
+
+__all__ = ["FileReader", "MISSING"]
+
+
+class _Missing:
+    def __repr__(self):
+        return "nothing (the key is missing)"
+
+
+MISSING = _Missing()
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+class FileReader:
+    """Typed, checked access to the data of one problem file.
+
+    Parameters
+    ----------
+    file : str
+        Path shown in error messages.
+    """
+
+    def __init__(self, file: str):
+        self.file = str(file)
+
+    def error(self, key: str, received, allowed: str) -> ProblemFileError:
+        """Build (not raise) the error for ``key``."""
+        return ProblemFileError(self.file, key, received, allowed)
+
+    # --- tables ---------------------------------------------------------------------------
+    def table(
+        self,
+        value,
+        key: str,
+        allowed: Iterable[str],
+        required: Iterable[str] = (),
+    ) -> Mapping:
+        """Check that ``value`` is a table with only ``allowed`` keys and all ``required`` keys."""
+        if not isinstance(value, Mapping):
+            raise self.error(key or "<top level>", value, "expected a table")
+        allowed = list(allowed)
+        for name in value:
+            if name not in allowed:
+                close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
+                hint = f"did you mean '{close[0]}'? " if close else ""
+                raise self.error(
+                    _join(key, name),
+                    value[name],
+                    f"unknown key; {hint}allowed keys here are {sorted(allowed)}",
+                )
+        for name in required:
+            if name not in value:
+                raise self.error(_join(key, name), MISSING, "this key is required")
+        return value
+
+    def table_list(self, value, key: str, minimum: int = 0) -> list:
+        """Check that ``value`` is an array of tables (``[[...]]``) with at least ``minimum``."""
+        if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+            raise self.error(key, value, "expected an array of tables ([[" + key + "]])")
+        if len(value) < minimum:
+            raise self.error(key, value, f"expected at least {minimum} entries")
+        return value
+
+    # --- scalars --------------------------------------------------------------------------
+    def number(self, value, key: str, minimum=None, exclusive_minimum=None, maximum=None) -> float:
+        """A finite float, optionally bounded."""
+        if not _is_number(value):
+            raise self.error(key, value, "expected a number")
+        number = float(value)
+        if not math.isfinite(number):
+            raise self.error(key, value, "expected a finite number (not NaN or inf)")
+        if minimum is not None and number < minimum:
+            raise self.error(key, value, f"expected a number ≥ {minimum}")
+        if exclusive_minimum is not None and number <= exclusive_minimum:
+            raise self.error(key, value, f"expected a number > {exclusive_minimum}")
+        if maximum is not None and number > maximum:
+            raise self.error(key, value, f"expected a number ≤ {maximum}")
+        return number
+
+    def integer(self, value, key: str, minimum=None, maximum=None) -> int:
+        """An integer, optionally bounded."""
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise self.error(key, value, "expected an integer")
+        if minimum is not None and value < minimum:
+            raise self.error(key, value, f"expected an integer ≥ {minimum}")
+        if maximum is not None and value > maximum:
+            raise self.error(key, value, f"expected an integer ≤ {maximum}")
+        return value
+
+    def string(self, value, key: str) -> str:
+        """A string."""
+        if not isinstance(value, str):
+            raise self.error(key, value, "expected a string")
+        return value
+
+    def boolean(self, value, key: str) -> bool:
+        """A boolean (``true`` / ``false``)."""
+        if not isinstance(value, bool):
+            raise self.error(key, value, "expected true or false")
+        return value
+
+    def choice(self, value, key: str, options: Iterable[str]) -> str:
+        """One string out of ``options``."""
+        options = list(options)
+        if not isinstance(value, str) or value not in options:
+            close = difflib.get_close_matches(str(value), options, n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise self.error(key, value, f"expected one of {options}{hint}")
+        return value
+
+    # --- arrays ---------------------------------------------------------------------------
+    def array(self, value, key: str, shape: tuple, minimum=None) -> np.ndarray:
+        """A finite float array of the given shape, optionally with a lower bound."""
+        what = "a list of " + " × ".join(str(n) for n in shape) + " numbers"
+        try:
+            array = np.array(value, dtype=object)
+        except ValueError:
+            raise self.error(key, value, f"expected {what}") from None
+        if array.shape != tuple(shape) or not all(_is_number(v) for v in array.flat):
+            raise self.error(key, value, f"expected {what}")
+        array = array.astype(float)
+        if not np.all(np.isfinite(array)):
+            raise self.error(key, value, f"expected {what}, all finite (not NaN or inf)")
+        if minimum is not None and np.any(array < minimum):
+            raise self.error(key, value, f"expected {what}, each ≥ {minimum}")
+        return array
+
+    def vector(self, value, key: str, length: int = 3, minimum=None) -> np.ndarray:
+        """A finite float vector of ``length`` entries."""
+        return self.array(value, key, (length,), minimum=minimum)
+
+    def string_list(self, value, key: str) -> list[str]:
+        """A list of strings."""
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise self.error(key, value, "expected a list of strings")
+        return list(value)
+
+
+def _join(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name

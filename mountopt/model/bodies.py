@@ -1,0 +1,336 @@
+"""Immutable model objects: rigid bodies, mounts, suspensions and the vehicle.
+
+All values are SI (m, kg, kg·m², N/m, N·s/m, rad). Arrays are copied and made read-only, so a
+model object never changes after construction; derive variants with :func:`dataclasses.replace`
+or the ``with_*`` helpers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..conventions import (
+    DEFAULT_EULER_SEQUENCE,
+    DEFAULT_MODE_NAMES,
+    DEFAULT_PRODUCT_OF_INERTIA,
+    DEFAULT_TORQUE_AXIS,
+    DOF_KEYS,
+)
+from ..errors import ModelError
+from .kinematics import euler_rotation
+
+__all__ = [
+    "Conventions",
+    "RigidBody",
+    "Mount",
+    "Suspension",
+    "Chassis",
+    "Vehicle",
+    "inertia_problem",
+    "rotation_problem",
+]
+
+
+def _frozen_array(value, shape, name):
+    array = np.array(value, dtype=float)
+    if array.shape != shape:
+        raise ModelError(f"{name} must have shape {shape}, got {array.shape}.")
+    if not np.all(np.isfinite(array)):
+        raise ModelError(f"{name} must be finite, got {array.tolist()}.")
+    array.setflags(write=False)
+    return array
+
+
+def inertia_problem(inertia: np.ndarray) -> str | None:
+    """Describe why an inertia tensor is not physical, or return None if it is.
+
+    A physical tensor is symmetric positive definite and its principal moments satisfy the
+    triangle inequality ``I1 + I2 ≥ I3`` (for every permutation).
+    """
+    J = np.asarray(inertia, dtype=float)
+    if not np.allclose(J, J.T, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(J).max())):
+        return "the inertia tensor must be symmetric"
+    principal = np.linalg.eigvalsh(J)
+    if principal[0] <= 0.0:
+        return (
+            "the inertia tensor must be positive definite; its principal moments are "
+            f"{np.round(principal, 6).tolist()} kg·m²"
+        )
+    # Allow round-off on bodies that are (nearly) flat plates, where I1 + I2 = I3 exactly.
+    if principal[0] + principal[1] < principal[2] * (1.0 - 1e-9):
+        return (
+            "the principal moments must satisfy the triangle inequality I1 + I2 ≥ I3; got "
+            f"{np.round(principal, 6).tolist()} kg·m²"
+        )
+    return None
+
+
+def rotation_problem(rotation: np.ndarray) -> str | None:
+    """Describe why a matrix is not a proper rotation, or return None if it is."""
+    R = np.asarray(rotation, dtype=float)
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
+        return "the direction-cosine matrix must be orthogonal (Π Πᵀ = I to 1e-6)"
+    if np.linalg.det(R) < 0.0:
+        return "the direction-cosine matrix must be a proper rotation (det = +1), not a reflection"
+    return None
+
+
+@dataclass(frozen=True)
+class Conventions:
+    """The conventions a vehicle was described with (see :mod:`mountopt.conventions`).
+
+    Parameters
+    ----------
+    euler_sequence : str
+        Default Euler sequence of the mounts, ``"ZYZ"`` or ``"ZYX"``.
+    product_of_inertia : str
+        ``"integral"`` (file gives ``∫xy dm``, tensor holds ``−Ixy``) or ``"tensor"``.
+    torque_axis : (3,) array
+        Unit vector of the crankshaft (torque) axis in R.
+    mode_names : dict
+        Name of each dof key (``x, y, z, rx, ry, rz``) used for mode labels.
+    """
+
+    euler_sequence: str = DEFAULT_EULER_SEQUENCE
+    product_of_inertia: str = DEFAULT_PRODUCT_OF_INERTIA
+    torque_axis: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_TORQUE_AXIS))
+    mode_names: dict = field(default_factory=lambda: dict(DEFAULT_MODE_NAMES))
+
+    def __post_init__(self):
+        axis = _frozen_array(self.torque_axis, (3,), "torque_axis")
+        norm = float(np.linalg.norm(axis))
+        if norm == 0.0:
+            raise ModelError("torque_axis must be a non-zero vector.")
+        object.__setattr__(self, "torque_axis", _frozen_array(axis / norm, (3,), "torque_axis"))
+        missing = [k for k in DOF_KEYS if k not in self.mode_names]
+        if missing:
+            raise ModelError(f"mode_names lacks names for {missing}.")
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body: mass, centre of gravity and inertia tensor.
+
+    Parameters
+    ----------
+    mass : float [kg]
+    cg : (3,) array [m]
+        Centre of gravity G in R.
+    inertia : (3, 3) array [kg·m²]
+        Inertia tensor about G, in the axes of R (off-diagonal entries are the tensor's,
+        i.e. ``−∫xy dm``).
+    """
+
+    mass: float
+    cg: np.ndarray
+    inertia: np.ndarray
+
+    def __post_init__(self):
+        if not np.isfinite(self.mass) or self.mass <= 0.0:
+            raise ModelError(f"mass must be a positive finite number, got {self.mass!r} kg.")
+        object.__setattr__(self, "mass", float(self.mass))
+        object.__setattr__(self, "cg", _frozen_array(self.cg, (3,), "cg"))
+        inertia = _frozen_array(self.inertia, (3, 3), "inertia")
+        problem = inertia_problem(inertia)
+        if problem:
+            raise ModelError(problem + ".")
+        object.__setattr__(self, "inertia", inertia)
+
+
+@dataclass(frozen=True)
+class Mount:
+    """An elastic mount between powerplant and chassis (paper eqs. 1–2).
+
+    Parameters
+    ----------
+    name : str
+    position : (3,) array [m]
+        Elastic centre in R.
+    rotation : (3, 3) array
+        Π: rows are the local u, v, w axes in R.
+    stiffness : (3,) array [N/m]
+        Local (k_u, k_v, k_w).
+    damping : (3,) array [N·s/m]
+        Local viscous coefficients (c_u, c_v, c_w); zeros when the mount uses a loss factor.
+    loss_factor : float [-]
+        Hysteretic loss factor η: the mount's complex stiffness is ``K (1 + jη)``.
+    euler_angles : (3,) array [rad] or None
+        The Euler angles Π was built from, kept so that files round-trip and the optimiser can
+        vary them; None when Π was given as direction cosines.
+    euler_sequence : str or None
+        Sequence of ``euler_angles``.
+    """
+
+    name: str
+    position: np.ndarray
+    rotation: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    loss_factor: float = 0.0
+    euler_angles: np.ndarray | None = None
+    euler_sequence: str | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", _frozen_array(self.position, (3,), "position"))
+        rotation = _frozen_array(self.rotation, (3, 3), "rotation")
+        problem = rotation_problem(rotation)
+        if problem:
+            raise ModelError(f"mount {self.name!r}: {problem}.")
+        object.__setattr__(self, "rotation", rotation)
+        for attr in ("stiffness", "damping"):
+            value = _frozen_array(getattr(self, attr), (3,), attr)
+            if np.any(value < 0.0):
+                raise ModelError(f"mount {self.name!r}: {attr} must be ≥ 0, got {value.tolist()}.")
+            object.__setattr__(self, attr, value)
+        if not np.isfinite(self.loss_factor) or self.loss_factor < 0.0:
+            raise ModelError(f"mount {self.name!r}: loss_factor must be ≥ 0.")
+        object.__setattr__(self, "loss_factor", float(self.loss_factor))
+        if self.euler_angles is not None:
+            object.__setattr__(
+                self, "euler_angles", _frozen_array(self.euler_angles, (3,), "euler_angles")
+            )
+
+    @classmethod
+    def from_euler(cls, name, position, sequence, angles, stiffness, **kwargs) -> "Mount":
+        """Build a mount whose orientation is given by Euler angles [rad]."""
+        rotation = euler_rotation(sequence, np.asarray(angles, dtype=float))
+        return cls(
+            name=name,
+            position=position,
+            rotation=rotation,
+            stiffness=stiffness,
+            euler_angles=np.asarray(angles, dtype=float),
+            euler_sequence=sequence,
+            **kwargs,
+        )
+
+    def with_position(self, position) -> "Mount":
+        """A copy at another elastic-centre position [m]."""
+        return dataclasses.replace(self, position=position)
+
+    def with_stiffness(self, stiffness) -> "Mount":
+        """A copy with other local stiffnesses [N/m]."""
+        return dataclasses.replace(self, stiffness=stiffness)
+
+    def with_euler(self, angles, sequence: str | None = None) -> "Mount":
+        """A copy with other Euler angles [rad] (same sequence unless one is given)."""
+        sequence = sequence or self.euler_sequence or DEFAULT_EULER_SEQUENCE
+        return dataclasses.replace(
+            self,
+            rotation=euler_rotation(sequence, np.asarray(angles, dtype=float)),
+            euler_angles=angles,
+            euler_sequence=sequence,
+        )
+
+
+@dataclass(frozen=True)
+class Suspension:
+    """A suspension spring–damper between a chassis point and the ground.
+
+    Parameters
+    ----------
+    name : str
+    position : (3,) array [m]
+        Contact point s_k on the chassis, in R.
+    stiffness : (3, 3) array [N/m]
+        Stiffness matrix in R (diagonal for a suspension given per axis).
+    damping : (3, 3) array [N·s/m]
+        Viscous damping matrix in R.
+    loss_factor : float [-]
+        Hysteretic loss factor.
+    """
+
+    name: str
+    position: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    loss_factor: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", _frozen_array(self.position, (3,), "position"))
+        for attr in ("stiffness", "damping"):
+            value = np.array(getattr(self, attr), dtype=float)
+            if value.shape == (3,):
+                value = np.diag(value)
+            value = _frozen_array(value, (3, 3), attr)
+            if np.linalg.eigvalsh(0.5 * (value + value.T))[0] < -1e-9 * max(1.0, np.abs(value).max()):
+                raise ModelError(f"suspension {self.name!r}: {attr} must be positive semi-definite.")
+            object.__setattr__(self, attr, value)
+        if not np.isfinite(self.loss_factor) or self.loss_factor < 0.0:
+            raise ModelError(f"suspension {self.name!r}: loss_factor must be ≥ 0.")
+        object.__setattr__(self, "loss_factor", float(self.loss_factor))
+
+
+@dataclass(frozen=True)
+class Chassis:
+    """The car body as a rigid body on its suspensions.
+
+    Parameters
+    ----------
+    body : RigidBody
+    suspensions : tuple of Suspension
+    """
+
+    body: RigidBody
+    suspensions: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "suspensions", tuple(self.suspensions))
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A powerplant on mounts, optionally on a chassis on suspensions.
+
+    Parameters
+    ----------
+    name : str
+    powerplant : RigidBody
+    mounts : tuple of Mount
+    chassis : Chassis or None
+        None models the powerplant on a rigid, fixed chassis only (6 dof).
+    conventions : Conventions
+    metadata : dict
+        Free-form provenance (source, description), carried into outputs.
+    """
+
+    name: str
+    powerplant: RigidBody
+    mounts: tuple
+    chassis: Chassis | None = None
+    conventions: Conventions = field(default_factory=Conventions)
+    metadata: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "mounts", tuple(self.mounts))
+        if not self.mounts:
+            raise ModelError("a vehicle needs at least one mount.")
+        names = [m.name for m in self.mounts]
+        if len(set(names)) != len(names):
+            raise ModelError(f"mount names must be unique, got {names}.")
+
+    @property
+    def has_chassis(self) -> bool:
+        """True when the vehicle has a chassis (12-dof coupled model available)."""
+        return self.chassis is not None
+
+    def mount(self, name: str) -> Mount:
+        """The mount called ``name``."""
+        for m in self.mounts:
+            if m.name == name:
+                return m
+        raise KeyError(f"no mount named {name!r}; mounts are {[m.name for m in self.mounts]}")
+
+    def with_mounts(self, mounts) -> "Vehicle":
+        """A copy with another set of mounts."""
+        return dataclasses.replace(self, mounts=tuple(mounts))
+
+    def replace_mount(self, name: str, **changes) -> "Vehicle":
+        """A copy where mount ``name`` has the given fields replaced."""
+        self.mount(name)
+        return self.with_mounts(
+            dataclasses.replace(m, **changes) if m.name == name else m for m in self.mounts
+        )
