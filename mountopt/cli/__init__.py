@@ -4,8 +4,9 @@ Each subcommand lives in its own module, which defines ``HELP`` (one line), ``ad
 (argparse setup) and ``run(args) -> int``, in the manner of OpenMDAO's ``om`` command. Modules are
 imported only when their subcommand runs, so that ``mountopt --help`` stays fast.
 
-Every :class:`~mountopt.errors.MountoptError` (bad input, solver failure) becomes one line on
-stderr and exit status 2; there is never a traceback for a user error.
+Every :class:`~mountopt.errors.MountoptError` (bad input, solver failure) and every
+:class:`OSError` (an output that cannot be written) becomes one line on stderr and exit status 2;
+there is never a traceback for a user error.
 """
 
 from __future__ import annotations
@@ -63,6 +64,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(module.run(args) or 0)
     except MountoptError as exc:
         print(f"mountopt {name}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a result that cannot be written (read errors are ProblemFileError)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"mountopt {name}: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"mountopt {name}: interrupted", file=sys.stderr)

@@ -21,8 +21,22 @@ def write_bytes_atomic(path, data: bytes) -> Path:
     -------
     Path
         The destination.
+
+    Raises
+    ------
+    OSError
+        If the file cannot be written. Its ``filename`` is the destination (not the temporary
+        file), which is left untouched; no temporary file remains.
     """
     path = Path(path)
+    try:
+        _write_and_rename(path, data)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+    return path
+
+
+def _write_and_rename(path: Path, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -34,7 +48,6 @@ def write_bytes_atomic(path, data: bytes) -> Path:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
 
 
 def write_text_atomic(path, text: str) -> Path:

@@ -31,7 +31,7 @@ from ..model.bodies import (
 )
 from ..model.kinematics import euler_rotation
 from ..units import DEG, MM, N_PER_MM, N_S_PER_MM
-from .validate import FileReader
+from .validate import MISSING, FileReader
 
 __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
 
@@ -229,7 +229,7 @@ def _read_mount(reader, value, key, conventions, index) -> Mount:
     damping, loss = _read_damping(reader, value, key)
     has_euler, has_dcm = "euler_deg" in value, "direction_cosines" in value
     if has_euler == has_dcm:
-        raise reader.error(f"{key}.euler_deg", value.get("euler_deg"),
+        raise reader.error(f"{key}.euler_deg", value.get("euler_deg", MISSING),
                            "give exactly one orientation: euler_deg = [Φ, Θ, Ψ] or "
                            "direction_cosines = [[u], [v], [w]]")
     if has_euler:
