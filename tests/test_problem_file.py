@@ -1,0 +1,316 @@
+"""Problem files: reading into SI, and every validation error of issue 2 (item 2).
+
+Each error test checks that the one-line message names the file, the key path, the value
+received and what is allowed, in that order (``FILE: key 'KEY': got VALUE; ALLOWED``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+from mountopt.errors import ProblemFileError
+from mountopt.io.problem_file import load_problem, parse_problem
+
+
+@pytest.fixture(scope="module")
+def base(paper_problem_path) -> dict:
+    """The 6-cylinder problem file as a dict, with a chassis on two suspensions added."""
+    data = tomllib.loads(paper_problem_path("6cyl").read_text(encoding="utf-8"))
+    data["chassis"] = {
+        "mass_kg": 1200.0,
+        "cg_mm": [500.0, 0.0, -100.0],
+        "inertia_kg_m2": {"xx": 500.0, "yy": 1800.0, "zz": 2000.0},
+        "suspensions": [
+            {"name": "front", "position_mm": [1500.0, 0.0, -300.0],
+             "stiffness_N_per_mm": [20.0, 30.0, 80.0], "damping_N_s_per_mm": [0.0, 0.0, 1.5]},
+            {"name": "rear", "position_mm": [-1000.0, 0.0, -300.0],
+             "stiffness_N_per_mm": [20.0, 30.0, 70.0], "loss_factor": 0.1},
+        ],
+    }
+    return data
+
+
+def _error(path, key, received, allowed) -> ProblemFileError:
+    """Load ``path`` and check the message: file, key, value received and what is allowed."""
+    with pytest.raises(ProblemFileError) as info:
+        load_problem(path)
+    error = info.value
+    message = str(error)
+    assert "\n" not in message
+    assert message.startswith(f"{path}: key '{key}': got {received}; "), message
+    assert allowed in message, message
+    assert (error.file, error.key) == (str(path), key)
+    return error
+
+
+def _mutated(base, change):
+    data = copy.deepcopy(base)
+    change(data)
+    return data
+
+
+# --- reading --------------------------------------------------------------------------------
+
+def test_reads_the_paper_file_in_si(paper_problem_path):
+    problem = load_problem(paper_problem_path("6cyl"))
+    vehicle = problem.vehicle
+    assert problem.name == "paper-6cyl" and problem.source == str(paper_problem_path("6cyl"))
+    assert vehicle.powerplant.mass == 342.0
+    np.testing.assert_allclose(vehicle.powerplant.cg, [-0.194, 0.016, 0.200], rtol=1e-15)
+    # Table 2 gives ∫xy dm = −1.66 kg·m² ("integral" convention): the tensor holds +1.66.
+    assert vehicle.powerplant.inertia[0, 1] == 1.66
+    assert vehicle.powerplant.inertia[1, 2] == -3.97
+    m1 = vehicle.mount("1")
+    np.testing.assert_allclose(m1.position, [-0.485, 0.011, 0.133], rtol=1e-15)
+    np.testing.assert_allclose(m1.stiffness, [2e5, 7e4, 7e4], rtol=1e-15)
+    np.testing.assert_allclose(m1.euler_angles, np.radians([0.0, -90.0, -67.0]), rtol=1e-15)
+    assert m1.euler_sequence == "ZYZ" and m1.loss_factor == 0.0
+    assert not vehicle.has_chassis and problem.sections == {}
+    assert vehicle.metadata["source"].startswith("Courteille")
+
+
+def test_reads_chassis_damping_and_extension_sections(base, write_problem):
+    data = _mutated(base, lambda d: d["mounts"][0].update(damping_N_s_per_mm=[0.2, 0.1, 0.1]))
+    data["mounts"][1]["loss_factor"] = 0.15
+    data["optimize"] = {"anything": [1, 2], "nested": {"x": 1}}
+    problem = load_problem(write_problem(data, "my-car.toml"))
+    vehicle = problem.vehicle
+    np.testing.assert_allclose(vehicle.mount("1").damping, [200.0, 100.0, 100.0], rtol=1e-15)
+    assert vehicle.mount("2").loss_factor == 0.15
+    chassis = vehicle.chassis
+    assert chassis.body.mass == 1200.0 and chassis.body.inertia[0, 1] == 0.0
+    front, rear = chassis.suspensions
+    np.testing.assert_allclose(front.stiffness, np.diag([2e4, 3e4, 8e4]), rtol=1e-15)
+    np.testing.assert_allclose(front.damping, np.diag([0.0, 0.0, 1500.0]), rtol=1e-15)
+    assert rear.loss_factor == 0.1 and front.name == "front"
+    # Extension sections are kept raw, for the layer that validates them.
+    assert problem.sections == {"optimize": {"anything": [1, 2], "nested": {"x": 1}}}
+
+
+def test_defaults_name_and_mount_names(base, write_problem):
+    data = _mutated(base, lambda d: (d.pop("meta"), d.pop("conventions"),
+                                     [m.pop("name") for m in d["mounts"]]))
+    vehicle = load_problem(write_problem(data, "stem-name.toml")).vehicle
+    assert vehicle.name == "stem-name"
+    assert [m.name for m in vehicle.mounts] == ["1", "2", "3", "4"]
+    assert vehicle.conventions.euler_sequence == "ZYZ"
+    assert vehicle.conventions.product_of_inertia == "integral"
+    np.testing.assert_array_equal(vehicle.conventions.torque_axis, [0.0, 1.0, 0.0])
+
+
+def test_parse_problem_names_dict_source(base):
+    with pytest.raises(ProblemFileError, match=r"^<dict>: key 'powerplant.mass_kg'"):
+        parse_problem(_mutated(base, lambda d: d["powerplant"].__setitem__("mass_kg", -1)))
+
+
+# --- validation errors -----------------------------------------------------------------------
+
+def _set(*path_and_value):
+    *path, value = path_and_value
+
+    def change(data):
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+
+    return change
+
+
+def _drop(*path):
+    def change(data):
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        del node[path[-1]]
+
+    return change
+
+
+CASES = {
+    # unknown keys, with the close match suggested (and the allowed keys listed)
+    "unknown key": (
+        _set("powerplant", "mas_kg", 342), "powerplant.mas_kg", "342",
+        "unknown key; did you mean 'mass_kg'? allowed keys here are "
+        "['cg_mm', 'inertia_kg_m2', 'mass_kg']"),
+    "unknown mount key": (
+        _set("mounts", 2, "stifness_N_per_mm", [1, 2, 3]), "mounts[2].stifness_N_per_mm",
+        "[1, 2, 3]", "did you mean 'stiffness_N_per_mm'?"),
+    "unknown section": (
+        _set("mount", {"a": 1}), "mount", "{'a': 1}", "did you mean 'mounts'?"),
+    "unknown key without close match": (
+        _set("conventions", "mode_names", {"pitch": "p"}), "conventions.mode_names.pitch",
+        "'p'", "unknown key; allowed keys here are ['rx', 'ry', 'rz', 'x', 'y', 'z']"),
+    # missing keys
+    "missing mass": (
+        _drop("powerplant", "mass_kg"), "powerplant.mass_kg",
+        "nothing (the key is missing)", "this key is required"),
+    "missing stiffness": (
+        _drop("mounts", 1, "stiffness_N_per_mm"), "mounts[1].stiffness_N_per_mm",
+        "nothing (the key is missing)", "this key is required"),
+    "missing mounts": (
+        _drop("mounts"), "mounts", "nothing (the key is missing)", "this key is required"),
+    "missing orientation": (
+        _drop("mounts", 0, "euler_deg"), "mounts[0].euler_deg", "nothing (the key is missing)",
+        "give exactly one orientation: euler_deg = [Φ, Θ, Ψ] or direction_cosines"),
+    "missing principal moment": (
+        _drop("powerplant", "inertia_kg_m2", "zz"), "powerplant.inertia_kg_m2.zz",
+        "nothing (the key is missing)", "this key is required"),
+    # wrong types or shapes
+    "string for number": (
+        _set("powerplant", "mass_kg", "heavy"), "powerplant.mass_kg", "'heavy'",
+        "expected a number"),
+    "boolean for number": (
+        _set("powerplant", "mass_kg", True), "powerplant.mass_kg", "True", "expected a number"),
+    "short vector": (
+        _set("mounts", 1, "position_mm", [1.0, 2.0]), "mounts[1].position_mm", "[1.0, 2.0]",
+        "expected a list of 3 numbers"),
+    "ragged vector": (
+        _set("mounts", 1, "position_mm", [[1.0], 2.0, 3.0]), "mounts[1].position_mm",
+        "[[1.0], 2.0, 3.0]", "expected a list of 3 numbers"),
+    "matrix shape": (
+        lambda d: (d["mounts"][0].pop("euler_deg"),
+                   d["mounts"][0].__setitem__("direction_cosines", [[1, 0, 0], [0, 1, 0]])),
+        "mounts[0].direction_cosines", "[[1, 0, 0], [0, 1, 0]]",
+        "expected a list of 3 × 3 numbers"),
+    "table for array of tables": (
+        _set("mounts", {"a": 1}), "mounts", "{'a': 1}", "expected an array of tables ([[mounts]])"),
+    "number for table": (
+        _set("powerplant", 3), "powerplant", "3", "expected a table"),
+    "number for name": (
+        _set("mounts", 0, "name", 7), "mounts[0].name", "7", "expected a string"),
+    # NaN or inf
+    "nan mass": (
+        _set("powerplant", "mass_kg", math.nan), "powerplant.mass_kg", "nan",
+        "expected a finite number (not NaN or inf)"),
+    "inf stiffness": (
+        _set("mounts", 0, "stiffness_N_per_mm", [math.inf, 70.0, 70.0]),
+        "mounts[0].stiffness_N_per_mm", "[inf, 70.0, 70.0]", "all finite (not NaN or inf)"),
+    "nan inertia": (
+        _set("powerplant", "inertia_kg_m2", "xy", math.nan), "powerplant.inertia_kg_m2.xy",
+        "nan", "expected a finite number"),
+    # mass ≤ 0
+    "zero mass": (
+        _set("powerplant", "mass_kg", 0), "powerplant.mass_kg", "0", "expected a number > 0.0"),
+    "negative chassis mass": (
+        _set("chassis", "mass_kg", -5.0), "chassis.mass_kg", "-5.0", "expected a number > 0.0"),
+    # inertia tensor: positive definite, triangle inequality
+    "inertia not positive definite": (
+        _set("powerplant", "inertia_kg_m2", {"xx": 1.0, "yy": 1.0, "zz": 1.0, "xy": 2.0}),
+        "powerplant.inertia_kg_m2", "{'xx': 1.0, 'yy': 1.0, 'zz': 1.0, 'xy': 2.0}",
+        "the inertia tensor must be positive definite; its principal moments are "
+        "[-1.0, 1.0, 3.0] kg·m²"),
+    "triangle inequality": (
+        _set("powerplant", "inertia_kg_m2", {"xx": 1.0, "yy": 1.5, "zz": 5.0}),
+        "powerplant.inertia_kg_m2", "{'xx': 1.0, 'yy': 1.5, 'zz': 5.0}",
+        "the principal moments must satisfy the triangle inequality I1 + I2 ≥ I3; got "
+        "[1.0, 1.5, 5.0] kg·m²"),
+    # negative stiffness (mounts and suspensions), negative damping
+    "negative stiffness": (
+        _set("mounts", 2, "stiffness_N_per_mm", [400.0, -1.0, 135.0]),
+        "mounts[2].stiffness_N_per_mm", "[400.0, -1.0, 135.0]",
+        "expected a list of 3 numbers, each ≥ 0.0"),
+    "negative suspension stiffness": (
+        _set("chassis", "suspensions", 0, "stiffness_N_per_mm", [20.0, -30.0, 80.0]),
+        "chassis.suspensions[0].stiffness_N_per_mm", "[20.0, -30.0, 80.0]", "each ≥ 0.0"),
+    "negative damping": (
+        _set("mounts", 0, "damping_N_s_per_mm", [0.1, -0.1, 0.1]),
+        "mounts[0].damping_N_s_per_mm", "[0.1, -0.1, 0.1]", "each ≥ 0.0"),
+    "loss factor out of range": (
+        _set("mounts", 0, "loss_factor", 3.0), "mounts[0].loss_factor", "3.0",
+        "expected a number ≤ 2.0"),
+    # singular K(e): the mounts cannot hold the powerplant
+    "mounts only vertical": (
+        lambda d: [m.__setitem__("stiffness_N_per_mm", [m["stiffness_N_per_mm"][0], 0.0, 0.0])
+                   for m in d["mounts"]],
+        "mounts", "['1', '2', '3', '4']",
+        "the mounts cannot hold the powerplant: K(e) is singular (the motion u_y is "
+        "unrestrained); add a mount or stiffness in that direction"),
+    "a single mount": (
+        lambda d: d.__setitem__("mounts", d["mounts"][:1]), "mounts", "['1']",
+        "the mounts cannot hold the powerplant: K(e) is singular"),
+    # both damping forms
+    "both damping forms": (
+        lambda d: d["mounts"][0].update(damping_N_s_per_mm=[0.1, 0.1, 0.1], loss_factor=0.1),
+        "mounts[0].loss_factor", "0.1",
+        "give either damping_N_s_per_mm (viscous) or loss_factor (hysteretic), not both"),
+    "both suspension damping forms": (
+        _set("chassis", "suspensions", 1, "damping_N_s_per_mm", [1.0, 1.0, 1.0]),
+        "chassis.suspensions[1].loss_factor", "0.1", "not both"),
+    # bad Euler sequence
+    "bad euler sequence": (
+        _set("conventions", "euler_sequence", "XYZ"), "conventions.euler_sequence", "'XYZ'",
+        "expected one of ['ZYZ', 'ZYX']"),
+    "bad mount euler sequence": (
+        _set("mounts", 3, "euler_sequence", "ZXZ"), "mounts[3].euler_sequence", "'ZXZ'",
+        "expected one of ['ZYZ', 'ZYX'] (did you mean 'ZYZ'?)"),
+    "euler sequence with direction cosines": (
+        lambda d: (d["mounts"][0].pop("euler_deg"),
+                   d["mounts"][0].update(direction_cosines=np.eye(3).tolist(),
+                                         euler_sequence="ZYZ")),
+        "mounts[0].euler_sequence", "'ZYZ'", "euler_sequence only applies with euler_deg"),
+    "both orientations": (
+        _set("mounts", 0, "direction_cosines", np.eye(3).tolist()), "mounts[0].euler_deg",
+        "[0.0, -90.0, -67.0]", "give exactly one orientation"),
+    # direction cosines: orthogonal, proper
+    "non-orthogonal direction cosines": (
+        lambda d: (d["mounts"][0].pop("euler_deg"), d["mounts"][0].__setitem__(
+            "direction_cosines", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.5, 1.0]])),
+        "mounts[0].direction_cosines", "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.5, 1.0]]",
+        "the direction-cosine matrix must be orthogonal (Π Πᵀ = I to 1e-6)"),
+    "reflection": (
+        lambda d: (d["mounts"][0].pop("euler_deg"), d["mounts"][0].__setitem__(
+            "direction_cosines", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])),
+        "mounts[0].direction_cosines", "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]",
+        "must be a proper rotation (det = +1), not a reflection"),
+    # other conventions
+    "bad product of inertia convention": (
+        _set("conventions", "product_of_inertia", "tensr"), "conventions.product_of_inertia",
+        "'tensr'", "expected one of ['integral', 'tensor'] (did you mean 'tensor'?)"),
+    "zero torque axis": (
+        _set("conventions", "torque_axis", [0.0, 0.0, 0.0]), "conventions.torque_axis",
+        "[0.0, 0.0, 0.0]", "expected a non-zero direction vector"),
+    "duplicate mount names": (
+        _set("mounts", 1, "name", "1"), "mounts[1].name", "'1'", "mount names must be unique"),
+    "extension section not a table": (
+        _set("optimize", 3), "optimize", "3", "expected a table"),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_validation_error_message(case, base, write_problem):
+    change, key, received, allowed = CASES[case]
+    path = write_problem(_mutated(base, change))
+    _error(path, key, received, allowed)
+
+
+def test_toml_syntax_error_names_file_line_and_column(write_problem, tmp_path):
+    path = tmp_path / "broken.toml"
+    path.write_text("[powerplant]\nmass_kg = = 342\n", encoding="utf-8")
+    _error(path, "<file>", "'invalid TOML'", "a valid TOML file (Invalid value (at line 2, column 11))")
+
+
+def test_binary_file_is_a_toml_error(tmp_path):
+    path = tmp_path / "binary.toml"
+    path.write_bytes(b"\xff\xfe\x00garbage")
+    _error(path, "<file>", "'invalid TOML'", "a valid TOML file (")
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "nowhere.toml"
+    _error(path, "<file>", repr(str(path)), "cannot read it (No such file or directory)")
+
+
+def test_a_folder_is_not_a_problem_file(tmp_path):
+    _error(tmp_path, "<file>", repr(str(tmp_path)), "cannot read it (Is a directory)")
+
+
+def test_errors_are_value_errors(base):
+    """Callers may catch ValueError without importing mountopt (errors.py)."""
+    with pytest.raises(ValueError):
+        parse_problem(_mutated(base, _set("powerplant", "mass_kg", 0)))
