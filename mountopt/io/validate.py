@@ -128,8 +128,12 @@ class FileReader:
         return value
 
     # --- arrays ---------------------------------------------------------------------------
-    def array(self, value, key: str, shape: tuple, minimum=None) -> np.ndarray:
-        """A finite float array of the given shape, optionally with a lower bound."""
+    def array(self, value, key: str, shape: tuple, minimum=None, allow_inf: bool = False):
+        """A float array of the given shape, optionally with a lower bound.
+
+        Entries must be finite, except that ``+inf`` is accepted when ``allow_inf`` (e.g. "no
+        limit" in a list of limits). NaN is never accepted.
+        """
         what = "a list of " + " × ".join(str(n) for n in shape) + " numbers"
         try:
             array = np.array(value, dtype=object)
@@ -138,15 +142,17 @@ class FileReader:
         if array.shape != tuple(shape) or not all(_is_number(v) for v in array.flat):
             raise self.error(key, value, f"expected {what}")
         array = array.astype(float)
-        if not np.all(np.isfinite(array)):
-            raise self.error(key, value, f"expected {what}, all finite (not NaN or inf)")
+        bad = np.isnan(array) | (np.isinf(array) & ~(allow_inf & (array > 0)))
+        if np.any(bad):
+            allowed = "finite or +inf" if allow_inf else "finite (not NaN or inf)"
+            raise self.error(key, value, f"expected {what}, all {allowed}")
         if minimum is not None and np.any(array < minimum):
             raise self.error(key, value, f"expected {what}, each ≥ {minimum}")
         return array
 
-    def vector(self, value, key: str, length: int = 3, minimum=None) -> np.ndarray:
-        """A finite float vector of ``length`` entries."""
-        return self.array(value, key, (length,), minimum=minimum)
+    def vector(self, value, key: str, length: int = 3, minimum=None, allow_inf: bool = False):
+        """A float vector of ``length`` entries (see :meth:`array`)."""
+        return self.array(value, key, (length,), minimum=minimum, allow_inf=allow_inf)
 
     def string_list(self, value, key: str) -> list[str]:
         """A list of strings."""

@@ -1,0 +1,27 @@
+"""Design problems: the design space, constraints and objectives shared by every stage."""
+
+from .parse import design_problem
+from .space import DesignSpace, DesignSpaceBuilder, Variable
+from .spec import (
+    GRAVITY,
+    OBJECTIVE_KINDS,
+    DesignProblem,
+    EnergyDecoupling,
+    FrequencyBand,
+    IdleExcitation,
+    ModeSelector,
+    ModeSeparation,
+    MountDeflectionLimit,
+    Objective,
+    SolverSettings,
+    StaticDeflectionLimit,
+    TRAFrequencyBand,
+    TRAResidualLimit,
+)
+
+__all__ = [
+    "GRAVITY", "OBJECTIVE_KINDS", "DesignProblem", "DesignSpace", "DesignSpaceBuilder",
+    "EnergyDecoupling", "FrequencyBand", "IdleExcitation", "ModeSelector", "ModeSeparation",
+    "MountDeflectionLimit", "Objective", "SolverSettings", "StaticDeflectionLimit",
+    "TRAFrequencyBand", "TRAResidualLimit", "Variable", "design_problem",
+]

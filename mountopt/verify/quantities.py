@@ -1,0 +1,161 @@
+"""Numeric evaluation of every design quantity, with NumPy and SciPy only.
+
+This is the verifier's own arithmetic: eigenvalues from :func:`scipy.linalg.eigh` and
+responses from direct solves on the final numbers, independent of how the NLP or the SDP
+formulated them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.tra import tra_direction
+from ..model.kinematics import transfer_matrix
+from ..model.systems import VehicleMatrices
+from ..units import rad_s_from_hz
+from ..design.spec import GRAVITY
+
+__all__ = [
+    "static_load",
+    "static_deflection",
+    "mount_deflections",
+    "idle_force",
+    "idle_response",
+    "neumann_response",
+    "coupling_order",
+    "chassis_response",
+    "transmitted_force",
+    "chassis_coupling",
+]
+
+
+def static_load(vehicle, load: str, torque_N_m: float = 0.0) -> np.ndarray:
+    """Generalized static load on the powerplant [N, N·m].
+
+    ``"weight"``: m g along −Z at G (no moment about G). ``"torque"``: ``torque_N_m`` about the
+    torque axis.
+    """
+    if load == "weight":
+        return np.array([0.0, 0.0, -vehicle.powerplant.mass * GRAVITY, 0.0, 0.0, 0.0])
+    if load == "torque":
+        return np.concatenate([np.zeros(3), torque_N_m * vehicle.conventions.torque_axis])
+    raise ValueError(f"Bad value of load: {load!r}. Valid options are 'weight', 'torque'.")
+
+
+def static_deflection(matrices: VehicleMatrices, load_vector: np.ndarray) -> np.ndarray:
+    """Static deflection of the grounded powerplant at G: ``K(e)⁻¹ F`` [m, rad]."""
+    return np.linalg.solve(matrices.K_e, load_vector)
+
+
+def mount_deflections(vehicle, deflection: np.ndarray) -> dict:
+    """Local (u, v, w) deflection of each mount for a powerplant deflection at G [m].
+
+    ``δ_i = Π_i T_i(e) q(e)`` (eq. 7 with the chassis held fixed).
+    """
+    cg = vehicle.powerplant.cg
+    return {m.name: m.rotation @ (transfer_matrix(m.position - cg) @ deflection)
+            for m in vehicle.mounts}
+
+
+def idle_force(vehicle, torque_N_m: float) -> np.ndarray:
+    """The 12-dof force of the idle torque about the crankshaft, on the powerplant (eq. 25)."""
+    force = np.zeros(12)
+    force[3:6] = torque_N_m * vehicle.conventions.torque_axis
+    return force
+
+
+def _dynamic(matrices: VehicleMatrices, omega: float):
+    system = matrices.system("coupled")
+    return system, system.dynamic_stiffness(omega)
+
+
+def idle_response(vehicle, matrices: VehicleMatrices, frequency_hz: float, torque_N_m: float):
+    """Exact coupled response at the idle frequency (eq. 14): a direct 12×12 solve.
+
+    Returns
+    -------
+    (12,) complex array [m, rad]
+    """
+    omega = rad_s_from_hz(frequency_hz)
+    _, Z = _dynamic(matrices, omega)
+    return np.linalg.solve(Z, idle_force(vehicle, torque_N_m).astype(complex))
+
+
+def neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order: int):
+    """Order-N response ``Σ_{n=0..N} Dⁿ q0`` (eq. 24), by direct block solves.
+
+    ``D = [[0, A], [B, 0]]`` with ``A = Z(e)⁻¹ K̄(ec)`` and ``B = Z(c)⁻¹ K̄(ce)`` (eq. 17), where
+    ``Z(b) = K̄(b) − ω² M(b)`` and ``K̄(ce) = K̄(ec)ᵀ``.
+    """
+    omega = rad_s_from_hz(frequency_hz)
+    Z = _dynamic(matrices, omega)[1]
+    Z_e, Z_c = Z[:6, :6], Z[6:, 6:]
+    K_ec = -Z[:6, 6:]
+    A = np.linalg.solve(Z_e, K_ec)
+    B = np.linalg.solve(Z_c, K_ec.T)
+    force = idle_force(vehicle, torque_N_m).astype(complex)
+    term = np.concatenate([np.linalg.solve(Z_e, force[:6]), np.linalg.solve(Z_c, force[6:])])
+    total = term.copy()
+    for _ in range(order):
+        term = np.concatenate([A @ term[6:], B @ term[:6]])
+        total = total + term
+    return total
+
+
+def coupling_order(vehicle, matrices, frequency_hz, torque_N_m, tolerance=0.01, max_order=50):
+    """Smallest N whose order-N response is within ``tolerance`` (relative) of the exact one.
+
+    Returns
+    -------
+    dict
+        ``{"powerplant": N or None, "chassis": N or None}``; None when no N ≤ ``max_order``
+        reaches the tolerance (the Neumann series may diverge where ‖D‖ ≥ 1).
+    """
+    exact = idle_response(vehicle, matrices, frequency_hz, torque_N_m)
+    found = {"powerplant": None, "chassis": None}
+    for order in range(1, max_order + 1):
+        approx = neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order)
+        for body, part in (("powerplant", slice(0, 6)), ("chassis", slice(6, 12))):
+            if found[body] is None:
+                error = np.linalg.norm(approx[part] - exact[part])
+                if error <= tolerance * np.linalg.norm(exact[part]):
+                    found[body] = order
+        if None not in found.values():
+            break
+    return found
+
+
+def chassis_response(vehicle, matrices, frequency_hz, torque_N_m, order=None) -> float:
+    """Mass-weighted chassis acceleration at idle ``ω² √(q_cᴴ M(c) q_c / m_c)`` [m/s²].
+
+    Exact (eq. 14) when ``order`` is None, else the order-N response (eq. 24).
+    """
+    if order is None:
+        q = idle_response(vehicle, matrices, frequency_hz, torque_N_m)
+    else:
+        q = neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order)
+    q_c = q[6:]
+    omega = rad_s_from_hz(frequency_hz)
+    energy = np.real(np.conj(q_c) @ matrices.M_c @ q_c)
+    return float(omega**2 * np.sqrt(energy / vehicle.chassis.body.mass))
+
+
+def transmitted_force(vehicle, matrices, frequency_hz, torque_N_m) -> float:
+    """``√(Σ_i ‖K̄_i δ_i‖²)``: the mount forces on the chassis at idle [N]."""
+    q = idle_response(vehicle, matrices, frequency_hz, torque_N_m)
+    omega = rad_s_from_hz(frequency_hz)
+    G_e, G_c = vehicle.powerplant.cg, vehicle.chassis.body.cg
+    total = 0.0
+    for m in vehicle.mounts:
+        delta = transfer_matrix(m.position - G_e) @ q[:6] - transfer_matrix(m.position - G_c) @ q[6:]
+        local = m.stiffness * (1.0 + 1j * m.loss_factor) + 1j * omega * m.damping
+        force = m.rotation.T @ (local * (m.rotation @ delta))
+        total += float(np.real(np.vdot(force, force)))
+    return float(np.sqrt(total))
+
+
+def chassis_coupling(vehicle, matrices: VehicleMatrices) -> float:
+    """``fᵀ M(c)⁻¹ f / m_c`` with ``f = K(ce) q_TRA`` [m²/s⁴ per rad²] (eqs. 32–33, 36)."""
+    q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
+    f = matrices.K_ec.T @ q
+    return float(f @ np.linalg.solve(matrices.M_c, f) / vehicle.chassis.body.mass)
