@@ -99,10 +99,18 @@ def rigid_bodies(draw, mass=(20.0, 500.0), second_moments=(0.3, 10.0), cg=0.5) -
     )
 
 
+# Mount sites around the powerplant's G [m]; the first three span a triangle far wider than the
+# random perturbation, so the mounts (each with k_u, k_v, k_w > 0) always hold the powerplant.
+_MOUNT_SITES = np.array([[0.4, 0.4, 0.1], [-0.4, 0.3, 0.2], [0.0, -0.45, -0.1],
+                         [0.3, -0.2, 0.3], [-0.3, -0.3, -0.2], [0.1, 0.5, -0.3]])
+
+
 @st.composite
-def random_mounts(draw, cg, n_mounts=(3, 6), reach=0.6, stiffness=(1e4, 1e6)) -> tuple:
-    """Mounts around ``cg`` [m] with random orientations, stiffness and damping."""
+def random_mounts(draw, cg, n_mounts=(3, 6), jitter=0.15, stiffness=(1e4, 1e6)) -> tuple:
+    """3–6 mounts near fixed sites around ``cg`` [m], random orientation, stiffness, damping."""
     n = draw(st.integers(*n_mounts))
+    if not 1 <= n <= len(_MOUNT_SITES):
+        raise ValueError(f"n_mounts must lie in [1, {len(_MOUNT_SITES)}], got {n}.")
     mounts = []
     for i in range(n):
         damping_kind = draw(st.sampled_from(("none", "viscous", "loss")))
@@ -113,7 +121,7 @@ def random_mounts(draw, cg, n_mounts=(3, 6), reach=0.6, stiffness=(1e4, 1e6)) ->
             extra["loss_factor"] = draw(_floats(0.0, 0.5))
         mounts.append(Mount.from_euler(
             name=f"m{i + 1}",
-            position=np.asarray(cg) + np.array(draw(_floats(-reach, reach, 3))),
+            position=np.asarray(cg) + _MOUNT_SITES[i] + np.array(draw(_floats(-jitter, jitter, 3))),
             sequence=draw(st.sampled_from(("ZYZ", "ZYX"))),
             angles=np.array(draw(_angles())),
             stiffness=np.array(draw(_floats(*stiffness, 3))),

@@ -137,7 +137,10 @@ class RigidBody:
         problem = inertia_problem(inertia)
         if problem:
             raise ModelError(problem + ".")
-        object.__setattr__(self, "inertia", inertia)
+        # Accepted asymmetry is round-off (e.g. R J Rᵀ); store the exactly symmetric tensor so
+        # that M is symmetric. A symmetric input is kept bit for bit.
+        object.__setattr__(self, "inertia",
+                           _frozen_array(0.5 * (inertia + inertia.T), (3, 3), "inertia"))
 
 
 @dataclass(frozen=True)
