@@ -1,0 +1,75 @@
+"""``mountopt identify FILE``: model updating from measured natural frequencies."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+HELP = ("Identify unknown parameters (e.g. a chassis) from target natural frequencies: "
+        "the [identify] section, solved by IPOPT from several seeded starts.")
+
+
+def add_arguments(parser) -> None:
+    """Set up the arguments of ``mountopt identify``."""
+    parser.add_argument("file", help="problem file with an [identify] section "
+                                     "(see docs/identify.md)")
+    parser.add_argument("--out", metavar="PATH",
+                        help="identified problem file (default: FILE's stem + "
+                             "'-identified.toml', beside FILE)")
+    parser.add_argument("--starts", type=int, metavar="N",
+                        help="number of starts (overrides identify.starts)")
+    parser.add_argument("--seed", type=int, metavar="S",
+                        help="seed of the random starts (overrides identify.seed)")
+    parser.add_argument("--report", metavar="PATH",
+                        help="also write the JSON report to PATH and the text report beside "
+                             "it (.txt)")
+
+
+def _progress(check, total) -> None:
+    s = check.start
+    print(f"start {s.index + 1}/{total}: IPOPT {s.return_status} ({s.iterations} it), "
+          f"largest error {check.max_error_percent:.3g} %"
+          f"{', accepted' if check.accepted else ''}", file=sys.stderr, flush=True)
+
+
+def run(args) -> int:
+    """Identify, write the results, exit 2 with one line when nothing is accepted."""
+    from ..errors import ProblemFileError
+    from ..identify import (format_identification, identified_problem_text, identify,
+                            identify_document)
+    from ..identify.run import IdentificationFailed
+    from ..io.atomic import write_text_atomic
+    from ..io.problem_file import load_problem
+    from ..report.json_document import dumps_json
+
+    problem = load_problem(args.file)
+    for name in ("starts", "seed"):
+        value = getattr(args, name)
+        if value is not None and value < (1 if name == "starts" else 0):
+            raise ProblemFileError(args.file, f"--{name}", value,
+                                   f"expected an integer ≥ {1 if name == 'starts' else 0}")
+    result = identify(problem, starts=args.starts, seed=args.seed, progress=_progress)
+    text = format_identification(result)
+    sys.stdout.write(text)
+    if args.report:
+        write_text_atomic(args.report, dumps_json(identify_document(result)))
+        write_text_atomic(Path(args.report).with_suffix(".txt"), text)
+        print(f"wrote {args.report} and {Path(args.report).with_suffix('.txt')}")
+    if not result.success:
+        raise IdentificationFailed(result)
+    out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
+    command = "mountopt identify " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
+        if len(sys.argv) > 2 and sys.argv[1] == "identify" else _command(args)
+    write_text_atomic(out, identified_problem_text(result, command))
+    print(f"wrote {out}")
+    return 0
+
+
+def _command(args) -> str:
+    parts = ["mountopt", "identify", args.file]
+    for flag in ("out", "starts", "seed", "report"):
+        value = getattr(args, flag)
+        if value is not None:
+            parts += [f"--{flag}", str(value)]
+    return " ".join(shlex.quote(p) for p in parts)

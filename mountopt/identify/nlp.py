@@ -1,0 +1,238 @@
+"""The weighted least-squares NLP of model updating, in CasADi, solved by IPOPT.
+
+Unknowns are the *scaled* parameters ``s ∈ [0, 1]ⁿ`` (each normalised to its bounds, so that
+IPOPT sees numbers of order one whatever the units). For every target frequency ``f*_i`` of a
+system, matched to the i-th mode of that system in ascending order (sorted matching, see
+``docs/identify.md``), the residual is relative and weighted,
+
+    r_i(s) = w_i (f_i(s) − f*_i) / f*_i,        f_i = √λ_i / 2π,
+
+with ``λ`` the generalized eigenvalues of the system's ``(K, M)`` built by
+:func:`mountopt.symbolic.symbolic_matrices` (the assembly of eqs. 1–13 shared with the analysis).
+The objective is ``½ ‖r‖²`` under the bound constraints ``0 ≤ s ≤ 1``.
+
+Derivatives are exact: ``∂λ/∂(K, M)`` from :func:`mountopt.symbolic.generalized_eigenvalues`
+(eigenvector formula, no finite differences), chained by CasADi's algorithmic differentiation.
+The Hessian given to IPOPT is the Gauss–Newton matrix ``JᵀJ`` of the exact Jacobian (positive
+semi-definite, exact at a zero residual) or, on request, IPOPT's limited-memory approximation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..model.bodies import Vehicle
+from ..model.fields import field_value
+from ..symbolic import generalized_eigenvalues, symbolic_matrices
+from .settings import IdentifySettings
+
+__all__ = ["IPOPT_STATUS", "StartResult", "ResidualModel", "build_model", "solve_start"]
+
+IPOPT_STATUS = {
+    "Solve_Succeeded": "converged",
+    "Solved_To_Acceptable_Level": "converged",
+    "Search_Direction_Becomes_Too_Small": "stalled",
+    "Maximum_Iterations_Exceeded": "iteration_limit",
+    "Maximum_CpuTime_Exceeded": "iteration_limit",
+    "Maximum_WallTime_Exceeded": "iteration_limit",
+    "Restoration_Failed": "failed",
+    "Error_In_Step_Computation": "failed",
+    "Infeasible_Problem_Detected": "failed",
+    "Diverging_Iterates": "failed",
+    "User_Requested_Stop": "failed",
+    "Invalid_Number_Detected": "failed",
+    "Not_Enough_Degrees_Of_Freedom": "failed",
+    "Invalid_Problem_Definition": "failed",
+    "Invalid_Option": "failed",
+    "Unrecoverable_Exception": "failed",
+    "NonIpopt_Exception_Thrown": "failed",
+    "Insufficient_Memory": "failed",
+    "Internal_Error": "failed",
+}
+"""IPOPT ``return_status`` → mountopt status. Only ``"converged"`` counts as a solver success;
+any status not listed here maps to ``"failed"``. Even a converged start is accepted only after
+the NumPy analysis of the identified vehicle meets the tolerance (:mod:`mountopt.identify.run`)."""
+
+
+def map_status(return_status: str) -> str:
+    """mountopt status of an IPOPT ``return_status`` (unknown → ``"failed"``)."""
+    return IPOPT_STATUS.get(return_status, "failed")
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """What IPOPT returned for one start (before the NumPy re-check).
+
+    Attributes
+    ----------
+    index : int
+        0 for the file's own values, then 1, 2, ... for the seeded random starts.
+    scaled_start, scaled : (n,) arrays [-]
+        Start and end point in scaled parameters.
+    return_status : str
+        IPOPT's own status string.
+    status : str
+        :func:`map_status` of it.
+    iterations : int
+    objective : float
+        ``½ ‖r‖²`` at the end point, as evaluated by CasADi.
+    """
+
+    index: int
+    scaled_start: np.ndarray
+    scaled: np.ndarray
+    return_status: str
+    status: str
+    iterations: int
+    objective: float
+
+
+def parameter_symbols(vehicle: Vehicle, settings: IdentifySettings, values):
+    """Field → CasADi column with the parameters (SI) in place of the freed components.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Supplies the components that stay fixed.
+    settings : IdentifySettings
+    values : casadi column
+        The parameters in SI, in the order of ``settings.parameters``.
+    """
+    entries = {}
+    for j, p in enumerate(settings.parameters):
+        for field, factor in zip(p.fields, p.factors, strict=True):
+            if field not in entries:
+                entries[field] = [ca.MX(v) for v in field_value(vehicle, field)]
+            entries[field][p.index] = factor * values[j]
+    return {field: ca.vertcat(*column) for field, column in entries.items()}
+
+
+def parameter_values(vehicle: Vehicle, settings: IdentifySettings, values) -> dict:
+    """Field → NumPy array, the numeric twin of :func:`parameter_symbols` (SI)."""
+    fields = {}
+    for p, v in zip(settings.parameters, np.asarray(values, dtype=float), strict=True):
+        for field, factor in zip(p.fields, p.factors, strict=True):
+            if field not in fields:
+                fields[field] = field_value(vehicle, field).astype(float)
+            fields[field][p.index] = factor * v
+    return fields
+
+
+class ResidualModel:
+    """CasADi functions of the weighted residuals and their exact Jacobian.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    settings : IdentifySettings
+
+    Attributes
+    ----------
+    residuals : casadi.Function
+        ``s ↦ r`` (scaled parameters to weighted relative residuals).
+    jacobian : casadi.Function
+        ``s ↦ ∂r/∂s``.
+    frequencies : casadi.Function
+        ``s ↦`` the matched model frequencies [Hz], in target order.
+    """
+
+    def __init__(self, vehicle: Vehicle, settings: IdentifySettings):
+        self.settings = settings
+        n = len(settings.parameters)
+        s = ca.MX.sym("s", n)
+        self.symbol = s
+        si = ca.vertcat(*[p.from_scaled(s[j]) for j, p in enumerate(settings.parameters)])
+        matrices = symbolic_matrices(vehicle, parameter_symbols(vehicle, settings, si))
+        pairs = {"grounded": lambda: (matrices.K_e, matrices.M_e),
+                 "blocked_chassis": lambda: (matrices.K_c, matrices.M_c),
+                 "coupled": lambda: (matrices.K, matrices.M)}
+        eigen = {}
+        freqs, residuals = [], []
+        for target in settings.targets:
+            if target.system not in eigen:
+                eigen[target.system] = generalized_eigenvalues(*pairs[target.system]())
+            lam = eigen[target.system]
+            for i, f_star, w in zip(target.modes, target.frequencies_hz, target.weights,
+                                    strict=True):
+                # fmax guards √ at a free (zero-stiffness) mode; the bounds keep λ > 0 otherwise.
+                f = ca.sqrt(ca.fmax(lam[int(i)], 1e-12)) / (2.0 * np.pi)
+                freqs.append(f)
+                residuals.append(w * (f - f_star) / f_star)
+        r = ca.vertcat(*residuals)
+        J = ca.jacobian(r, s)
+        self.constraints = _physical_inertia(matrices, s)
+        self.residuals = ca.Function("identify_residuals", [s], [r])
+        self.jacobian = ca.Function("identify_jacobian", [s], [J])
+        self.frequencies = ca.Function("identify_frequencies", [s], [ca.vertcat(*freqs)])
+        self._r, self._J = r, J
+
+    def solver(self) -> ca.Function:
+        """The IPOPT solver of ``min ½‖r(s)‖²``, ``0 ≤ s ≤ 1``."""
+        st = self.settings
+        s, r, J, g = self.symbol, self._r, self._J, self.constraints
+        ipopt = {"print_level": 0, "sb": "yes", "max_iter": st.max_iter, "tol": st.tol,
+                 "acceptable_tol": max(1e3 * st.tol, 1e-8)}
+        opts = {"print_time": False, "ipopt": ipopt}
+        if st.hessian == "gauss-newton":
+            # Gauss–Newton: the constraints are linear in s, so they add nothing to the Hessian.
+            lam_f = ca.MX.sym("lam_f")
+            lam_g = ca.MX.sym("lam_g", g.numel(), 1)
+            hess = ca.triu(lam_f * ca.mtimes(J.T, J))
+            opts["hess_lag"] = ca.Function("nlp_hess_l", [s, ca.MX.sym("p", 0, 1), lam_f, lam_g],
+                                           [hess], ["x", "p", "lam_f", "lam_g"],
+                                           ["triu_hess_gamma_x_x"])
+        else:
+            ipopt["hessian_approximation"] = "limited-memory"
+        return ca.nlpsol("identify", "ipopt", {"x": s, "f": 0.5 * ca.dot(r, r), "g": g}, opts)
+
+
+def _physical_inertia(matrices, s) -> ca.MX:
+    """Triangle inequalities ``J_aa + J_bb − J_cc ≥ 0`` on both bodies' inertia diagonals.
+
+    They are linear in the inertia entries (so in ``s``), necessary for a physical tensor and
+    sufficient for a diagonal one; the NumPy check of the result tests the principal moments.
+    Rows that do not depend on the unknowns are left out (IPOPT dislikes constant rows).
+    """
+    rows = []
+    for M in (matrices.M_e, matrices.M_c):
+        if M is None:
+            continue
+        d = [M[3 + k, 3 + k] for k in range(3)]
+        rows += [d[0] + d[1] - d[2], d[1] + d[2] - d[0], d[2] + d[0] - d[1]]
+    rows = [row for row in rows if ca.depends_on(row, s)]
+    return ca.vertcat(*rows) if rows else ca.MX(0, 1)
+
+
+def build_model(vehicle: Vehicle, settings: IdentifySettings) -> ResidualModel:
+    """The :class:`ResidualModel` of a vehicle and its settings."""
+    return ResidualModel(vehicle, settings)
+
+
+def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray) -> StartResult:
+    """Run IPOPT from one scaled start point and map its status.
+
+    Parameters
+    ----------
+    solver : casadi.Function
+        From :meth:`ResidualModel.solver`.
+    index : int
+    scaled_start : (n,) array [-]
+    """
+    n = scaled_start.size
+    ng = solver.size1_in("lbg")
+    solution = solver(x0=scaled_start, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
+                      ubg=np.full(ng, np.inf))
+    stats = solver.stats()
+    return_status = str(stats.get("return_status", "unknown"))
+    return StartResult(
+        index=index,
+        scaled_start=np.asarray(scaled_start, dtype=float).copy(),
+        scaled=np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0),
+        return_status=return_status,
+        status=map_status(return_status),
+        iterations=int(stats.get("iter_count", -1)),
+        objective=float(solution["f"]),
+    )

@@ -1,0 +1,252 @@
+"""Model updating: run the starts, re-check every end point with NumPy, keep the best.
+
+Never trust the solver: the residuals reported for a start come from
+:func:`mountopt.analyze` of the identified vehicle (``scipy.linalg.eigh`` on the numeric
+matrices), not from CasADi. A start is *accepted* when IPOPT's status maps to ``"converged"``
+(:data:`~mountopt.identify.nlp.IPOPT_STATUS`), the vehicle is physical, and every target's
+relative error is within ``tolerance_percent``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..api import analyze
+from ..errors import ModelError, SolverError
+from ..io.problem_file import Problem
+from ..model.bodies import Vehicle
+from ..model.fields import with_field_values
+from .identifiability import Identifiability, identifiability
+from .settings import IdentifySettings, read_settings
+
+__all__ = ["StartCheck", "IdentificationResult", "IdentificationFailed", "identify",
+           "settings_of", "CLOSE_MODES"]
+
+CLOSE_MODES = 0.02
+"""Relative gap between adjacent modes below which a matched pair is flagged as (near-)crossing."""
+
+
+@dataclass(frozen=True)
+class StartCheck:
+    """One start, solved by IPOPT and re-checked by the NumPy analysis.
+
+    Attributes
+    ----------
+    start : StartResult
+        IPOPT's view (:class:`mountopt.identify.nlp.StartResult`).
+    values : (n,) array [SI]
+        Parameters at the end point.
+    frequencies_hz : (m,) array [Hz]
+        Matched model frequencies from :func:`mountopt.analyze`, in target order (NaN when
+        the vehicle is not physical).
+    errors_percent : (m,) array [%]
+        ``100 (f − f*) / f*``.
+    objective : float
+        ``½ ‖r‖²`` recomputed from the NumPy frequencies.
+    problem : str
+        Why the end point is not a physical vehicle ("" if it is).
+    accepted : bool
+    """
+
+    start: object
+    values: np.ndarray
+    frequencies_hz: np.ndarray
+    errors_percent: np.ndarray
+    objective: float
+    problem: str
+    accepted: bool
+
+    @property
+    def max_error_percent(self) -> float:
+        """Largest |relative error| over the targets [%] (inf when not physical)."""
+        if not np.all(np.isfinite(self.errors_percent)):
+            return float("inf")
+        return float(np.max(np.abs(self.errors_percent)))
+
+
+@dataclass(frozen=True)
+class IdentificationResult:
+    """Outcome of :func:`identify`.
+
+    Attributes
+    ----------
+    problem : Problem
+        The input.
+    settings : IdentifySettings
+    checks : tuple of StartCheck
+        Every start, in order.
+    best : StartCheck
+        The accepted start of smallest objective, else the physical start of smallest objective
+        (the best point found).
+    vehicle : Vehicle or None
+        The identified vehicle (None when the best end point is not physical).
+    analysis : Analysis or None
+        Its NumPy analysis.
+    identifiability : Identifiability
+        At the best point.
+    labels : tuple of str
+        Mode label of each matched frequency (dominant kinetic energy).
+    close_modes : tuple of bool
+        Whether each matched mode lies within :data:`CLOSE_MODES` of a neighbour.
+    """
+
+    problem: Problem
+    settings: IdentifySettings
+    checks: tuple
+    best: StartCheck
+    vehicle: Vehicle | None
+    analysis: object
+    identifiability: Identifiability
+    labels: tuple
+    close_modes: tuple
+
+    @property
+    def success(self) -> bool:
+        """True when the best start is accepted."""
+        return self.best.accepted
+
+    def failure_message(self) -> str:
+        """One line saying why the identification failed ("" on success)."""
+        if self.success:
+            return ""
+        b = self.best
+        tol = self.settings.tolerance_percent
+        where = f"best of {len(self.checks)} starts: start {b.start.index}"
+        if b.problem:
+            return f"no physical solution ({where} gives {b.problem})"
+        ipopt = f"IPOPT {b.start.return_status}"
+        if b.max_error_percent > tol:
+            return (f"targets not reached within the bounds: {where} ({ipopt}) leaves a "
+                    f"largest frequency error of {b.max_error_percent:.3g} % > tolerance "
+                    f"{tol:g} %")
+        return f"IPOPT did not converge: {where} ended with {ipopt} ({b.start.status})"
+
+
+class IdentificationFailed(SolverError):
+    """No start was accepted; ``result`` holds the best point found."""
+
+    def __init__(self, result: IdentificationResult):
+        self.result = result
+        super().__init__(result.failure_message())
+
+
+def settings_of(problem: Problem) -> IdentifySettings:
+    """The validated ``[identify]`` section of a problem (raises if absent or invalid)."""
+    reader = problem.reader()
+    if "identify" not in problem.sections:
+        raise reader.error("identify", None, "an [identify] section is required (see "
+                                             "docs/identify.md)")
+    return read_settings(problem.sections["identify"], problem.vehicle, reader)
+
+
+def _check(vehicle: Vehicle, settings: IdentifySettings, start, values) -> tuple:
+    from .nlp import parameter_values
+
+    n = settings.n_targets
+    try:
+        candidate = with_field_values(vehicle, parameter_values(vehicle, settings, values))
+        analysis = analyze(candidate)
+    except (ModelError, ValueError) as exc:
+        nan = np.full(n, np.nan)
+        return StartCheck(start, values, nan, nan, float("inf"), str(exc).rstrip("."),
+                          False), None, None
+    systems = analysis.systems
+    freqs, errors, residuals = [], [], []
+    for target in settings.targets:
+        f = systems[target.system].frequencies_hz[target.modes]
+        e = (f - target.frequencies_hz) / target.frequencies_hz
+        freqs.append(f)
+        errors.append(100.0 * e)
+        residuals.append(target.weights * e)
+    errors = np.concatenate(errors)
+    r = np.concatenate(residuals)
+    accepted = (start.status == "converged"
+                and float(np.max(np.abs(errors))) <= settings.tolerance_percent)
+    check = StartCheck(start, np.asarray(values, dtype=float), np.concatenate(freqs), errors,
+                       0.5 * float(r @ r), "", accepted)
+    return check, candidate, analysis
+
+
+def _matched_labels(analysis, settings: IdentifySettings) -> tuple:
+    labels, close = [], []
+    for target in settings.targets:
+        result = analysis.systems[target.system]
+        f = result.frequencies_hz
+        for i in target.modes:
+            labels.append(result.labels[i])
+            gaps = [abs(f[j] - f[i]) / f[i] for j in (i - 1, i + 1) if 0 <= j < f.size]
+            close.append(bool(gaps) and min(gaps) < CLOSE_MODES)
+    return tuple(labels), tuple(close)
+
+
+def identify(problem: Problem, starts: int | None = None, seed: int | None = None,
+             progress=None) -> IdentificationResult:
+    """Identify the free parameters of a problem's ``[identify]`` section.
+
+    Parameters
+    ----------
+    problem : Problem
+        A problem file with an ``[identify]`` section (``docs/identify.md``); its vehicle gives
+        the fixed values and the first start.
+    starts, seed : int, optional
+        Override ``identify.starts`` / ``identify.seed``.
+    progress : callable, optional
+        Called as ``progress(check, total)`` after each start.
+
+    Returns
+    -------
+    IdentificationResult
+        Also when no start is accepted (``result.success`` is False): the best point found is
+        in it. Raise :class:`IdentificationFailed` with ``result`` if you need an exception.
+
+    Raises
+    ------
+    ProblemFileError
+        For a missing or invalid ``[identify]`` section.
+    """
+    import dataclasses
+
+    from .nlp import build_model, solve_start
+
+    settings = settings_of(problem)
+    if starts is not None:
+        settings = dataclasses.replace(settings, starts=int(starts))
+    if seed is not None:
+        settings = dataclasses.replace(settings, seed=int(seed))
+    if settings.starts < 1:
+        raise problem.reader().error("identify.starts", settings.starts, "expected at least 1")
+    vehicle = problem.vehicle
+    model = build_model(vehicle, settings)
+    solver = model.solver()
+    params = settings.parameters
+    first = np.array([p.to_scaled(p.start) for p in params])
+    rng = np.random.default_rng(settings.seed)
+    points = [first] + [rng.uniform(0.0, 1.0, len(params)) for _ in range(settings.starts - 1)]
+    checks, found = [], {}
+    for index, point in enumerate(points):
+        try:
+            start = solve_start(solver, index, point)
+        except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
+            from .nlp import StartResult
+
+            start = StartResult(index, point, point, f"error: {' '.join(str(exc).split())[:120]}",
+                                "failed", -1, float("inf"))
+        values = np.array([p.from_scaled(s) for p, s in zip(params, start.scaled)])
+        check, candidate, analysis = _check(vehicle, settings, start, values)
+        checks.append(check)
+        found[index] = (candidate, analysis)
+        if progress is not None:
+            progress(check, len(points))
+    best = min(checks, key=lambda c: (not c.accepted, c.objective, c.start.index))
+    candidate, analysis = found[best.start.index]
+    weights = np.concatenate([t.weights for t in settings.targets])
+    ident = identifiability(np.array(model.jacobian(best.start.scaled)), weights,
+                            best.start.scaled, params)
+    labels, close = ((), ())
+    if analysis is not None:
+        labels, close = _matched_labels(analysis, settings)
+    return IdentificationResult(problem, settings, tuple(checks), best, candidate, analysis,
+                                ident, labels, close)
+
