@@ -98,6 +98,8 @@ def test_energy_columns_sum_to_100_and_match_mass_normalised_shapes(data, random
         np.testing.assert_allclose(phi.T @ M @ phi, np.eye(n), atol=1e-9)
         np.testing.assert_allclose(modal.energy_percent.sum(axis=0), 100.0, rtol=1e-12)
         np.testing.assert_allclose(modal.energy_percent, 100.0 * phi * (M @ phi), atol=1e-7)
+        # Sign convention: the largest-magnitude entry of each shape is positive.
+        assert np.all(phi[np.argmax(np.abs(phi), axis=0), np.arange(n)] > 0.0)
         assert np.all(np.diff(modal.frequencies_hz) >= 0.0)
         # Labels name the dof holding the largest energy share.
         dominant = np.argmax(modal.energy_percent, axis=0)
@@ -249,7 +251,16 @@ def test_fwd_layout_solved_from_eqs_34_35_is_decoupled(layout):
 
 @given(data=st.data())
 def test_residual_is_between_0_and_1(data, random_layout):
-    tra = analyze(data.draw(random_layout())).tra
+    result = analyze(data.draw(random_layout()))
+    tra = result.tra
     assert 0.0 <= tra.residual <= 1.0
+    # The TRA's energy fractions over all modes sum to 1 (Φ Φᵀ = M⁻¹ for mass-normalised Φ),
+    # and the TRA mode is the one with the largest.
+    M = result.matrices.M_e
+    q = tra.direction
+    fractions = (result.grounded.shapes.T @ M @ q) ** 2 / (q @ M @ q)
+    assert fractions.sum() == pytest.approx(1.0, rel=1e-10)
+    assert tra.energy_fraction == pytest.approx(fractions.max(), rel=1e-12)
+    assert tra.mode_index == int(np.argmax(fractions))
     assert 0.0 <= tra.energy_fraction <= 1.0 + 1e-12  # a share of a mass-normalised shape
     assert np.linalg.norm(tra.axis) == pytest.approx(1.0, rel=1e-12)
