@@ -24,7 +24,8 @@ class SymbolicMatrices:
     """CasADi expressions of the blocks of eq. (10) and the mass matrices (eq. 13).
 
     ``K_ec``, ``K_c``, ``M_c`` are None without a chassis. ``K`` and ``M`` are the 12×12 (or the
-    6×6 grounded ones without a chassis).
+    6×6 grounded ones without a chassis). ``C_*`` (viscous) and ``H_*`` (hysteretic, ``Σ η K_i``)
+    are the damping blocks of eq. (11), assembled the same way (None where K's block is None).
     """
 
     M_e: ca.MX
@@ -32,6 +33,12 @@ class SymbolicMatrices:
     M_c: ca.MX | None
     K_c: ca.MX | None
     K_ec: ca.MX | None
+    C_e: ca.MX | None = None
+    C_ec: ca.MX | None = None
+    C_c: ca.MX | None = None
+    H_e: ca.MX | None = None
+    H_ec: ca.MX | None = None
+    H_c: ca.MX | None = None
 
     @property
     def K(self):
@@ -85,7 +92,7 @@ def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
     cg_c = None
     if vehicle.chassis is not None:
         m_c, cg_c, J_c = body("chassis")
-    positions, stiffness_matrices = [], []
+    positions, stiffness_matrices, viscous, hysteretic = [], [], [], []
     for m in vehicle.mounts:
         positions.append(_value(vehicle, symbols, f"mounts[{m.name}].position"))
         if m.euler_angles is not None:
@@ -97,16 +104,23 @@ def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
             rotation = ca.DM(m.rotation)
         k = _value(vehicle, symbols, f"mounts[{m.name}].stiffness")
         stiffness_matrices.append(mount_global_matrix(rotation, k))
+        viscous.append(mount_global_matrix(rotation, ca.DM(m.damping)))
+        hysteretic.append(mount_global_matrix(rotation, m.loss_factor * k))
     K_e, K_ec, K_c = mount_blocks(cg_e, cg_c, positions, stiffness_matrices)
+    C_e, C_ec, C_c = mount_blocks(cg_e, cg_c, positions, viscous)
+    H_e, H_ec, H_c = mount_blocks(cg_e, cg_c, positions, hysteretic)
     M_e = mass_matrix(m_e, J_e)
     if vehicle.chassis is None:
-        return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=None, K_c=None, K_ec=None)
+        return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=None, K_c=None, K_ec=None,
+                                C_e=C_e, H_e=H_e)
     suspensions = vehicle.chassis.suspensions
     if suspensions:
-        K_c = K_c + suspension_block(
-            cg_c,
-            [_value(vehicle, symbols, f"suspensions[{s.name}].position") for s in suspensions],
-            [ca.diag(_value(vehicle, symbols, f"suspensions[{s.name}].stiffness"))
-             for s in suspensions],
-        )
-    return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=mass_matrix(m_c, J_c), K_c=K_c, K_ec=K_ec)
+        s_pos = [_value(vehicle, symbols, f"suspensions[{s.name}].position") for s in suspensions]
+        s_k = [ca.diag(_value(vehicle, symbols, f"suspensions[{s.name}].stiffness"))
+               for s in suspensions]
+        K_c = K_c + suspension_block(cg_c, s_pos, s_k)
+        C_c = C_c + suspension_block(cg_c, s_pos, [ca.DM(s.damping) for s in suspensions])
+        H_c = H_c + suspension_block(cg_c, s_pos,
+                                     [s.loss_factor * k for s, k in zip(suspensions, s_k)])
+    return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=mass_matrix(m_c, J_c), K_c=K_c, K_ec=K_ec,
+                            C_e=C_e, C_ec=C_ec, C_c=C_c, H_e=H_e, H_ec=H_ec, H_c=H_c)

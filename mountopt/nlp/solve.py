@@ -1,0 +1,263 @@
+"""Multi-start IPOPT on the layout NLP, every result re-checked by the NumPy verifier.
+
+Starts: the warm start ``x0`` (when given) or the baseline design first, then points drawn
+uniformly in the bounds by ``numpy.random.default_rng(seed)``. Each start's IPOPT status is
+mapped by :data:`~mountopt.nlp.status.IPOPT_STATUS`; its point is then verified. The result is
+the verifier-feasible point of lowest verified objective among the starts IPOPT solved; failing
+that, the least-violating point found, reported with status ``"infeasible"`` or ``"failed"``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..design.spec import DesignProblem
+from ..verify import Verification, objective_scales, verify
+from .formulation import LayoutNLP, build_layout_nlp
+from .status import SUCCESS, map_status
+
+__all__ = ["StartRecord", "LayoutResult", "solve_layout", "start_points", "violation"]
+
+
+@dataclass(frozen=True)
+class StartRecord:
+    """One start of the multi-start.
+
+    Attributes
+    ----------
+    index : int
+        1-based.
+    origin : {"baseline", "warm", "random"}
+    x0, x : (n,) arrays [SI]
+        Start and end point.
+    return_status : str
+        IPOPT's own string.
+    status : str
+        Mapped status (``converged``, ``acceptable``, ``infeasible``, ``failed``).
+    iterations : int
+    seconds : float [s]
+        Wall time of this IPOPT run.
+    nlp_objective : float
+        IPOPT's objective value (with the smoothed TRA term, if any).
+    objective : float
+        The verifier's weighted objective at ``x``.
+    feasible : bool
+        The verifier's verdict at ``x``.
+    violation : float [-]
+        Largest constraint violation at ``x``, relative to the constraint's bound (0 if feasible).
+    """
+
+    index: int
+    origin: str
+    x0: np.ndarray
+    x: np.ndarray
+    return_status: str
+    status: str
+    iterations: int
+    seconds: float
+    nlp_objective: float
+    objective: float
+    feasible: bool
+    violation: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready record."""
+        return {"index": self.index, "origin": self.origin, "x0": self.x0.tolist(),
+                "x": self.x.tolist(), "ipopt_return_status": self.return_status,
+                "status": self.status, "iterations": self.iterations,
+                "seconds": self.seconds, "nlp_objective": self.nlp_objective,
+                "verified_objective": self.objective, "verified_feasible": self.feasible,
+                "max_relative_violation": self.violation}
+
+
+@dataclass(frozen=True)
+class LayoutResult:
+    """The outcome of :func:`solve_layout`.
+
+    Attributes
+    ----------
+    status : {"optimal", "infeasible", "failed"}
+        ``optimal``: IPOPT converged (or reached its acceptable level) at a point the verifier
+        finds feasible; ``infeasible``: no start reached a verifier-feasible converged point;
+        ``failed``: no start returned a point at all.
+    x : (n,) array [SI]
+        The best point found (the optimum when ``optimal``).
+    vehicle : Vehicle
+        The numeric vehicle of ``x``.
+    verification : Verification
+        The verifier's table at ``x``.
+    baseline : Verification
+        The verifier's table at the baseline design.
+    starts : tuple of StartRecord
+    stats : dict
+        Sizes of the NLP, total wall time [s], iterations, starts solved.
+    message : str
+        One line for humans.
+    multipliers : dict
+        ``lam_x``, ``lam_g`` of the IPOPT run that produced ``x`` (warm starts).
+    stage : str
+        ``"layout"`` (the stage dispatcher sets ``"stiffness"`` / ``"alternate"``).
+    """
+
+    status: str
+    x: np.ndarray
+    vehicle: object
+    verification: Verification
+    baseline: Verification
+    starts: tuple
+    stats: dict
+    message: str
+    multipliers: dict = field(default_factory=dict)
+    stage: str = "layout"
+
+    @property
+    def feasible(self) -> bool:
+        """True when the verifier accepts ``x``."""
+        return self.verification.feasible
+
+    @property
+    def objective(self) -> float:
+        """The verifier's weighted objective at ``x``."""
+        return self.verification.objective
+
+
+def violation(verification: Verification) -> float:
+    """Largest violation over the verifier's checks, relative to each check's bound scale."""
+    worst = 0.0
+    for c in verification.checks:
+        if c.satisfied:
+            continue
+        if np.isnan(c.margin):
+            return np.inf
+        bounds = [abs(b) for b in (c.lower, c.upper) if np.isfinite(b) and b != 0.0]
+        worst = max(worst, -c.margin / (max(bounds) if bounds else 1.0))
+    return float(worst)
+
+
+def start_points(problem: DesignProblem, count: int, seed: int, x0=None) -> list:
+    """``[(origin, x)]``: ``x0`` or the baseline, then uniform draws in the bounds."""
+    space = problem.space
+    first = ("warm", np.clip(np.asarray(x0, dtype=float), space.lower, space.upper)) \
+        if x0 is not None else ("baseline", space.baseline.copy())
+    rng = np.random.default_rng(seed)
+    points = [first]
+    for _ in range(count - 1):
+        points.append(("random", space.lower + rng.random(space.size) * (space.upper - space.lower)))
+    return points
+
+
+def _progress(enabled: bool, text: str) -> None:
+    if enabled:
+        print(text, file=sys.stderr, flush=True)
+
+
+def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers):
+    w0, p = nlp.start(x0)
+    warm = bool(multipliers) and len(multipliers["lam_x"]) == len(w0) \
+        and len(multipliers["lam_g"]) == nlp.size[1]
+    solver = nlp.solver(settings.max_iter, settings.tolerance, warm=warm)
+    lbg, ubg = nlp.builder.bounds_g()
+    args = dict(x0=w0, p=p, lbx=nlp.builder.lbw, ubx=nlp.builder.ubw, lbg=lbg, ubg=ubg)
+    if warm:
+        args.update(lam_x0=multipliers["lam_x"], lam_g0=multipliers["lam_g"])
+    started = time.perf_counter()
+    try:
+        out = solver(**args)
+        stats = solver.stats()
+        return_status = str(stats.get("return_status", "unknown"))
+        w = np.array(out["x"]).ravel()
+        nlp_f = float(out["f"])
+        lam = {"lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel()}
+        iterations = int(stats.get("iter_count", 0))
+    except RuntimeError as exc:  # CasADi raises on an evaluation error inside IPOPT
+        return_status, w, nlp_f, lam, iterations = f"exception: {exc}", None, np.nan, {}, 0
+    seconds = time.perf_counter() - started
+    x = nlp.x_of(w) if w is not None and np.all(np.isfinite(w)) else np.asarray(x0, float)
+    try:
+        check = verify(nlp.problem, x, scales)
+    except (np.linalg.LinAlgError, ValueError):  # singular stiffness at a failed point
+        check = verify(nlp.problem, x0, scales)
+        x = np.asarray(x0, float)
+    record = StartRecord(index, origin, np.asarray(x0, float), x, return_status,
+                         map_status(return_status), iterations, seconds, nlp_f,
+                         check.objective, check.feasible, violation(check))
+    return record, check, lam
+
+
+def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
+                 seed: int | None = None, progress: bool = True,
+                 nlp: LayoutNLP | None = None) -> LayoutResult:
+    """Solve a layout problem with IPOPT from several starts; verify every result.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    x0 : (n,) array [SI] or LayoutResult, optional
+        Warm start: the first start (instead of the baseline). A previous
+        :class:`LayoutResult` of the same problem also passes its IPOPT multipliers.
+    starts, seed : int, optional
+        Override ``problem.settings.starts`` / ``seed``.
+    progress : bool
+        One line per start on stderr.
+    nlp : LayoutNLP, optional
+        A formulation built earlier (:func:`~mountopt.nlp.formulation.build_layout_nlp`).
+
+    Returns
+    -------
+    LayoutResult
+    """
+    settings = problem.settings
+    starts = settings.starts if starts is None else int(starts)
+    seed = settings.seed if seed is None else int(seed)
+    multipliers = {}
+    if isinstance(x0, LayoutResult):
+        multipliers, x0 = x0.multipliers, x0.x
+    began = time.perf_counter()
+    scales = objective_scales(problem)
+    nlp = nlp or build_layout_nlp(problem, scales)
+    baseline = verify(problem, problem.space.baseline, scales)
+    records, checks, lams = [], [], []
+    points = start_points(problem, starts, seed, x0)
+    for i, (origin, point) in enumerate(points, start=1):
+        record, check, lam = _run_start(nlp, i, origin, point, settings, scales,
+                                        multipliers if origin == "warm" else {})
+        records.append(record)
+        checks.append(check)
+        lams.append(lam)
+        _progress(progress, f"start {i}/{len(points)} ({origin}): IPOPT {record.return_status} "
+                            f"in {record.iterations} it, {record.seconds:.2f} s; verified "
+                            f"objective {record.objective:.6g}; feasible "
+                            f"{'yes' if record.feasible else 'no'}")
+    good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
+    if good:
+        best = min(good, key=lambda i: records[i].objective)
+        status = "optimal"
+        message = (f"optimal: start {best + 1} of {len(records)}, verified objective "
+                   f"{records[best].objective:.6g} (baseline {baseline.objective:.6g}); every "
+                   "constraint satisfied")
+    else:
+        best = min(range(len(records)), key=lambda i: (records[i].violation,
+                                                       not records[i].feasible,
+                                                       records[i].objective))
+        solved = [r for r in records if r.status != "failed" or r.iterations > 0]
+        status = "infeasible" if solved else "failed"
+        violated = ", ".join(c.name for c in checks[best].violated[:4]) or "none"
+        reason = ("no start reached a verifier-feasible point where IPOPT converged"
+                  if status == "infeasible" else "IPOPT failed on every start")
+        message = (f"{status}: {reason} (IPOPT: "
+                   f"{', '.join(sorted({r.return_status for r in records}))}); best point: start "
+                   f"{best + 1}, largest relative violation {records[best].violation:.3g}, "
+                   f"violated: {violated}")
+    n_w, n_g = nlp.size
+    stats = {"variables": problem.space.size, "nlp_variables": n_w, "nlp_constraints": n_g,
+             "starts": len(records), "seconds": time.perf_counter() - began,
+             "iterations": sum(r.iterations for r in records),
+             "converged_starts": sum(r.status in SUCCESS for r in records),
+             "feasible_starts": sum(r.feasible for r in records)}
+    return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
+                        verification=checks[best], baseline=baseline, starts=tuple(records),
+                        stats=stats, message=message, multipliers=lams[best])
