@@ -1,0 +1,121 @@
+"""The machine-readable coupling document, ``coupling.json`` (keys in ``docs/coupling.md``).
+
+The keys are a stable interface: add new ones, never rename or remove one without bumping
+:data:`SCHEMA`. Complex quantities are written as an amplitude and a phase [deg]; SI units.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from .order import NOT_REACHED
+
+__all__ = ["SCHEMA", "sweep_document", "dumps_document"]
+
+SCHEMA = "mountopt.coupling/1"
+
+
+def _number(value: float, digits: int):
+    # Strict JSON has no NaN or inf: a non-finite value (e.g. an infinite relative error where
+    # the exact response is zero) is written as null.
+    return float(f"{value:.{digits}g}") if math.isfinite(value) else None
+
+
+def _real(array, digits: int = 10):
+    a = np.asarray(array, dtype=float)
+    if a.ndim == 0:
+        return _number(float(a), digits)
+    if a.ndim > 1:
+        return [_real(row, digits) for row in a]
+    return [_number(float(v), digits) for v in a]
+
+
+def _complex(array) -> dict:
+    a = np.asarray(array)
+    return {"amplitude": _real(np.abs(a)), "phase_deg": _real(np.degrees(np.angle(a)), 8)}
+
+
+def _orders(values) -> list:
+    return [None if int(n) == NOT_REACHED else int(n) for n in values]
+
+
+def _body_curves(sweep) -> dict:
+    response = {
+        "exact": _complex(sweep.exact),
+        "blocked": _complex(sweep.blocked),
+    }
+    for n, q in sorted(sweep.orders.items()):
+        response[f"order_{n}"] = _complex(q)
+    response["chassis_eq31"] = _complex(sweep.chassis_first_order)
+    response["chassis_eq32"] = _complex(sweep.chassis_inertia)
+    response["chassis_acceleration"] = _complex(sweep.chassis_acceleration)
+    response["mount_forces_N"] = {"mounts": list(sweep.mount_names),
+                                  **_complex(sweep.mount_forces)}
+    response["energy_percent"] = _real(sweep.energy_percent, 8)
+    return response
+
+
+def _curves(sweep) -> dict:
+    spectrum = sweep.spectrum
+    return {
+        "frequency_hz": _real(sweep.frequencies_hz),
+        "coupling": {
+            "spectral_radius": _real(spectrum.spectral_radius),
+            "norm_frobenius": _real(spectrum.norm_frobenius),
+            "norm_2": _real(spectrum.norm_2),
+            "eigenvalue_moduli": _real(spectrum.eigenvalue_moduli),
+            "stiffness_inertia_ratio": _real(sweep.stiffness_ratio),
+        },
+        "coupling_order": {
+            "powerplant": _orders(sweep.order.powerplant),
+            "chassis": _orders(sweep.order.chassis),
+            "bound": _orders(sweep.bound_order),
+            "error_order_1": _real(sweep.order.errors[0], 8),
+            "error_order_2": _real(sweep.order.errors[min(1, sweep.order.max_order - 1)], 8),
+        },
+        "response": _body_curves(sweep),
+    }
+
+
+def sweep_document(sweep) -> dict:
+    """Build the JSON-ready dict of a :class:`~mountopt.coupling.sweep.CouplingSweep`."""
+    from .. import __version__
+
+    modes = sweep.modes
+    document = {
+        "schema": SCHEMA,
+        "mountopt_version": __version__,
+        "problem": sweep.vehicle_name,
+        "settings": sweep.settings.to_dict(),
+        "excitation": {
+            "description": sweep.excitation.description,
+            "frequency_hz": sweep.excitation.frequency_hz,
+            "sources": list(sweep.excitation.parts),
+        },
+        "dofs": list(sweep.dof_labels),
+        "mounts": list(sweep.mount_names),
+        "bands_norm_below_one_hz": [list(b) for b in sweep.bands_hz],
+        "onset_frequency_hz": sweep.onset_hz,
+        "modes": {
+            "blocked_powerplant_hz": _real(modes["blocked_powerplant"].frequencies_hz),
+            "blocked_chassis_hz": _real(modes["blocked_chassis"].frequencies_hz),
+            "coupled_hz": _real(modes["coupled"].frequencies_hz),
+            "coupled_labels": list(modes["coupled"].labels),
+            "coupled_energy_percent": _real(modes["coupled"].energy_percent, 8),
+        },
+        **_curves(sweep),
+        "at_excitation": None,
+    }
+    if sweep.at_excitation is not None:
+        document["at_excitation"] = _curves(sweep.at_excitation)
+    return document
+
+
+def dumps_document(document: dict) -> str:
+    """Serialise a coupling document as compact, strict JSON (one line per top-level key)."""
+    lines = [f"  {json.dumps(key)}: {json.dumps(value, ensure_ascii=False, allow_nan=False)}"
+             for key, value in document.items()]
+    return "{\n" + ",\n".join(lines) + "\n}\n"

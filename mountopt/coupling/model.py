@@ -1,0 +1,175 @@
+"""The two blocked bodies and their coupling, ready for frequency sweeps (paper eqs. 14–17).
+
+:class:`CouplingModel` gathers, once per vehicle, what every coupling computation needs:
+
+* the blocks of eq. (10) for stiffness, hysteretic and viscous damping, written as the complex
+  stiffness ``K̄(ω) = S + jωC`` with the frequency-independent part ``S = K + jH``;
+* the dynamic stiffness of the blocked bodies ``Z(b)(ω) = K̄(b)(ω) − ω² M(b)`` (eq. 16);
+* the mounts and suspensions in the global frame R, for transmitted forces and ground inputs;
+* one spectral factorisation (:class:`~mountopt.coupling.resolvent.Resolvent`) per system,
+  built on first use and reused by every sweep.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model.assembly import mount_global_matrix
+from ..model.bodies import Vehicle
+from ..model.kinematics import transfer_matrix
+from ..model.systems import MechanicalSystem, VehicleMatrices, vehicle_matrices
+from .resolvent import Resolvent
+
+__all__ = ["CouplingModel", "ElementData", "coupling_model"]
+
+
+@dataclass(frozen=True)
+class ElementData:
+    """A mount or suspension in the global frame R.
+
+    Parameters
+    ----------
+    name : str
+    position : (3,) array [m]
+        Elastic centre (mount) or contact point (suspension) in R.
+    K, H, C : (3, 3) arrays [N/m, N/m, N·s/m]
+        Stiffness, hysteretic (``η K``) and viscous matrices in R.
+    """
+
+    name: str
+    position: np.ndarray
+    K: np.ndarray
+    H: np.ndarray
+    C: np.ndarray
+
+    def complex_stiffness(self, omegas) -> np.ndarray:
+        """``K + jH + jωC`` [N/m] for each angular frequency: (n_f, 3, 3) complex."""
+        w = np.asarray(omegas, dtype=float)[:, None, None]
+        return self.K + 1j * self.H + 1j * w * self.C
+
+
+@dataclass(frozen=True)
+class CouplingModel:
+    """A vehicle with a chassis, prepared for the coupling analysis.
+
+    Build it with :func:`coupling_model`. All quantities are SI.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    matrices : VehicleMatrices
+        The blocks of eq. (10) (chassis present).
+    """
+
+    vehicle: Vehicle
+    matrices: VehicleMatrices
+
+    # --- systems ---------------------------------------------------------------------------
+    @cached_property
+    def powerplant(self) -> MechanicalSystem:
+        """The blocked powerplant (chassis held fixed, 6 dof)."""
+        return self.matrices.system("grounded")
+
+    @cached_property
+    def chassis(self) -> MechanicalSystem:
+        """The blocked chassis (powerplant held fixed, 6 dof)."""
+        return self.matrices.system("blocked_chassis")
+
+    @cached_property
+    def coupled(self) -> MechanicalSystem:
+        """Powerplant and chassis together (12 dof, eq. 10)."""
+        return self.matrices.system("coupled")
+
+    @cached_property
+    def M(self) -> np.ndarray:
+        """The 12×12 mass matrix of eq. (13) [kg, kg·m²]."""
+        return self.coupled.M
+
+    @cached_property
+    def coupling_static(self) -> np.ndarray:
+        """``K(ec) + jH(ec)``: frequency-independent part of ``K̄(ec)`` (6×6 complex)."""
+        m = self.matrices
+        return m.K_ec + 1j * m.H_ec
+
+    @cached_property
+    def coupling_viscous(self) -> np.ndarray:
+        """``C(ec)`` [N·s/m…]: ``K̄(ec)(ω) = K(ec) + jH(ec) + jω C(ec)``."""
+        return np.asarray(self.matrices.C_ec, dtype=float)
+
+    @property
+    def has_viscous_coupling(self) -> bool:
+        """True when the mounts carry viscous damping (``K̄(ec)`` depends on ω)."""
+        return bool(np.any(self.coupling_viscous != 0.0))
+
+    def coupling_stiffness(self, omegas) -> np.ndarray:
+        """``K̄(ec)(ω)``: (n_f, 6, 6) complex (``K̄(ce)`` is its transpose)."""
+        w = np.asarray(omegas, dtype=float)[:, None, None]
+        return self.coupling_static + 1j * w * self.coupling_viscous
+
+    # --- spectral factorisations -------------------------------------------------------------
+    @cached_property
+    def resolvents(self) -> dict:
+        """One :class:`Resolvent` per system: ``"powerplant"``, ``"chassis"``, ``"coupled"``."""
+        return {
+            "powerplant": Resolvent.of(self.powerplant),
+            "chassis": Resolvent.of(self.chassis),
+            "coupled": Resolvent.of(self.coupled),
+        }
+
+    # --- elements in R -----------------------------------------------------------------------
+    @cached_property
+    def mounts(self) -> tuple:
+        """The mounts as :class:`ElementData` in R, in the vehicle's order."""
+        out = []
+        for m in self.vehicle.mounts:
+            K = mount_global_matrix(m.rotation, m.stiffness)
+            out.append(ElementData(m.name, np.asarray(m.position), K, m.loss_factor * K,
+                                   mount_global_matrix(m.rotation, m.damping)))
+        return tuple(out)
+
+    @cached_property
+    def suspensions(self) -> tuple:
+        """The suspensions as :class:`ElementData` in R."""
+        return tuple(
+            ElementData(s.name, np.asarray(s.position), np.asarray(s.stiffness),
+                        s.loss_factor * np.asarray(s.stiffness), np.asarray(s.damping))
+            for s in self.vehicle.chassis.suspensions
+        )
+
+    def transfer(self, body: str, point) -> np.ndarray:
+        """``T = [I | A]`` of eq. (6) for a point of ``body`` (``"powerplant"``/``"chassis"``)."""
+        cg = self.vehicle.powerplant.cg if body == "powerplant" else self.vehicle.chassis.body.cg
+        return np.asarray(transfer_matrix(np.asarray(point, dtype=float) - cg))
+
+
+def coupling_model(vehicle) -> CouplingModel:
+    """Prepare a vehicle (or a loaded problem) for the coupling analysis.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or Problem or CouplingModel
+
+    Returns
+    -------
+    CouplingModel
+
+    Raises
+    ------
+    ModelError
+        If the vehicle has no chassis: the coupling matrix needs both bodies.
+    """
+    if isinstance(vehicle, CouplingModel):
+        return vehicle
+    vehicle = getattr(vehicle, "vehicle", vehicle)
+    if not isinstance(vehicle, Vehicle):
+        raise TypeError(f"expected a Vehicle or a Problem, got {type(vehicle).__name__}")
+    if not vehicle.has_chassis:
+        raise ModelError(
+            f"the coupling analysis of '{vehicle.name}' needs a [chassis] (with suspensions): "
+            "the coupling matrix D of eq. (17) couples the powerplant to a chassis"
+        )
+    return CouplingModel(vehicle, vehicle_matrices(vehicle))
