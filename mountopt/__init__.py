@@ -13,6 +13,7 @@ from .api import Analysis, analyze
 from .errors import MountoptError, ProblemFileError
 from .io.problem_file import Problem, load_problem, parse_problem
 from .model.bodies import Chassis, Conventions, Mount, RigidBody, Suspension, Vehicle
+from .solve_api import design_problem, solve
 
 __version__ = "0.1.0"
 
@@ -28,7 +29,9 @@ __all__ = [
     "Suspension",
     "Vehicle",
     "analyze",
+    "design_problem",
     "load_problem",
     "parse_problem",
+    "solve",
     "__version__",
 ]

@@ -125,7 +125,9 @@ class LayoutNLP:
         cache = self.__dict__.setdefault("_solvers", {})
         if key not in cache:
             ipopt = {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": float(tol),
-                     "hessian_approximation": "exact"}
+                     "hessian_approximation": "exact",
+                     # No relaxation of the bounds: the verifier checks the original ones.
+                     "bound_relax_factor": 0.0}
             if warm:
                 ipopt.update(warm_start_init_point="yes", warm_start_bound_push=1e-9,
                              warm_start_mult_bound_push=1e-9, mu_init=1e-6)

@@ -1,0 +1,105 @@
+"""``mountopt solve FILE``: optimise the layout of a problem file's ``[optimize]`` section.
+
+Writes ``results/<problem>/`` (or ``--out DIR``) atomically: the optimised problem file,
+``report.json``, ``summary.md`` and plots. Exit status: 0 for a verified optimum, 1 when the
+result is verified infeasible or the solver failed (the report is still written), 2 for bad
+input.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+HELP = "Optimise the mount layout ([optimize] section) with IPOPT; verify and report it."
+
+
+def add_arguments(parser) -> None:
+    """Set up the arguments of ``mountopt solve``."""
+    parser.add_argument("file", help="problem file with an [optimize] section (docs/optimize.md)")
+    parser.add_argument("--out", metavar="DIR",
+                        help="output folder (default: results/<problem name>)")
+    parser.add_argument("--starts", type=int, metavar="N", help="number of starts (overrides "
+                        "[optimize] starts; the first is the baseline or the warm start)")
+    parser.add_argument("--seed", type=int, metavar="S", help="seed of the random starts")
+    parser.add_argument("--stage", choices=("layout", "stiffness", "alternate"),
+                        help="optimisation stage (overrides [optimize] stage)")
+    parser.add_argument("--quiet", action="store_true", help="no per-start progress on stderr")
+    parser.add_argument("--warm-start", metavar="FILE",
+                        help="start from a previous solution: its optimised problem file (.toml) "
+                             "or its report.json")
+
+
+def _bad(source: str, key: str, value, allowed: str):
+    from ..errors import ProblemFileError
+
+    return ProblemFileError(source, key, value, allowed)
+
+
+def warm_start_point(path, design):
+    """The design vector [SI] of a previous solution (optimised ``.toml`` or ``report.json``)."""
+    import numpy as np
+
+    from ..io.problem_file import load_problem
+    from ..model.fields import field_value
+
+    path = Path(path)
+    names = [v.name for v in design.space.variables]
+    if path.suffix == ".json":
+        try:
+            document = json.loads(path.read_text(encoding="utf-8"))
+            rows = {row["name"]: row for row in document["variables"]}
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise _bad(str(path), "variables", None,
+                       f"a report.json written by mountopt solve ({exc})") from None
+        missing = [n for n in names if n not in rows]
+        if missing:
+            raise _bad(str(path), "variables", missing[:3],
+                       "the same design variables as the problem being solved")
+        from ..report.solve_report import _UNITS
+
+        return np.array([rows[v.name]["optimum"] * _UNITS[v.field.rsplit(".", 1)[1]][1]
+                         for v in design.space.variables])
+    vehicle = load_problem(path).vehicle
+    try:
+        return np.array([field_value(vehicle, v.field)[v.component]
+                         for v in design.space.variables])
+    except (ValueError, KeyError) as exc:
+        raise _bad(str(path), "mounts", None,
+                   f"the same mounts as the problem being solved ({exc})") from None
+
+
+def run(args) -> int:
+    """Solve, verify, write the results; return 0 (optimal), 1 (infeasible/failed)."""
+    import dataclasses
+
+    from ..design import design_problem
+    from ..errors import MountoptError
+    from ..io.problem_file import load_problem
+    from ..nlp import solve_design
+    from ..report.solve_report import write_solve_results
+
+    problem = load_problem(args.file)
+    design = design_problem(problem)
+    changes = {k: v for k, v in (("starts", args.starts), ("seed", args.seed),
+                                 ("stage", args.stage)) if v is not None}
+    if "starts" in changes and changes["starts"] < 1:
+        raise MountoptError(f"--starts must be ≥ 1, got {changes['starts']}")
+    if "seed" in changes and changes["seed"] < 0:
+        raise MountoptError(f"--seed must be ≥ 0, got {changes['seed']}")
+    if changes:
+        design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
+                                                                          **changes))
+    x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
+    result = solve_design(design, x0=x0, progress=not args.quiet)
+    out = Path(args.out) if args.out else Path("results") / design.name
+    write_solve_results(out, problem, design, result)
+    print(result.message)
+    if not result.verification.feasible:
+        print("violated at the best point found:")
+        for c in result.verification.violated:
+            print(f"  {c.name}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
+                  f"margin {c.margin:.3g})")
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png)")
+    return 0 if result.status == "optimal" else 1

@@ -1,0 +1,382 @@
+"""The outputs of ``mountopt solve``: optimised problem file, report.json, summary.md, plots.
+
+Everything is computed from the verifier's numbers (:class:`~mountopt.verify.Verification`)
+and from direct NumPy solves; nothing here trusts a solver. The folder is written atomically:
+all files go to a temporary sibling folder that replaces the destination only once complete.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..conventions import DOF_SYMBOLS
+from ..io.toml_writer import dumps_problem
+from ..model.fields import field_value
+from ..model.systems import vehicle_matrices
+from ..units import DEG, MM, N_PER_MM, rad_s_from_hz
+from .json_document import dumps_json
+
+__all__ = ["SCHEMA", "grounded_frf", "torque_purity", "coupling_errors", "solve_document",
+           "summary_markdown", "optimised_problem_text", "write_solve_results"]
+
+SCHEMA = "mountopt.solve/1"
+FRF_HZ = np.linspace(1.0, 40.0, 391)
+"""Frequencies of the grounded FRF plot and of the θ_y-purity check [Hz]."""
+COUPLING_HZ = np.linspace(20.0, 30.0, 101)
+"""The paper's band for the coupling-order finding (section 4.2, Figures 8-9) [Hz]."""
+
+_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM)}
+
+
+def _torque(vehicle, torque_N_m: float = 1.0) -> np.ndarray:
+    return np.concatenate([np.zeros(3), torque_N_m * vehicle.conventions.torque_axis])
+
+
+def grounded_frf(vehicle, frequencies_hz=FRF_HZ, torque_N_m: float = 1.0) -> np.ndarray:
+    """Grounded powerplant response to the crank torque (eqs. 16, 25), one solve per frequency
+    in one batched call: ``(n_f, 6)`` complex [m, rad]."""
+    system = vehicle_matrices(vehicle).system("grounded")
+    Z = system.dynamic_stiffness(rad_s_from_hz(np.asarray(frequencies_hz, dtype=float)))
+    force = np.broadcast_to(_torque(vehicle, torque_N_m).astype(complex), (Z.shape[0], 6))
+    return np.linalg.solve(Z, force[..., None])[..., 0]
+
+
+def torque_purity(vehicle, frf: np.ndarray) -> dict:
+    """How purely the grounded powerplant rotates about the torque axis (paper Figure 6).
+
+    Returns the dominant rotation dof of the torque axis and ``max_f max_k |q_k| / |q_dom|`` over
+    the other dofs (SI: m or rad per rad), 0 for a perfectly decoupled TRA.
+    """
+    dof = 3 + int(np.argmax(np.abs(vehicle.conventions.torque_axis)))
+    others = [k for k in range(6) if k != dof]
+    ratio = np.abs(frf[:, others]) / np.abs(frf[:, [dof]])
+    return {"dof": DOF_SYMBOLS[dof], "max_other_to_dominant": float(ratio.max()),
+            "frequencies_hz": [float(FRF_HZ[0]), float(FRF_HZ[-1])]}
+
+
+def coupling_errors(vehicle, frequencies_hz=COUPLING_HZ, torque_N_m: float = 1.0) -> dict:
+    """Relative error of the order-N responses (eq. 24) against the exact one (eq. 14).
+
+    Batched over frequency. ``powerplant_order_2`` and ``chassis_order_1`` are
+    ``‖q_N − q‖ / ‖q‖`` of each body, per frequency (the paper's 1 % finding, section 4.2).
+    """
+    matrices = vehicle_matrices(vehicle)
+    Z = matrices.system("coupled").dynamic_stiffness(
+        rad_s_from_hz(np.asarray(frequencies_hz, dtype=float)))
+    force = np.zeros(12, dtype=complex)
+    force[:6] = _torque(vehicle, torque_N_m)
+    exact = np.linalg.solve(Z, np.broadcast_to(force, (Z.shape[0], 12))[..., None])[..., 0]
+    Z_e, Z_c, K_ec = Z[:, :6, :6], Z[:, 6:, 6:], -Z[:, :6, 6:]
+    q0_e = np.linalg.solve(Z_e, np.broadcast_to(force[:6], (Z.shape[0], 6))[..., None])
+    q1_c = np.linalg.solve(Z_c, np.swapaxes(K_ec, 1, 2) @ q0_e)        # D q0 (chassis part)
+    q2_e = np.linalg.solve(Z_e, K_ec @ q1_c)                          # D² q0 (powerplant part)
+    pp_2 = (q0_e + q2_e)[..., 0]
+    ch_1 = q1_c[..., 0]
+
+    def error(approx, reference):
+        return np.linalg.norm(approx - reference, axis=1) / np.linalg.norm(reference, axis=1)
+
+    pp = error(pp_2, exact[:, :6])
+    ch = error(ch_1, exact[:, 6:])
+    return {"frequencies_hz": [float(f) for f in frequencies_hz],
+            "powerplant_order_2": pp.tolist(), "chassis_order_1": ch.tolist(),
+            "max_powerplant_order_2": float(pp.max()), "max_chassis_order_1": float(ch.max()),
+            "within_1_percent": bool(pp.max() <= 0.01 and ch.max() <= 0.01)}
+
+
+# --- the document ---------------------------------------------------------------------------
+def _variables(design, x) -> list:
+    rows = []
+    for v, base, value in zip(design.space.variables, design.space.baseline, x):
+        unit, scale = _UNITS[v.field.rsplit(".", 1)[1]]
+        rows.append({"name": v.name, "unit": unit, "lower": v.lower / scale,
+                     "upper": v.upper / scale, "baseline": base / scale, "optimum": value / scale})
+    return rows
+
+
+def _modal(verification) -> dict:
+    out = {}
+    for name, modal in verification.analysis.systems.items():
+        out[name] = {"frequencies_hz": modal.frequencies_hz.tolist(), "labels": list(modal.labels),
+                     "dominant_energy_percent": modal.dominant_energy_percent.tolist()}
+    return out
+
+
+def _design_summary(verification) -> dict:
+    tra = verification.analysis.tra
+    vehicle = verification.analysis.vehicle
+    frf = grounded_frf(vehicle)
+    out = dict(verification.to_dict())
+    out["x"] = verification.x.tolist()
+    out["modes"] = _modal(verification)
+    out["tra"] = {"residual": tra.residual, "rayleigh_frequency_hz": tra.rayleigh_frequency_hz,
+                  "mode_index": tra.mode_index, "mode_frequency_hz": tra.mode_frequency_hz,
+                  "energy_fraction_percent": 100.0 * tra.energy_fraction,
+                  "axis": tra.axis.tolist()}
+    out["grounded_torque_response"] = torque_purity(vehicle, frf)
+    if vehicle.has_chassis:
+        out["coupling_orders_20_30_hz"] = coupling_errors(vehicle)
+    return out
+
+
+def solve_document(problem, design, result) -> dict:
+    """The JSON document of a solve (schema :data:`SCHEMA`, see ``docs/optimize.md``)."""
+    from .. import __version__
+
+    s = design.settings
+    return {
+        "schema": SCHEMA,
+        "mountopt_version": __version__,
+        "problem": design.name,
+        "source": problem.source,
+        "stage": result.stage,
+        "status": result.status,
+        "feasible": bool(result.verification.feasible),
+        "message": result.message,
+        "settings": {"stage": s.stage, "starts": s.starts, "seed": s.seed,
+                     "max_iter": s.max_iter, "tolerance": s.tolerance, "normalize": s.normalize,
+                     "feasibility_tolerance": s.feasibility_tolerance},
+        "variables": _variables(design, result.x),
+        "baseline": _design_summary(result.baseline),
+        "optimum": _design_summary(result.verification),
+        "starts": [r.to_dict() for r in result.starts],
+        "stats": result.stats,
+    }
+
+
+# --- summary.md -----------------------------------------------------------------------------
+def _fmt(value, digits=6) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, float) and (math.isnan(value) or math.isinf(value)):
+        return "n/a" if math.isnan(value) else ("∞" if value > 0 else "−∞")
+    return f"{value:.{digits}g}"
+
+
+def summary_markdown(problem, design, result, document: dict) -> str:
+    """The human summary: baseline vs optimum, constraint tables, modes, TRA, idle, plots."""
+    base, best = result.baseline, result.verification
+    lines = [f"# {design.name}: layout optimisation", "",
+             f"Source: `{problem.source}`; stage `{result.stage}`.", "",
+             f"**Status: {result.status}** — {result.message}", "",
+             "Every value below is the NumPy verifier's (eigh and direct solves), not the "
+             "solver's.", "", "## Objective", "",
+             "| term | baseline | optimum |", "|---|---:|---:|"]
+    for key in best.terms:
+        lines.append(f"| {key} | {_fmt(base.terms[key])} | {_fmt(best.terms[key])} |")
+    lines.append(f"| **weighted objective** | {_fmt(base.objective)} | {_fmt(best.objective)} |")
+    lines += ["", "## Design variables", "", "| variable | unit | lower | upper | baseline | optimum |",
+              "|---|---|---:|---:|---:|---:|"]
+    for row in document["variables"]:
+        lines.append(f"| {row['name']} | {row['unit']} | {_fmt(row['lower'])} | "
+                     f"{_fmt(row['upper'])} | {_fmt(row['baseline'])} | {_fmt(row['optimum'])} |")
+    lines += ["", "## Constraints at the optimum", "",
+              f"Satisfied when margin ≥ −{design.settings.feasibility_tolerance:g} × the largest "
+              "finite bound (docs/optimize.md).", "", best.table(), "",
+              "## Constraints at the baseline", "", base.table(), "", "## Modes", ""]
+    for name, modal in best.analysis.systems.items():
+        before = base.analysis.systems[name]
+        lines += [f"### {name}", "", "| mode | baseline [Hz] | label | energy [%] | optimum [Hz] "
+                  "| label | energy [%] |", "|---:|---:|---|---:|---:|---|---:|"]
+        for i in range(len(modal.frequencies_hz)):
+            lines.append(
+                f"| {i + 1} | {before.frequencies_hz[i]:.3f} | {before.labels[i]} | "
+                f"{before.dominant_energy_percent[i]:.1f} | {modal.frequencies_hz[i]:.3f} | "
+                f"{modal.labels[i]} | {modal.dominant_energy_percent[i]:.1f} |")
+        lines.append("")
+    tb, tr = document["baseline"], document["optimum"]
+    lines += ["## Torque roll axis", "", "| | baseline | optimum |", "|---|---:|---:|",
+              f"| residual of eq. (27) | {_fmt(tb['tra']['residual'])} | "
+              f"{_fmt(tr['tra']['residual'])} |",
+              f"| TRA frequency [Hz] | {_fmt(tb['tra']['rayleigh_frequency_hz'])} | "
+              f"{_fmt(tr['tra']['rayleigh_frequency_hz'])} |",
+              f"| energy of the TRA mode along the TRA [%] | "
+              f"{_fmt(tb['tra']['energy_fraction_percent'])} | "
+              f"{_fmt(tr['tra']['energy_fraction_percent'])} |",
+              f"| grounded response to crank torque, max other dof / "
+              f"{tr['grounded_torque_response']['dof']} (1–40 Hz) | "
+              f"{_fmt(tb['grounded_torque_response']['max_other_to_dominant'])} | "
+              f"{_fmt(tr['grounded_torque_response']['max_other_to_dominant'])} |", ""]
+    if best.idle:
+        bi, oi = base.idle, best.idle
+        lines += [f"## Idle ({_fmt(oi['frequency_hz'])} Hz, {_fmt(oi['torque_N_m'])} N·m)", "",
+                  "| | baseline | optimum |", "|---|---:|---:|"]
+        for key in ("chassis_response_m_s2", "transmitted_force_N", "coupling_order_powerplant",
+                    "coupling_order_chassis"):
+            lines.append(f"| {key} | {_fmt(bi.get(key))} | {_fmt(oi.get(key))} |")
+        lines.append("")
+    if "coupling_orders_20_30_hz" in tr:
+        c = tr["coupling_orders_20_30_hz"]
+        lines += ["## Coupling order, 20–30 Hz (paper section 4.2)", "",
+                  f"Optimum: powerplant N = 2 within {100 * c['max_powerplant_order_2']:.3g} %, "
+                  f"chassis N = 1 within {100 * c['max_chassis_order_1']:.3g} % of the exact "
+                  f"response (paper: both within 1 %): "
+                  f"{'reproduced' if c['within_1_percent'] else 'NOT reproduced'}.", ""]
+    lines += ["## Plots", "", "![frequencies](frequencies.png)", "",
+              "![grounded response to the crank torque](frf.png)", ""]
+    lines += ["## Starts", "", "| start | origin | IPOPT status | iterations | time [s] | "
+              "verified objective | feasible |", "|---:|---|---|---:|---:|---:|:---:|"]
+    for r in result.starts:
+        lines.append(f"| {r.index} | {r.origin} | {r.return_status} | {r.iterations} | "
+                     f"{r.seconds:.3f} | {_fmt(r.objective)} | {'yes' if r.feasible else 'no'} |")
+    if "stiffness_stage" in result.stats:
+        st = result.stats["stiffness_stage"]
+        lines += ["", f"Stiffness SDP: {st['status']} ({st['solver_status']}), verified objective "
+                      f"{_fmt(st['verified_objective'])}, feasible "
+                      f"{'yes' if st['verified_feasible'] else 'no'}; {st['message']}"]
+    return "\n".join(lines) + "\n"
+
+
+# --- plots ----------------------------------------------------------------------------------
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    _figure().close(fig)
+    return buffer.getvalue()
+
+
+def frequencies_png(design, result) -> bytes:
+    """Natural frequencies of each system, baseline vs optimum, over the frequency bands."""
+    from ..design.spec import FrequencyBand
+
+    plt = _figure()
+    systems = list(result.verification.analysis.systems)
+    fig, axes = plt.subplots(1, len(systems), figsize=(4.2 * len(systems), 3.6), squeeze=False)
+    for ax, name in zip(axes[0], systems):
+        highest = max(v.analysis.systems[name].frequencies_hz.max()
+                      for v in (result.baseline, result.verification))
+        for c in design.constraints:
+            if isinstance(c, FrequencyBand) and c.system == name and c.mode is None:
+                top = c.max_hz if np.isfinite(c.max_hz) else 1.2 * highest
+                ax.axhspan(c.min_hz, top, color="tab:green", alpha=0.12, label="band (all modes)")
+        for label, verification, marker in (("baseline", result.baseline, "o"),
+                                            ("optimum", result.verification, "s")):
+            f = verification.analysis.systems[name].frequencies_hz
+            ax.plot(np.arange(1, f.size + 1), f, marker, label=label)
+        ax.set_title(name)
+        ax.set_xlabel("mode")
+        ax.set_ylabel("frequency [Hz]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return _png(fig)
+
+
+def frf_png(result) -> bytes:
+    """Grounded powerplant response to a 1 N·m crank torque, baseline and optimum (Figure 6)."""
+    plt = _figure()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    for ax, (title, verification) in zip(axes, (("baseline", result.baseline),
+                                                ("optimum", result.verification))):
+        frf = grounded_frf(verification.analysis.vehicle)
+        for k in range(6):
+            ax.semilogy(FRF_HZ, np.maximum(np.abs(frf[:, k]), 1e-16), label=DOF_SYMBOLS[k])
+        ax.set_title(title)
+        ax.set_xlabel("frequency [Hz]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("|q| [m or rad]")
+    axes[1].legend(fontsize=8)
+    fig.suptitle("Grounded powerplant at G under a 1 N·m crank torque (eqs. 16, 25)")
+    return _png(fig)
+
+
+# --- problem file ---------------------------------------------------------------------------
+def _explicit_bounds(problem, sections: dict) -> dict:
+    """``delta`` bounds become explicit lower/upper, so the optimised file keeps the same
+    design space (a delta is relative to the file's own, now optimised, values)."""
+    sections = copy.deepcopy(sections)
+    file_keys = {"position_mm": ("position", MM), "euler_deg": ("euler", DEG),
+                 "stiffness_N_per_mm": ("stiffness", N_PER_MM)}
+    for entry in sections.get("optimize", {}).get("variables", []):
+        for key, (attr, unit) in file_keys.items():
+            bounds = entry.get(key)
+            if isinstance(bounds, dict) and "delta" in bounds:
+                base = field_value(problem.vehicle, f"mounts[{entry['mount']}].{attr}") / unit
+                delta = np.asarray(bounds["delta"], dtype=float)
+                entry[key] = {"lower": [float(f"{v:.12g}") for v in base - delta],
+                              "upper": [float(f"{v:.12g}") for v in base + delta]}
+    return sections
+
+
+def optimised_problem_text(problem, design, result) -> str:
+    """The optimised problem file (TOML), re-analysable by ``mountopt analyze``."""
+    import dataclasses
+
+    from .. import __version__
+
+    provenance = {"tool": f"mountopt {__version__} solve", "source_file": str(problem.source),
+                  "stage": result.stage, "status": result.status,
+                  "verified_feasible": bool(result.verification.feasible),
+                  "verified_objective": float(result.verification.objective),
+                  "baseline_objective": float(result.baseline.objective),
+                  "starts": int(design.settings.starts), "seed": int(design.settings.seed)}
+    metadata = dict(result.vehicle.metadata)
+    metadata["provenance"] = provenance
+    vehicle = dataclasses.replace(result.vehicle, metadata=metadata)
+    header = (f"Optimised by mountopt solve from {problem.source} ({result.status}).\n"
+              "Every value re-checked by the NumPy verifier; see report.json and summary.md.")
+    return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
+
+
+def write_solve_results(out_dir, problem, design, result) -> Path:
+    """Write the folder atomically: build it beside ``out_dir``, then swap it in.
+
+    Returns
+    -------
+    Path
+        ``out_dir``.
+    """
+    out_dir = Path(out_dir)
+    document = solve_document(problem, design, result)
+    files = {
+        f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
+        "report.json": dumps_json(document).encode("utf-8"),
+        "summary.md": summary_markdown(problem, design, result, document).encode("utf-8"),
+        "frequencies.png": frequencies_png(design, result),
+        "frf.png": frf_png(result),
+    }
+    parent = out_dir.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        staging.chmod(0o777 & ~umask)  # mkdtemp makes it 0700; the results are for everyone
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(out_dir)) from exc
+    old = None
+    try:
+        for name, data in files.items():
+            with open(staging / name, "wb") as stream:
+                stream.write(data)
+                stream.flush()
+                os.fsync(stream.fileno())
+        if out_dir.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=parent))
+            os.replace(out_dir, old / "previous")
+        os.replace(staging, out_dir)
+    except OSError as exc:
+        if old is not None and not out_dir.exists():
+            os.replace(old / "previous", out_dir)
+        shutil.rmtree(staging, ignore_errors=True)
+        raise OSError(exc.errno, exc.strerror, str(out_dir)) from exc
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    return out_dir
