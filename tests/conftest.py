@@ -52,6 +52,23 @@ def paper_problem_path():
     return path
 
 
+@pytest.fixture(scope="session")
+def paper_tables_data(paper_problem_path):
+    """``paper_tables_data("6cyl")`` → the paper file as a dict, Tables 1–2 only.
+
+    Only ``meta``, ``conventions``, ``powerplant`` and ``mounts`` are kept (no chassis, no
+    extension sections), so tests of the powerplant alone do not depend on what later stages
+    add to the shipped files. A fresh copy on every call.
+    """
+    import tomllib
+
+    def data(vehicle: str) -> dict:
+        full = tomllib.loads(paper_problem_path(vehicle).read_text(encoding="utf-8"))
+        return {k: full[k] for k in ("meta", "conventions", "powerplant", "mounts") if k in full}
+
+    return data
+
+
 @pytest.fixture
 def write_problem(tmp_path):
     """``write_problem(data, name="problem.toml")`` writes a dict as TOML; returns the path."""

@@ -52,7 +52,8 @@ def _symbolic_assembly(vehicle):
         a = symbol(f"a{i}", m.euler_angles)
         k = symbol(f"k{i}", m.stiffness)
         positions.append(p)
-        globals_.append(mount_global_matrix(euler_rotation(m.euler_sequence, [a[0], a[1], a[2]]), k))
+        rotation = euler_rotation(m.euler_sequence, [a[0], a[1], a[2]])
+        globals_.append(mount_global_matrix(rotation, k))
     chassis = vehicle.chassis
     K_e, K_ec, K_c = mount_blocks(vehicle.powerplant.cg, chassis.body.cg, positions, globals_)
     s_pos, s_k = [], []
@@ -95,7 +96,7 @@ def test_symbolic_assembly_equals_numpy(data, random_layout):
 def test_symbolic_powerplant_cg_also_works():
     """G(e) may be a symbol too (the optimiser can move the powerplant)."""
     g = ca.SX.sym("g", 3)
-    positions = [np.array([0.3, 0.4, 0.2]), np.array([-0.3, 0.35, 0.25]), np.array([0.0, -0.4, -0.1])]
+    positions = [np.array(p) for p in ([0.3, 0.4, 0.2], [-0.3, 0.35, 0.25], [0.0, -0.4, -0.1])]
     globals_ = [mount_global_matrix(euler_rotation("ZYZ", np.radians([10.0 * i, -80.0, 30.0])),
                                     np.array([3e5, 1e5, 5e4])) for i in range(3)]
     K_e, _, _ = mount_blocks(g, None, positions, globals_)

@@ -43,8 +43,9 @@ stiffness_N_per_mm = [30.0, 30.0, 25.0]
 
 
 @pytest.fixture
-def six(paper_problem_path):
-    return paper_problem_path("6cyl")
+def six(paper_tables_data, write_problem):
+    """The paper's 6-cylinder powerplant on its mounts only (Tables 1–2, no chassis)."""
+    return write_problem(paper_tables_data("6cyl"), "paper-6cyl.toml")
 
 
 @pytest.fixture
@@ -55,13 +56,11 @@ def with_chassis(six, tmp_path):
 
 
 @pytest.fixture
-def bad_file(six, tmp_path):
+def bad_file(paper_tables_data, write_problem):
     """The 6-cylinder file with a negative powerplant mass."""
-    path = tmp_path / "bad.toml"
-    text = six.read_text(encoding="utf-8")
-    assert "mass_kg = 342\n" in text
-    path.write_text(text.replace("mass_kg = 342\n", "mass_kg = -1.0\n"), encoding="utf-8")
-    return path
+    data = paper_tables_data("6cyl")
+    data["powerplant"]["mass_kg"] = -1.0
+    return write_problem(data, "bad.toml")
 
 
 def _run(capsys, *argv):
@@ -83,7 +82,8 @@ def test_report_has_frequencies_labels_energy_and_tra(capsys, six):
     status, out, err = _run(capsys, "analyze", str(six))
     assert status == 0 and err == ""
     assert out.startswith("mountopt analysis of 'paper-6cyl'\n")
-    assert "conventions: Euler ZYZ, products of inertia 'integral', torque axis [0.0, 1.0, 0.0]" in out
+    assert ("conventions: Euler ZYZ, products of inertia 'integral', "
+            "torque axis [0.0, 1.0, 0.0]") in out
     assert "Grounded powerplant (chassis held fixed, 6 dof)" in out
     assert "Blocked chassis" not in out and "Coupled" not in out  # no chassis in this file
     # One row per mode: number, frequency [Hz], dominant energy [%], label (Table 3, 6-cyl).
@@ -234,7 +234,8 @@ def test_existing_output_is_untouched_when_the_problem_is_bad(capsys, bad_file, 
 
 
 def test_existing_output_is_untouched_when_the_write_fails(capsys, six, tmp_path, monkeypatch):
-    target = tmp_path / "result.json"
+    (tmp_path / "out").mkdir()
+    target = tmp_path / "out" / "result.json"
     target.write_text("previous result\n", encoding="utf-8")
 
     def failing_replace(src, dst):
@@ -245,4 +246,4 @@ def test_existing_output_is_untouched_when_the_write_fails(capsys, six, tmp_path
     assert status == 2
     assert _one_error_line(err) == f"mountopt analyze: error: {target}: No space left on device"
     assert target.read_text(encoding="utf-8") == "previous result\n"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]  # no temporary left
+    assert [p.name for p in target.parent.iterdir()] == ["result.json"]  # no temporary left

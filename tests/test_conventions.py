@@ -4,7 +4,6 @@ of inertia, mode names and the torque axis, each checked against an independent 
 from __future__ import annotations
 
 import copy
-import tomllib
 
 import numpy as np
 import pytest
@@ -32,8 +31,8 @@ CHASSIS = {
 
 
 @pytest.fixture(scope="module")
-def six(paper_problem_path) -> dict:
-    return tomllib.loads(paper_problem_path("6cyl").read_text(encoding="utf-8"))
+def six(paper_tables_data) -> dict:
+    return paper_tables_data("6cyl")
 
 
 def _load(write_problem, data, name="problem.toml"):
@@ -78,8 +77,8 @@ def test_rows_of_pi_are_the_local_axes(paper_problem_path):
     rod = load_problem(paper_problem_path("4cyl")).vehicle.mount("3 (torque rod)")
     # Rz(90°) Ry(10°) Rz(−90°) is a 10° turn about X: u stays on X, v and w tilt in YZ.
     np.testing.assert_allclose(rod.rotation[0], [1.0, 0.0, 0.0], atol=1e-15)
-    np.testing.assert_allclose(rod.rotation[1], [0.0, np.cos(np.radians(10)), np.sin(np.radians(10))],
-                               atol=1e-15)
+    ten = np.radians(10.0)
+    np.testing.assert_allclose(rod.rotation[1], [0.0, np.cos(ten), np.sin(ten)], atol=1e-15)
 
 
 def test_zyx_cardan_and_direction_cosines_give_the_zyz_matrices(six, write_problem):

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 
 import numpy as np
 import pytest
@@ -18,9 +17,9 @@ from mountopt.io.problem_file import load_problem, parse_problem
 
 
 @pytest.fixture(scope="module")
-def base(paper_problem_path) -> dict:
-    """The 6-cylinder problem file as a dict, with a chassis on two suspensions added."""
-    data = tomllib.loads(paper_problem_path("6cyl").read_text(encoding="utf-8"))
+def base(paper_tables_data) -> dict:
+    """The 6-cylinder Tables 1–2 as a dict, with a chassis on two suspensions added."""
+    data = paper_tables_data("6cyl")
     data["chassis"] = {
         "mass_kg": 1200.0,
         "cg_mm": [500.0, 0.0, -100.0],
@@ -70,8 +69,12 @@ def test_reads_the_paper_file_in_si(paper_problem_path):
     np.testing.assert_allclose(m1.stiffness, [2e5, 7e4, 7e4], rtol=1e-15)
     np.testing.assert_allclose(m1.euler_angles, np.radians([0.0, -90.0, -67.0]), rtol=1e-15)
     assert m1.euler_sequence == "ZYZ" and m1.loss_factor == 0.0
-    assert not vehicle.has_chassis and problem.sections == {}
     assert vehicle.metadata["source"].startswith("Courteille")
+
+
+def test_a_file_without_chassis_has_no_chassis(paper_tables_data, write_problem):
+    problem = load_problem(write_problem(paper_tables_data("6cyl")))
+    assert not problem.vehicle.has_chassis and problem.sections == {}
 
 
 def test_reads_chassis_damping_and_extension_sections(base, write_problem):
@@ -292,7 +295,8 @@ def test_validation_error_message(case, base, write_problem):
 def test_toml_syntax_error_names_file_line_and_column(write_problem, tmp_path):
     path = tmp_path / "broken.toml"
     path.write_text("[powerplant]\nmass_kg = = 342\n", encoding="utf-8")
-    _error(path, "<file>", "'invalid TOML'", "a valid TOML file (Invalid value (at line 2, column 11))")
+    _error(path, "<file>", "'invalid TOML'",
+           "a valid TOML file (Invalid value (at line 2, column 11))")
 
 
 def test_binary_file_is_a_toml_error(tmp_path):

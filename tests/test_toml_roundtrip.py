@@ -30,7 +30,7 @@ provenance = { identified_by = "hand", iteration = 3 }
 euler_sequence = "ZYX"
 product_of_inertia = "tensor"
 torque_axis = [1.0, 0.0, 0.0]
-mode_names = { x = "fore-aft", y = "lateral", z = "vertical", rx = "roll", ry = "pitch", rz = "yaw" }
+mode_names = { x = "fore-aft", y = "side", z = "vertical", rx = "roll", ry = "pitch", rz = "yaw" }
 
 [powerplant]
 mass_kg = 180.5
