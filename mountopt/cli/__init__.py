@@ -19,6 +19,7 @@ __all__ = ["main", "COMMANDS"]
 
 COMMANDS = {
     "analyze": ("mountopt.cli.analyze", "modal, energy and TRA analysis of a problem file"),
+    "identify": ("mountopt.cli.identify", "model updating: identify parameters from target frequencies"),
     "solve": ("mountopt.cli.solve", "optimise the mount layout ([optimize]) with IPOPT, verified"),
 }
 """Subcommand name → (module, one-line help)."""

@@ -59,9 +59,7 @@ def run(args) -> int:
     if not result.success:
         raise IdentificationFailed(result)
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
-    command = "mountopt identify " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
-        if len(sys.argv) > 2 and sys.argv[1] == "identify" else _command(args)
-    write_text_atomic(out, identified_problem_text(result, command))
+    write_text_atomic(out, identified_problem_text(result, _command(args)))
     print(f"wrote {out}")
     return 0
 

@@ -169,12 +169,22 @@ class ResidualModel:
         self.frequencies = ca.Function("identify_frequencies", [s], [ca.vertcat(*freqs)])
         self._r, self._J = r, J
 
-    def solver(self) -> ca.Function:
-        """The IPOPT solver of ``min ½‖r(s)‖²``, ``0 ≤ s ≤ 1``."""
+    def solver(self, resume: bool = False) -> ca.Function:
+        """The IPOPT solver of ``min ½‖r(s)‖²``, ``0 ≤ s ≤ 1``.
+
+        Parameters
+        ----------
+        resume : bool
+            A solver to resume from an end point: it does not push the start away from the
+            bounds (IPOPT's default ``bound_push`` would move a fit that rests on a bound into
+            another basin) and starts with a small barrier parameter.
+        """
         st = self.settings
         s, r, J, g = self.symbol, self._r, self._J, self.constraints
         ipopt = {"print_level": 0, "sb": "yes", "max_iter": st.max_iter, "tol": st.tol,
                  "acceptable_tol": max(1e3 * st.tol, 1e-8)}
+        if resume:
+            ipopt.update({"bound_push": 1e-10, "bound_frac": 1e-10, "mu_init": 1e-8})
         opts = {"print_time": False, "ipopt": ipopt}
         if st.hessian == "gauss-newton":
             # Gauss–Newton: the constraints are linear in s, so they add nothing to the Hessian.
@@ -211,8 +221,14 @@ def build_model(vehicle: Vehicle, settings: IdentifySettings) -> ResidualModel:
     return ResidualModel(vehicle, settings)
 
 
-def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray) -> StartResult:
+def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray,
+                resume: ca.Function | None = None, restarts: int = 2) -> StartResult:
     """Run IPOPT from one scaled start point and map its status.
+
+    A start that ends without converging (stalled, iteration limit, failed step) is resumed
+    from its end point with ``resume`` (:meth:`ResidualModel.solver` with ``resume=True``), at
+    most ``restarts`` times: IPOPT's barrier starts afresh, which often gets a stalled
+    least-squares fit going. The status reported is the last run's; ``iterations`` counts all.
 
     Parameters
     ----------
@@ -220,19 +236,33 @@ def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray) -> St
         From :meth:`ResidualModel.solver`.
     index : int
     scaled_start : (n,) array [-]
+    resume : casadi.Function, optional
+        Solver for the resumed runs (none without it).
+    restarts : int
     """
     n = scaled_start.size
     ng = solver.size1_in("lbg")
-    solution = solver(x0=scaled_start, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
-                      ubg=np.full(ng, np.inf))
-    stats = solver.stats()
-    return_status = str(stats.get("return_status", "unknown"))
+    point, iterations = np.asarray(scaled_start, dtype=float), 0
+    best = None
+    for run in range(1 + (restarts if resume is not None else 0)):
+        solution = (solver if run == 0 else resume)(x0=point, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
+                          ubg=np.full(ng, np.inf))
+        stats = solver.stats()
+        return_status = str(stats.get("return_status", "unknown"))
+        iterations += int(stats.get("iter_count", 0))
+        point = np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0)
+        result = (float(solution["f"]), point, return_status)
+        # Keep the run with the lowest objective (a resumed run could wander off).
+        if best is None or result[0] <= best[0] or map_status(return_status) == "converged":
+            best = result
+        if map_status(return_status) == "converged":
+            break
     return StartResult(
         index=index,
         scaled_start=np.asarray(scaled_start, dtype=float).copy(),
-        scaled=np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0),
-        return_status=return_status,
-        status=map_status(return_status),
-        iterations=int(stats.get("iter_count", -1)),
-        objective=float(solution["f"]),
+        scaled=best[1],
+        return_status=best[2],
+        status=map_status(best[2]),
+        iterations=iterations,
+        objective=best[0],
     )

@@ -64,6 +64,7 @@ def _parameter_rows(result: IdentificationResult) -> list[dict]:
             "start": _f(p.start / p.scale),
             "scaled": _f(scaled),
             "std_for_1_percent": _f(q.std),
+            "std_visible_for_1_percent": _f(q.std_visible),
             "std_fraction_of_range": _f(q.std_fraction_of_range),
             "weak_share": _f(q.weak_share, 6),
             "at_bound": q.at_bound,
@@ -106,6 +107,7 @@ def identify_document(result: IdentificationResult) -> dict:
             "singular_values": [_f(v) for v in ident.singular_values],
             "condition": _f(ident.condition),
             "rank": ident.rank,
+            "free_parameters": list(ident.free),
             "parameters_count": len(st.parameters),
             "targets_count": st.n_targets,
         },
@@ -153,19 +155,20 @@ def format_identification(result: IdentificationResult) -> str:
                      f"{flag}")
     ident = result.identifiability
     lines += ["", "Parameters and identifiability (std: 1-sigma for 1 % errors on every "
-                  "frequency; see docs/identify.md)",
+                  "frequency, over the directions the data sees; weak: share in the directions "
+                  "it does not see; docs/identify.md)",
               f"  {'parameter':<34}{'value':>11} {'unit':<6}{'bounds':>21}{'std':>11}"
-              f"{'std/range':>10}  verdict"]
+              f"{'std/range':>10}{'weak':>7}  verdict"]
     for row in _parameter_rows(result):
         bounds = f"[{row['lower']:.6g}, {row['upper']:.6g}]"
-        std = f"{row['std_for_1_percent']:.3g}"
+        std = f"{row['std_visible_for_1_percent']:.3g}"
         frac = f"{row['std_fraction_of_range']:.3g}"
         lines.append(f"  {row['name']:<34}{row['value']:11.5g} {row['unit']:<6}{bounds:>21}"
-                     f"{std:>11}{frac:>10}  {row['verdict']}"
-                     + ("  (at bound)" if row["at_bound"] else ""))
+                     f"{std:>11}{frac:>10}{row['weak_share']:7.2f}  {row['verdict']}")
     sv = ", ".join(f"{v:.3g}" for v in ident.singular_values)
     lines += ["", f"  singular values of the weighted Jacobian (scaled parameters): {sv}",
-              f"  rank {ident.rank} of {len(st.parameters)} (σ ≥ 1e-3 σ_max), condition "
+              f"  rank {ident.rank} of {len(ident.free)} free parameters (σ ≥ 1e-3 σ_max; "
+              f"{len(st.parameters) - len(ident.free)} rest on a bound), condition "
               f"{ident.condition:.3g}"]
     return "\n".join(lines) + "\n"
 

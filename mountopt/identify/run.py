@@ -219,7 +219,7 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
         raise problem.reader().error("identify.starts", settings.starts, "expected at least 1")
     vehicle = problem.vehicle
     model = build_model(vehicle, settings)
-    solver = model.solver()
+    solver, resume = model.solver(), model.solver(resume=True)
     params = settings.parameters
     first = np.array([p.to_scaled(p.start) for p in params])
     rng = np.random.default_rng(settings.seed)
@@ -227,7 +227,7 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
     checks, found = [], {}
     for index, point in enumerate(points):
         try:
-            start = solve_start(solver, index, point)
+            start = solve_start(solver, index, point, resume)
         except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
             from .nlp import StartResult
 
