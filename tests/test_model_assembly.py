@@ -278,3 +278,17 @@ def test_duplicate_mount_names_are_rejected():
     m = _fixed_vehicle().mount("a")
     with pytest.raises(ModelError, match=r"mount names must be unique, got \['a', 'a'\]"):
         Vehicle("v", RigidBody(1.0, [0, 0, 0], np.eye(3)), (m, m))
+
+
+def test_replace_mount_keeps_rotation_and_euler_angles_consistent():
+    vehicle = _fixed_vehicle()
+    turned = vehicle.replace_mount("a", euler_angles=np.radians([0.0, -90.0, 0.0]))
+    np.testing.assert_array_equal(turned.mount("a").rotation,
+                                  euler_rotation("ZYZ", np.radians([0.0, -90.0, 0.0])))
+    as_cardan = vehicle.replace_mount("b", euler_sequence="ZYZ")  # same numbers, other sequence
+    np.testing.assert_array_equal(as_cardan.mount("b").rotation,
+                                  euler_rotation("ZYZ", vehicle.mount("b").euler_angles))
+    given = vehicle.replace_mount("c", rotation=np.eye(3))
+    assert given.mount("c").euler_angles is None and given.mount("c").euler_sequence is None
+    with pytest.raises(ModelError, match="has direction cosines, no Euler angles"):
+        given.replace_mount("c", euler_sequence="ZYX")

@@ -332,8 +332,22 @@ class Vehicle:
         return dataclasses.replace(self, mounts=tuple(mounts))
 
     def replace_mount(self, name: str, **changes) -> "Vehicle":
-        """A copy where mount ``name`` has the given fields replaced."""
-        self.mount(name)
-        return self.with_mounts(
-            dataclasses.replace(m, **changes) if m.name == name else m for m in self.mounts
-        )
+        """A copy where mount ``name`` has the given fields replaced.
+
+        Π follows the Euler angles: changing ``euler_angles`` or ``euler_sequence`` rebuilds
+        ``rotation``, and a new ``rotation`` alone drops the Euler angles it no longer matches.
+        """
+        mount = self.mount(name)
+        if "rotation" not in changes and {"euler_angles", "euler_sequence"} & changes.keys():
+            angles = changes.get("euler_angles", mount.euler_angles)
+            if angles is None:
+                raise ModelError(f"mount {name!r} has direction cosines, no Euler angles; "
+                                 "give euler_angles too.")
+            sequence = (changes.get("euler_sequence", mount.euler_sequence)
+                        or DEFAULT_EULER_SEQUENCE)
+            changes = {**changes, "euler_sequence": sequence,
+                       "rotation": euler_rotation(sequence, np.asarray(angles, dtype=float))}
+        elif "rotation" in changes and "euler_angles" not in changes:
+            changes = {"euler_angles": None, "euler_sequence": None, **changes}
+        replaced = dataclasses.replace(mount, **changes)
+        return self.with_mounts(replaced if m.name == name else m for m in self.mounts)
