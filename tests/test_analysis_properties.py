@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mountopt.api import analyze
@@ -72,6 +72,7 @@ def _assert_symmetric(A, what):
     np.testing.assert_allclose(A, A.T, rtol=0.0, atol=1e-13 * max(scale, 1e-300), err_msg=what)
 
 
+@settings(max_examples=60)  # the core properties: more examples, still < 2 s
 @given(data=st.data())
 def test_matrices_are_symmetric_k_psd_m_pd(data, random_layout):
     matrices = vehicle_matrices(data.draw(random_layout(chassis=True)))
@@ -111,6 +112,7 @@ def test_energy_columns_sum_to_100_and_match_mass_normalised_shapes(data, random
                                       modal.energy_percent[dominant, np.arange(n)])
 
 
+@settings(max_examples=60)  # the core properties: more examples, still < 2 s
 @given(data=st.data())
 def test_rotation_and_change_of_origin_leave_the_analysis_unchanged(data, random_layout,
                                                                     random_rotation):
@@ -176,6 +178,7 @@ def mirrored_vehicles(draw):
     return mirrored_layout(offset, rotation, stiffness, [s[1] + s[2], s[0] + s[2], s[0] + s[1]])
 
 
+@settings(max_examples=60)  # the core properties: more examples, still < 2 s
 @given(data=st.data())
 def test_mirror_symmetric_layout_is_tra_decoupled_in_any_frame(data, random_rotation):
     vehicle = data.draw(mirrored_vehicles())
@@ -240,6 +243,7 @@ def fwd_three_mount_layouts(draw):
     return Vehicle("fwd", RigidBody(150.0, G, inertia), mounts), kx, np.array([z1, z2, z3])
 
 
+@settings(max_examples=60)  # the core properties: more examples, still < 2 s
 @given(layout=fwd_three_mount_layouts())
 def test_fwd_layout_solved_from_eqs_34_35_is_decoupled(layout):
     vehicle, kx, z = layout
