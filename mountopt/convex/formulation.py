@@ -1,0 +1,494 @@
+"""The stiffness SDP as numbers: every constraint and objective term as a conic piece in ``s``.
+
+This module is pure NumPy. It turns a :class:`~mountopt.design.spec.DesignProblem` at a fixed
+geometry into pieces ``A s + b ∈ cone`` over the scaled stiffness variables ``s = x_s / k_ref``
+(:mod:`mountopt.convex.scaling`); :mod:`mountopt.convex.model` gives them to cvxpy as
+Parameters. The formulation, with the paper's equation numbers (docs/convex.md):
+
+* every frequency of a system ≥ f_lo:  ``K − ω_lo² M ⪰ 0``  ⟺  ``K̃ − (ω_lo²/λ_ref) I ⪰ 0``;
+* every frequency ≤ f_hi:  ``ω_hi² M − K ⪰ 0``;
+* TRA decoupling, eq. (27) (with (28), (35) its special cases): with ``q̂ = Lᵀ q_TRA / ‖Lᵀ q_TRA‖``
+  and ``N`` an orthonormal basis of ``q̂⊥``, ``r(s) = Nᵀ K̃(s) q̂`` is the mass-weighted residual and
+  ``λ̃(s) = q̂ᵀ K̃(s) q̂`` the Rayleigh quotient, both linear in s. Exact decoupling is ``r = 0``.
+  The verifier's residual is ``ρ = ‖r‖ / √(‖r‖² + λ̃²)``, so ``ρ ≤ ρ_max`` is exactly the
+  second-order cone ``‖r‖ ≤ tan(arcsin ρ_max) λ̃``;
+* the TRA frequency band: ``ω_lo² ≤ λ̃ λ_ref ≤ ω_hi²`` (linear);
+* static compliance under a load F on the grounded powerplant:
+  ``[[K, F], [Fᵀ, c]] ⪰ 0`` ⟺ ``Fᵀ K⁻¹ F ≤ c`` (Schur complement). When F acts along one dof i
+  only (weight along Z, a torque about a coordinate axis), ``Fᵀ K⁻¹ F = F_i d_i ≥ 0`` with
+  ``d = K⁻¹ F``, so ``|d_i| ≤ δ`` is exactly the LMI with ``c = |F_i| δ``. A limit on any other
+  dof (or a load along several dofs) is not convex in K and is rejected;
+* stiffness bounds, and ``k ≥ 0`` for every local stiffness (never relaxed);
+* ratios and shared stiffnesses are the design space's ties: they are the parametrisation.
+
+Objectives (each divided by its verifier scale, :func:`mountopt.verify.objective_scales`):
+``chassis_coupling`` (``‖L_c⁻¹ K(ce) q_TRA‖² / m_c``, the sums of eq. 36), ``baseline_distance``,
+``total_stiffness`` (a weighted sum of squares plus a linear term), and ``tra_residual`` alone
+(the quasi-convex ratio ρ, minimised exactly by the Charnes–Cooper transform in
+:mod:`mountopt.convex.model`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import null_space
+
+from ..analysis.tra import tra_direction
+from ..conventions import DOF_KEYS
+from ..design.spec import (
+    DesignProblem,
+    EnergyDecoupling,
+    FrequencyBand,
+    ModeSeparation,
+    MountDeflectionLimit,
+    StaticDeflectionLimit,
+    TRAFrequencyBand,
+    TRAResidualLimit,
+)
+from ..errors import MountoptError
+from ..units import DEG, MM, rad_s_from_hz
+from ..verify.quantities import static_load
+from .basis import StiffnessBasis
+from .scaling import Scaling, reference_stiffness, system_scaling
+
+__all__ = ["ConvexityError", "Piece", "Formulation", "formulate", "convexity_problems",
+           "PHYSICAL", "BOUNDS"]
+
+PHYSICAL = "physical (k ≥ 0)"
+"""Group of the non-negativity of every local stiffness: never relaxed by the diagnosis."""
+
+BOUNDS = "stiffness bounds"
+"""Group of the stiffness variables' bounds."""
+
+
+
+class ConvexityError(MountoptError, ValueError):
+    """A constraint or objective that the convex stiffness stage cannot take."""
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One conic constraint ``A s + b ∈ cone``.
+
+    Attributes
+    ----------
+    group : str
+        Constraint group (``"optimize.constraints[i]"``, :data:`BOUNDS` or :data:`PHYSICAL`);
+        the infeasibility diagnosis relaxes whole groups.
+    label : str
+        What the group means, for messages.
+    cone : {"zero", "nonneg", "soc", "psd"}
+        ``soc``: the first row bounds the norm of the others. ``psd``: the rows are the
+        column-major entries of a ``side × side`` matrix.
+    A : (m, n_s) array
+    b : (m,) array
+    side : int
+        Matrix side for ``psd`` (else 0).
+    """
+
+    group: str
+    label: str
+    cone: str
+    A: np.ndarray
+    b: np.ndarray
+    side: int = 0
+
+    def residual(self, s) -> np.ndarray:
+        """``A s + b``."""
+        return self.A @ s + self.b
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """The scaled SDP at one geometry.
+
+    The objective in the model is ``‖Q s + q‖² + c·s + c0`` (``ratio`` is None), or the TRA
+    residual ratio ``‖R s + r‖ / (a·s + a0)`` (``ratio = (R, r, a, a0)``), and the verifier's
+    weighted objective is ``objective_scale ×`` the model's (after ρ's monotone map, see
+    :meth:`objective_value`).
+
+    Attributes
+    ----------
+    pieces : tuple of Piece
+    Q, q, c : arrays
+    c0 : float
+    ratio : tuple or None
+    ratio_weight : float
+        ``w / scale`` of the tra_residual term (ratio mode only).
+    objective_scale : float
+        ``J_ref`` (direct mode only; 1 in ratio mode).
+    k_ref : float [N/m]
+    lower, upper : (n_s,) arrays
+        Bounds of the scaled variables.
+    basis : StiffnessBasis
+    """
+
+    pieces: tuple
+    Q: np.ndarray
+    q: np.ndarray
+    c: np.ndarray
+    c0: float
+    ratio: tuple | None
+    ratio_weight: float
+    objective_scale: float
+    k_ref: float
+    lower: np.ndarray
+    upper: np.ndarray
+    basis: StiffnessBasis
+
+    @property
+    def size(self) -> int:
+        """Number of scaled variables."""
+        return self.lower.size
+
+    @property
+    def groups(self) -> tuple:
+        """Relaxable groups, in problem order (bounds first; :data:`PHYSICAL` excluded)."""
+        seen = []
+        for p in self.pieces:
+            if p.group != PHYSICAL and p.group not in seen:
+                seen.append(p.group)
+        return tuple(seen)
+
+    def label(self, group: str) -> str:
+        """The label of a group."""
+        return next(p.label for p in self.pieces if p.group == group)
+
+    def structure(self) -> tuple:
+        """Shapes of every piece and objective array: equal ⟺ one cvxpy model fits both."""
+        parts = [(p.group, p.cone, p.A.shape, p.side) for p in self.pieces]
+        parts.append(("objective", self.Q.shape, self.c.shape, self.ratio is not None,
+                      None if self.ratio is None else self.ratio[0].shape))
+        return tuple(parts)
+
+    def restricted(self, groups) -> "Formulation":
+        """The same problem with only the pieces of ``groups`` (and :data:`PHYSICAL`)."""
+        keep = set(groups) | {PHYSICAL}
+        return _replace(self, pieces=tuple(p for p in self.pieces if p.group in keep))
+
+    def x_s(self, s) -> np.ndarray:
+        """Stiffness variables [N/m] from the scaled ones."""
+        return self.k_ref * np.asarray(s, dtype=float)
+
+    def objective_value(self, s) -> float:
+        """The verifier's weighted objective as the SDP models it, at scaled ``s``."""
+        s = np.asarray(s, dtype=float)
+        if self.ratio is not None:
+            R, r, a, a0 = self.ratio
+            res = float(np.linalg.norm(R @ s + r))
+            lam = float(a @ s + a0)
+            return self.ratio_weight * res / math.hypot(res, lam)
+        quad = self.Q @ s + self.q
+        return self.objective_scale * float(quad @ quad + self.c @ s + self.c0)
+
+
+def _replace(formulation, **changes):
+    import dataclasses
+
+    return dataclasses.replace(formulation, **changes)
+
+
+# --- convexity -----------------------------------------------------------------------------
+
+def _band_sides(c: FrequencyBand, size: int):
+    """(lower_all, upper_all, problem): which LMIs a band gives, or why it is not convex."""
+    lo, hi = c.min_hz > 0.0, math.isfinite(c.max_hz)
+    if c.mode is None:
+        return lo, hi, None
+    if c.mode.label is not None:
+        return False, False, (f"a band on the mode labelled '{c.mode.label}' (which mode carries a "
+                              "label depends on the stiffnesses)")
+    index = c.mode.index
+    if index == 0 and not hi:
+        return lo, False, None
+    if index == size - 1 and not lo:
+        return False, hi, None
+    if index == 0:
+        return False, False, ("an upper bound on the lowest mode (λ_min ≤ ω² is not a convex set "
+                              "of stiffnesses; only its lower bound is an LMI)")
+    if index == size - 1:
+        return False, False, ("a lower bound on the highest mode (λ_max ≥ ω² is not convex; only "
+                              "its upper bound is an LMI)")
+    return False, False, (f"a band on the middle mode #{index + 1} (only the lowest mode's lower "
+                          "bound and the highest mode's upper bound are LMIs)")
+
+
+def _loaded_dof(load: np.ndarray) -> int | None:
+    nonzero = np.flatnonzero(np.abs(load) > 1e-12 * np.abs(load).max())
+    return int(nonzero[0]) if nonzero.size == 1 else None
+
+
+def _static_problem(problem: DesignProblem, c: StaticDeflectionLimit) -> str | None:
+    load = static_load(problem.space.base, c.load, c.torque_N_m)
+    limited = [i for i, v in enumerate(c.limits) if math.isfinite(v)]
+    dof = _loaded_dof(load)
+    if dof is None:
+        return (f"a deflection limit under a load along several dofs ({c.load}); only the "
+                "compliance along the load is an LMI")
+    others = [DOF_KEYS[i] for i in limited if i != dof]
+    if others:
+        return (f"a deflection limit on {others} under {c.load}, which loads dof "
+                f"'{DOF_KEYS[dof]}' only (only the deflection along the load, Fᵀ K⁻¹ F, is convex)")
+    return None
+
+
+_SIZES = {"grounded": 6, "blocked_chassis": 6, "coupled": 12}
+
+
+def _objective_problems(problem: DesignProblem) -> list:
+    found = []
+    exact_tra = any(isinstance(c, TRAResidualLimit) and c.max_residual == 0.0
+                    for c in problem.constraints)
+    active = [o for o in problem.objectives if o.weight > 0.0]
+    for i, o in enumerate(problem.objectives):
+        key = f"optimize.objectives[{i}] ({o.kind})"
+        if o.weight == 0.0:
+            continue
+        if o.kind in ("chassis_response", "transmitted_force", "energy_decoupling"):
+            found.append(f"{key}: not convex in the stiffnesses")
+        elif o.kind == "tra_residual" and not exact_tra and len(active) > 1:
+            found.append(f"{key}: the TRA residual ratio of eq. (27) is quasi-convex, so the "
+                         "SDP minimises it only as the sole objective term (or bound it with a "
+                         "tra_residual constraint)")
+        elif o.kind == "chassis_coupling" and not problem.space.base.has_chassis:
+            found.append(f"{key}: needs a [chassis]")
+    return found
+
+
+def convexity_problems(problem: DesignProblem) -> list[str]:
+    """Why each constraint or objective the stiffness SDP cannot take is refused (empty: none)."""
+    found = []
+    for i, c in enumerate(problem.constraints):
+        key = f"optimize.constraints[{i}]"
+        why = None
+        if isinstance(c, ModeSeparation):
+            why = "mode_separation: the gap between adjacent eigenvalues is not convex"
+        elif isinstance(c, EnergyDecoupling):
+            why = "energy_decoupling: energy shares of a mode are not convex in the stiffnesses"
+        elif isinstance(c, MountDeflectionLimit):
+            why = ("mount_deflection: a mount's deflection e_aᵀ Π T K⁻¹ F is not convex in the "
+                   "stiffnesses")
+        elif isinstance(c, FrequencyBand):
+            why = _band_sides(c, _SIZES[c.system])[2]
+            why = None if why is None else f"frequency_band: {why}"
+        elif isinstance(c, StaticDeflectionLimit):
+            why = _static_problem(problem, c)
+            why = None if why is None else f"static_deflection: {why}"
+        if why is not None:
+            found.append(f"{key} ({why})")
+    return found + _objective_problems(problem)
+
+
+def check_convex(problem: DesignProblem) -> None:
+    """Raise :class:`ConvexityError` naming everything the SDP cannot take."""
+    found = convexity_problems(problem)
+    if found:
+        them = "them" if len(found) > 1 else "it"
+        raise ConvexityError("the stiffness stage (SDP) cannot take " + "; ".join(found)
+                             + f"; use stage = \"layout\" (IPOPT) for {them}")
+
+
+# --- pieces -------------------------------------------------------------------------------
+
+def _matrix_piece(group, label, K, shift, sign, extra=None):
+    """PSD piece of ``sign (K̃(s) + shift I)`` (optionally bordered by ``extra = (F̂, ĉ)``)."""
+    n = K.constant.shape[0]
+    const = sign * (K.constant + shift * np.eye(n))
+    coeffs = sign * K.coefficients
+    if extra is not None:
+        vector, corner = extra
+        side = n + 1
+        big = np.zeros((side, side))
+        big[:n, :n], big[:n, n], big[n, :n], big[n, n] = const, vector, vector, corner
+        const = big
+        grown = np.zeros((coeffs.shape[0], side, side))
+        grown[:, :n, :n] = coeffs
+        coeffs = grown
+    side = const.shape[0]
+    A = coeffs.reshape(coeffs.shape[0], side * side).T  # symmetric, so column-major = row-major
+    return Piece(group, label, "psd", A, const.reshape(-1), side)
+
+
+def _linear(group, label, cone, A, b):
+    return Piece(group, label, cone, np.atleast_2d(A), np.atleast_1d(b).astype(float))
+
+
+@dataclass(frozen=True)
+class _TRA:
+    lam_a: np.ndarray
+    lam_b: float
+    res_A: np.ndarray
+    res_b: np.ndarray
+    lam_ref: float
+
+
+def _tra(basis: StiffnessBasis, grounded: Scaling) -> _TRA:
+    q = tra_direction(basis.M_e, basis.torque_axis)
+    qh = grounded.L.T @ q
+    qh /= np.linalg.norm(qh)
+    N = null_space(qh[None, :])  # 6 × 5, orthonormal, ⊥ q̂
+    K = grounded.K
+    lam_a = np.array([qh @ G @ qh for G in K.coefficients])
+    res_A = np.array([N.T @ G @ qh for G in K.coefficients]).T  # 5 × n_s
+    return _TRA(lam_a, float(qh @ K.constant @ qh), res_A, N.T @ K.constant @ qh,
+                grounded.lam_ref)
+
+
+def _fmt_hz(value):
+    return f"{value:g} Hz"
+
+
+def _band_label(c: FrequencyBand, lower: bool, upper: bool) -> str:
+    which = f"every {c.system} mode" if c.mode is None else str(c.mode)
+    parts = []
+    if lower:
+        parts.append(f"≥ {_fmt_hz(c.min_hz)}")
+    if upper:
+        parts.append(f"≤ {_fmt_hz(c.max_hz)}")
+    return f"frequency_band: {which} {' and '.join(parts)}"
+
+
+def _static_label(c: StaticDeflectionLimit, dof: int) -> str:
+    limit = c.limits[dof]
+    shown = f"{limit / MM:g} mm" if dof < 3 else f"{limit / DEG:g} deg"
+    return f"static_deflection: |{DOF_KEYS[dof]}| ≤ {shown} under {c.load}"
+
+
+def _constraint_pieces(problem, basis, scalings, tra) -> list:
+    pieces = []
+    for i, c in enumerate(problem.constraints):
+        group = f"optimize.constraints[{i}]"
+        if isinstance(c, FrequencyBand):
+            lower, upper, _ = _band_sides(c, _SIZES[c.system])
+            sc = scalings[c.system]
+            label = _band_label(c, lower, upper)
+            if lower:
+                w2 = rad_s_from_hz(c.min_hz) ** 2 / sc.lam_ref
+                pieces.append(_matrix_piece(group, label, sc.K, -w2, 1.0))
+            if upper:
+                w2 = rad_s_from_hz(c.max_hz) ** 2 / sc.lam_ref
+                pieces.append(_matrix_piece(group, label, sc.K, -w2, -1.0))
+        elif isinstance(c, TRAResidualLimit):
+            if c.max_residual == 0.0:
+                pieces.append(_linear(group, "tra_residual: eq. (27) exactly (TRA decoupled)",
+                                      "zero", tra.res_A, tra.res_b))
+            elif c.max_residual < 1.0:
+                t = math.tan(math.asin(c.max_residual))
+                pieces.append(_linear(group, f"tra_residual: ρ ≤ {c.max_residual:g} (eq. 27)",
+                                      "soc", np.vstack([t * tra.lam_a, tra.res_A]),
+                                      np.concatenate([[t * tra.lam_b], tra.res_b])))
+            # ρ ≤ 1 always holds: no piece.
+        elif isinstance(c, TRAFrequencyBand):
+            label = f"tra_frequency: {c.min_hz:g} ≤ f_TRA ≤ {c.max_hz:g} Hz"
+            if c.min_hz > 0.0:
+                w2 = rad_s_from_hz(c.min_hz) ** 2 / tra.lam_ref
+                pieces.append(_linear(group, label, "nonneg", tra.lam_a, tra.lam_b - w2))
+            if math.isfinite(c.max_hz):
+                w2 = rad_s_from_hz(c.max_hz) ** 2 / tra.lam_ref
+                pieces.append(_linear(group, label, "nonneg", -tra.lam_a, w2 - tra.lam_b))
+        elif isinstance(c, StaticDeflectionLimit):
+            sc = scalings["grounded"]
+            load = static_load(problem.space.base, c.load, c.torque_N_m)
+            dof = _loaded_dof(load)
+            limited = [j for j, v in enumerate(c.limits) if math.isfinite(v)]
+            if not limited:
+                continue
+            white = sc.whiten(load)
+            norm2 = float(white @ white)
+            compliance = abs(load[dof]) * c.limits[dof]  # bound on Fᵀ K⁻¹ F [J]
+            pieces.append(_matrix_piece(group, _static_label(c, dof), sc.K, 0.0, 1.0,
+                                        extra=(white / math.sqrt(norm2),
+                                               compliance * sc.lam_ref / norm2)))
+    return pieces
+
+
+def _objective(problem, basis, scalings, tra, scales, k_ref, x):
+    """Rows of the sum of squares, linear term, constant (unscaled), and the ratio term."""
+    space = problem.space
+    rows_A, rows_b = [], []
+    c = np.zeros(basis.size)
+    c0 = 0.0
+    ratio = None
+    ratio_weight = 0.0
+    exact_tra = any(isinstance(k, TRAResidualLimit) and k.max_residual == 0.0
+                    for k in problem.constraints)
+    for o in problem.objectives:
+        if o.weight == 0.0:
+            continue
+        w = o.weight / scales[o.kind]
+        if o.kind == "baseline_distance":
+            scale = space.scale()
+            x0 = space.baseline
+            stiff = list(basis.variables)
+            geometry = [j for j in range(space.size) if j not in stiff]
+            step = (np.asarray(x, dtype=float)[geometry] - x0[geometry]) / scale[geometry]
+            c0 += w * float(step @ step)
+            root = math.sqrt(w)
+            rows_A.append(np.diag(root * k_ref / scale[stiff]))
+            rows_b.append(-root * x0[stiff] / scale[stiff])
+        elif o.kind == "total_stiffness":
+            c += w * k_ref * basis.local_factors.sum(axis=0)
+            c0 += w * float(basis.local_constant.sum())
+        elif o.kind == "chassis_coupling":
+            q = tra_direction(basis.M_e, basis.torque_axis)
+            chassis = scalings["blocked_chassis"]
+            root = math.sqrt(w / float(basis.M_c[0, 0]))
+            f0 = chassis.whiten(basis.K_ec.constant.T @ q)
+            F = np.array([chassis.whiten(G.T @ q) for G in basis.K_ec.coefficients]).T
+            rows_A.append(root * k_ref * F)
+            rows_b.append(root * f0)
+        elif o.kind == "tra_residual":
+            if exact_tra:
+                continue  # ρ = 0 on the whole feasible set: a constant 0 term
+            ratio = (tra.res_A, tra.res_b, tra.lam_a, tra.lam_b)
+            ratio_weight = w
+    Q = np.vstack(rows_A) if rows_A else np.zeros((0, basis.size))
+    qv = np.concatenate(rows_b) if rows_b else np.zeros(0)
+    return Q, qv, c, c0, ratio, ratio_weight
+
+
+def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) -> Formulation:
+    """The scaled SDP of ``problem`` at the geometry of ``basis``.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+        Must pass :func:`check_convex`.
+    basis : StiffnessBasis
+        From :func:`mountopt.convex.basis.stiffness_basis` at the design ``x``.
+    x : (n,) array
+        The full design vector (its geometry enters the baseline-distance constant).
+    scales : dict
+        Objective divisors (:func:`mountopt.verify.objective_scales`).
+    """
+    space = problem.space
+    idx = list(basis.variables)
+    k_ref = reference_stiffness(space.upper[idx])
+    lower, upper = space.lower[idx] / k_ref, space.upper[idx] / k_ref
+    scalings = {"grounded": system_scaling(basis.K_e, basis.M_e, k_ref, upper)}
+    if basis.K_c is not None:
+        for name in ("blocked_chassis", "coupled"):
+            K, M = basis.system(name)
+            scalings[name] = system_scaling(K, M, k_ref, upper)
+    tra = _tra(basis, scalings["grounded"])
+    n = basis.size
+    pieces = [_linear(BOUNDS, "stiffness bounds", "nonneg", np.vstack([np.eye(n), -np.eye(n)]),
+                      np.concatenate([-lower, upper]))]
+    moving = np.any(basis.local_factors != 0.0, axis=1)
+    pieces.append(_linear(PHYSICAL, "every local stiffness ≥ 0", "nonneg",
+                          basis.local_factors[moving], basis.local_constant[moving] / k_ref))
+    pieces += _constraint_pieces(problem, basis, scalings, tra)
+    s_mid = 0.5 * (lower + upper)
+    Q, q, c, c0, ratio, ratio_weight = _objective(problem, basis, scalings, tra, scales, k_ref, x)
+    quad = Q @ s_mid + q
+    reference = abs(float(quad @ quad + c @ s_mid + c0))
+    J_ref = reference if reference > 1e-300 and ratio is None else 1.0
+    root = math.sqrt(J_ref)
+    return Formulation(
+        pieces=tuple(pieces), Q=Q / root, q=q / root, c=c / J_ref, c0=c0 / J_ref,
+        ratio=ratio, ratio_weight=ratio_weight, objective_scale=J_ref, k_ref=k_ref,
+        lower=lower, upper=upper, basis=basis,
+    )
