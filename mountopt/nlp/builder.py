@@ -11,8 +11,6 @@ verifier's table row by row (``tests/test_nlp_parity.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
-
 import casadi as ca
 import numpy as np
 
@@ -152,12 +150,12 @@ class NLPBuilder:
                          upper=float(bounds[1]), unit=unit)
 
     # --- assembled pieces -------------------------------------------------------------------
-    @cached_property
+    @property
     def w(self) -> ca.SX:
         """All IPOPT variables, stacked."""
         return ca.vertcat(*[b.symbol for b in self.blocks])
 
-    @cached_property
+    @property
     def p(self) -> ca.SX:
         """All parameters, stacked."""
         return ca.vertcat(*[s for _, s, _ in self.params]) if self.params else ca.SX(0, 1)

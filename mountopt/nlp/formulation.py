@@ -214,6 +214,31 @@ class _Formulation:
         r = Kq - lam * ca.DM(M @ q)
         return ca.mtimes(ca.DM(L_inv), r), ca.mtimes(ca.DM(L_inv), Kq), lam
 
+    def tra_equations(self, residual, size: float):
+        """Independent equations of ``L⁻¹ r = 0`` (eq. 27).
+
+        ``(Lᵀq)ᵀ L⁻¹ r = qᵀ r ≡ 0``, so one combination is redundant. Entries that no design
+        variable can move are constants (zero when the layout allows decoupling at all, e.g.
+        the terms of eq. 34 for RHM/LHM at x(e) = 0), and are left out, as IPOPT rejects more
+        equations than it can satisfy independently. The rest is projected on an orthonormal
+        basis of the complement of the redundant direction.
+        """
+        moving = [i for i in range(6) if ca.depends_on(residual[i], self.b.blocks[0].symbol)]
+        constant = [i for i in range(6) if i not in moving]
+        offsets = np.array(ca.evalf(ca.vertcat(*[residual[i] for i in constant]))).ravel() \
+            if constant else np.zeros(0)
+        direction = (np.linalg.cholesky(self.M_e).T @ self.q_tra)[moving]
+        if np.linalg.norm(direction) > 1e-12 * np.linalg.norm(self.q_tra):
+            basis = np.linalg.svd(direction[None, :])[2][1:]
+        else:
+            basis = np.eye(len(moving))
+        rows = [ca.mtimes(ca.DM(basis), ca.vertcat(*[residual[i] for i in moving]))] \
+            if len(moving) else []
+        # A constant non-zero entry (beyond round-off of the baseline's |L⁻¹Kq|) makes eq. (27)
+        # impossible: keep it, IPOPT reports the problem infeasible.
+        rows += [ca.DM(v) for v in offsets if abs(v) > 1e-12 * size]
+        return ca.vertcat(*rows)
+
     # --- constraints ------------------------------------------------------------------------
     def band(self, name, lam, value, lo_hz, hi_hz, lam_ref, kind="frequency_band"):
         """``lo ≤ f ≤ hi`` written on λ = (2πf)², which is smooth (f = √λ / 2π is reported)."""
@@ -249,7 +274,7 @@ class _Formulation:
             else:
                 share = column[dof]
             b.inequality(f"{name} energy share", "energy_decoupling", share / 100.0,
-                         c.min_percent / 100.0, np.inf, share, (c.min_percent, 100.0), "%")
+                         c.min_percent / 100.0, np.inf, share, (c.min_percent, np.inf), "%")
         elif isinstance(c, TRAResidualLimit):
             residual, image, _ = self.tra_parts()
             value = tra_residual(self.sym.K_e, self.M_e, self.q_tra)
@@ -258,10 +283,8 @@ class _Formulation:
             if c.max_residual == 0.0:
                 # L⁻¹r ⊥ Lᵀq identically (qᵀr = 0), so its 5 components in an orthonormal
                 # basis N of the complement are independent linear equations (eq. 27).
-                Lt_q = np.linalg.cholesky(self.M_e).T @ self.q_tra
-                N = np.linalg.svd(Lt_q[None, :])[2][1:].T
                 b.inequality("TRA residual (eq. 27)", "tra_residual",
-                             ca.mtimes(ca.DM(N.T), residual) / size, 0.0, 0.0, value,
+                             self.tra_equations(residual, size) / size, 0.0, 0.0, value,
                              (-np.inf, 0.0))
             else:
                 tol = c.max_residual

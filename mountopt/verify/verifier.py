@@ -186,8 +186,10 @@ def _constraint_checks(problem: DesignProblem, vehicle, analysis: Analysis) -> l
         elif isinstance(c, EnergyDecoupling):
             modal, i = _select(analysis, c.mode)
             value = modal.dominant_energy_percent[i] if i is not None else math.nan
+            # No upper bound: with products of inertia a dof's share can exceed 100 % (the
+            # cross terms of other dofs are negative; see analysis/modal.py).
             checks.append(_check(f"{c.mode} energy share", "energy_decoupling", value,
-                                 c.min_percent, 100.0, "%", tol))
+                                 c.min_percent, math.inf, "%", tol))
         elif isinstance(c, TRAResidualLimit):
             checks.append(_check("TRA residual (eq. 27)", "tra_residual", analysis.tra.residual,
                                  -math.inf, c.max_residual, "-", tol))
