@@ -245,8 +245,9 @@ def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray,
     point, iterations = np.asarray(scaled_start, dtype=float), 0
     best = None
     for run in range(1 + (restarts if resume is not None else 0)):
-        solution = (solver if run == 0 else resume)(x0=point, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
-                          ubg=np.full(ng, np.inf))
+        solve = solver if run == 0 else resume
+        solution = solve(x0=point, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
+                         ubg=np.full(ng, np.inf))
         stats = solver.stats()
         return_status = str(stats.get("return_status", "unknown"))
         iterations += int(stats.get("iter_count", 0))

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..io.validate import MISSING, FileReader
 from ..model.bodies import Vehicle
-from ..model.fields import FIELD_SIZES, field_value, parse_field
+from ..model.fields import field_value, parse_field
 from ..units import DEG, MM, N_PER_MM
 
 __all__ = ["Parameter", "Target", "IdentifySettings", "read_settings", "SYSTEMS", "HESSIANS",
