@@ -3,7 +3,7 @@
 * :func:`crossing_problem` — a powerplant on four identical mounts at ``(±a, ±b, 0)`` from G,
   axes along R, principal inertia axes along R: every mode is a pure dof with
   ``f = √(k/m)/2π`` in closed form (bounce: ``4 k_w / m``). One shared variable k_w moves the
-  bounce (and roll, pitch) modes through the fixed longitudinal and lateral ones.
+  bounce (and the θ_x, θ_y rotation) modes through the fixed longitudinal and lateral ones.
 * :func:`tra_problem` — the 3-mount layout of paper section 4.3 (RHM, LHM at x(e) = 0, LTR along
   X only): with diagonal inertia, eq. (27) is eq. (35), linear in the three k_xx, whose
   solutions are a ray ``k = t v``; the TRA frequency fixes t.
@@ -17,8 +17,9 @@ import numpy as np
 
 TWO_PI = 2.0 * math.pi
 
-# Crossing layout: m = 100 kg, a = 0.4 m, b = 0.3 m, I = (4, 4, 6) kg m^2, so that
-# roll = 1.5 × bounce (m b²/Ixx = 2.25) and pitch = 2 × bounce (m a²/Iyy = 4).
+# Crossing layout: m = 100 kg, a = 0.4 m, b = 0.3 m, I = (4, 4, 6) kg m^2, so that the θ_x
+# mode ("pitch about X") is 1.5 × bounce (m b²/Ixx = 2.25) and the θ_y mode ("roll about Y")
+# 2 × bounce (m a²/Iyy = 4).
 MASS = 100.0
 A, B = 0.4, 0.3
 INERTIA = (4.0, 4.0, 6.0)

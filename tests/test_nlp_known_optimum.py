@@ -33,7 +33,6 @@ def test_bounce_band_is_reached_through_mode_crossings():
     """Bounce at 5 Hz must rise into [10, 20] Hz, crossing the 8 Hz longitudinal and 9 Hz
     lateral modes: the labelled mode is tracked, not the slot of the sorted spectrum."""
     design = _design(crossing_problem(band=(10.0, 20.0), starts=3))
-    before = design_problem  # noqa: F841 - keep the import used when reading the test
     result = solve_layout(design, progress=False)
     assert result.status == "optimal"
     assert all(r.feasible for r in result.starts)
