@@ -1,10 +1,31 @@
-"""``mountopt analyze FILE``: modal, energy and TRA analysis of a problem file."""
+"""``mountopt analyze FILE``: modal, energy and TRA analysis of a problem file.
+
+With ``--coupling`` it also runs the coupling analysis (paper sections 2.3–4.2, see
+``docs/coupling.md``) and writes ``coupling.json`` and the coupling plots under
+``results/<problem>/`` (or ``--out DIR``).
+"""
 
 from __future__ import annotations
 
 import sys
+import time
 
-HELP = "Modal analysis (grounded, blocked chassis, coupled), energy distribution and TRA."
+HELP = ("Modal analysis (grounded, blocked chassis, coupled), energy distribution and TRA; "
+        "with --coupling, the coupling matrix, coupling order and forced response.")
+
+# Flag (argparse dest) → key of [analysis] or [excitation.idle_torque] it overrides.
+_COUPLING_FLAGS = {
+    "fmin": "fmin_hz",
+    "fmax": "fmax_hz",
+    "points": "points",
+    "tolerance": "tolerance",
+    "rpm": "rpm",
+    "cylinders": "cylinders",
+    "torque": "torque_N_m",
+}
+
+PROGRESS_AFTER_S = 0.5
+"""A sweep still running after this long shows a progress line on stderr."""
 
 
 def add_arguments(parser) -> None:
@@ -15,6 +36,71 @@ def add_arguments(parser) -> None:
         help="also write the machine-readable document to PATH ('-' for stdout, which then "
              "holds only the JSON)",
     )
+    group = parser.add_argument_group(
+        "coupling analysis (docs/coupling.md; values override [analysis] and [excitation])")
+    group.add_argument("--coupling", action="store_true",
+                       help="also run the coupling analysis and write coupling.json and plots "
+                            "(needs a [chassis])")
+    group.add_argument("--out", metavar="DIR",
+                       help="folder of the coupling results (default results/<problem>/)")
+    group.add_argument("--fmin", type=float, metavar="HZ", help="lowest frequency [Hz]")
+    group.add_argument("--fmax", type=float, metavar="HZ", help="highest frequency [Hz]")
+    group.add_argument("--points", type=int, metavar="N", help="number of frequencies")
+    group.add_argument("--tolerance", type=float, metavar="REL",
+                       help="relative tolerance of the coupling order (0.01 = 1 %%)")
+    group.add_argument("--rpm", type=float, help="idle speed [rev/min]")
+    group.add_argument("--cylinders", type=int, help="number of cylinders (4-stroke)")
+    group.add_argument("--torque", type=float, metavar="N_M",
+                       help="idle torque amplitude about the crankshaft [N·m]")
+
+
+def _coupling_overrides(args) -> dict:
+    from ..errors import ProblemFileError
+
+    given = {flag: getattr(args, flag) for flag in _COUPLING_FLAGS
+             if getattr(args, flag) is not None}
+    if not args.coupling and (given or args.out is not None):
+        flag = next(iter(given), "out")
+        value = given.get(flag, args.out)
+        raise ProblemFileError("command line", f"--{flag}", value, "this flag only applies "
+                                                                  "with --coupling")
+    return {_COUPLING_FLAGS[flag]: value for flag, value in given.items()}
+
+
+class _Progress:
+    """``progress(done, total)`` that prints to stderr once a sweep takes more than a moment."""
+
+    def __init__(self, stream=sys.stderr):
+        self.stream = stream
+        self.start = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, done: int, total: int) -> None:
+        if done < total and time.perf_counter() - self.start < PROGRESS_AFTER_S:
+            return
+        if not self.shown and done == total:
+            return
+        self.shown = True
+        end = "\n" if done == total else ("\r" if self.stream.isatty() else "\n")
+        self.stream.write(f"coupling sweep: {done}/{total} frequencies{end}")
+        self.stream.flush()
+
+
+def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
+    from pathlib import Path
+
+    from ..coupling import analyze_coupling
+    from ..coupling.document import dumps_document, format_summary
+    from ..io.atomic import write_text_atomic
+    from ..report.coupling_plots import write_coupling_plots
+
+    sweep = analyze_coupling(problem, overrides, progress=_Progress())
+    folder = Path(out_dir) if out_dir is not None else Path("results") / problem.name
+    written = [write_text_atomic(folder / "coupling.json", dumps_document(sweep.to_dict()))]
+    written += write_coupling_plots(sweep, folder)
+    report.write("\n" + format_summary(sweep))
+    report.write(f"wrote {len(written)} files to {folder}/: "
+                 f"{', '.join(p.name for p in written)}\n")
 
 
 def run(args) -> int:
@@ -25,13 +111,27 @@ def run(args) -> int:
     from ..report.json_document import dumps_json
     from ..report.text import format_analysis
 
-    analysis = analyze(load_problem(args.file))
+    overrides = _coupling_overrides(args)
+    problem = load_problem(args.file)
+    if args.coupling:
+        # Validate everything the coupling run needs before printing anything.
+        from ..coupling import coupling_model, read_excitation, read_settings
+
+        coupling_model(problem)
+        read_settings(problem, {k: overrides.get(k) for k in
+                                ("fmin_hz", "fmax_hz", "points", "tolerance")})
+        read_excitation(problem, {k: overrides.get(k) for k in ("rpm", "cylinders", "torque_N_m")})
+    analysis = analyze(problem)
     document = dumps_json(analysis.to_dict()) if args.json else None
+    # With the JSON on stdout, every other line goes to stderr.
+    report = sys.stderr if args.json == "-" else sys.stdout
     if args.json == "-":
         sys.stdout.write(document)
-        return 0
-    sys.stdout.write(format_analysis(analysis))
-    if args.json:
-        write_text_atomic(args.json, document)
-        print(f"wrote {args.json}")
+    else:
+        sys.stdout.write(format_analysis(analysis))
+        if args.json:
+            write_text_atomic(args.json, document)
+            print(f"wrote {args.json}")
+    if args.coupling:
+        _write_coupling(problem, overrides, args.out, report)
     return 0

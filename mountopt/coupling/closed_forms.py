@@ -21,8 +21,12 @@ Off-diagonal entries count as zero when ``|X_jk| ≤ rtol √(X_jj X_kk)`` (a un
   RHM and LHM at ``x_e = 0``, the torque rod with ``k_zz = 0``). Then only
   ``θ_y(c) = −θ0y Σ k_xx z_e z_c / (ω² I_yy(c))`` and
   ``θ_z(c) = −θ0y Σ (−k_xx z_e y_c) / (ω² I_zz(c))`` remain; the translations and θ_x(c) vanish
-  by TRA decoupling (35) and (34). When the two CGs share y and z (the paper's further
-  simplification) θ_z(c) vanishes too and ``θ_y(c) = −θ0y ω_TRA² I_yy(e) / (ω² I_yy(c))``.
+  by TRA decoupling (35) and (34). The paper then also assumes that the two CGs share y and z
+  to make θ_z(c) vanish; that is not needed: with ``y_c = y_e + Δy``,
+  ``Σ k_xx z_e y_c = Σ k_xx z_e y_e + Δy Σ k_xx z_e = 0`` by the first and third conditions of
+  (35), and likewise ``Σ k_xx z_e z_c = Σ k_xx z_e² = K(e)₅₅``, so that
+  ``θ_y(c) = −θ0y K̄(e)₅₅ / (ω² I_yy(c)) = −θ0y ω_TRA² I_yy(e) / (ω² I_yy(c))`` wherever G(c)
+  lies (undamped). θ_z(c) is still returned from its sum, as in (36).
 """
 
 from __future__ import annotations

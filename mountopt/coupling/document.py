@@ -1,4 +1,4 @@
-"""The machine-readable coupling document, ``coupling.json`` (keys in ``docs/coupling.md``).
+"""The coupling document ``coupling.json`` (keys in ``docs/coupling.md``) and terminal summary.
 
 The keys are a stable interface: add new ones, never rename or remove one without bumping
 :data:`SCHEMA`. Complex quantities are written as an amplitude and a phase [deg]; SI units.
@@ -13,7 +13,7 @@ import numpy as np
 
 from .order import NOT_REACHED
 
-__all__ = ["SCHEMA", "sweep_document", "dumps_document"]
+__all__ = ["SCHEMA", "sweep_document", "dumps_document", "format_summary"]
 
 SCHEMA = "mountopt.coupling/1"
 
@@ -119,3 +119,35 @@ def dumps_document(document: dict) -> str:
     lines = [f"  {json.dumps(key)}: {json.dumps(value, ensure_ascii=False, allow_nan=False)}"
              for key, value in document.items()]
     return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
+def _fmt_order(n: int) -> str:
+    return "not reached" if int(n) == NOT_REACHED else f"N = {int(n)}"
+
+
+def format_summary(sweep) -> str:
+    """A few lines for the terminal: ρ(D), the Neumann bands and the values at the excitation."""
+    s = sweep.settings
+    f = sweep.frequencies_hz
+    rho = sweep.spectrum.spectral_radius
+    peak = int(np.argmax(rho))
+    norm_name = "‖D‖_F" if s.norm == "frobenius" else "‖D‖₂"
+    bands = ", ".join(f"{a:.2f}–{b:.2f} Hz" for a, b in sweep.bands_hz) or "none"
+    onset = "never in the grid" if sweep.onset_hz is None else f"from {sweep.onset_hz:.2f} Hz"
+    lines = [
+        f"Coupling analysis (eqs. 14–36): {f.size} frequencies, {f[0]:g}–{f[-1]:g} Hz",
+        f"  excitation: {sweep.excitation.description}",
+        f"  ρ(D) peaks at {rho[peak]:.4g} ({f[peak]:.2f} Hz); {norm_name} < 1 {onset} "
+        f"(bands: {bands})",
+    ]
+    at = sweep.at_excitation
+    if at is not None:
+        lines += [
+            f"  at {at.frequencies_hz[0]:g} Hz: ρ(D) = {at.spectrum.spectral_radius[0]:.4g}, "
+            f"‖D‖_F = {at.spectrum.norm_frobenius[0]:.4g}, ‖D‖₂ = {at.spectrum.norm_2[0]:.4g}, "
+            f"‖K(c)‖/‖ω²M(c)‖ = {at.stiffness_ratio[0]:.4g}",
+            f"    coupling order for {100 * s.tolerance:g} % ({s.vector_norm} norm): powerplant "
+            f"{_fmt_order(at.order.powerplant[0])}, chassis {_fmt_order(at.order.chassis[0])}; "
+            f"excitation-free bound {_fmt_order(at.bound_order[0])}",
+        ]
+    return "\n".join(lines) + "\n"

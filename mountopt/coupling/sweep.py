@@ -16,7 +16,13 @@ import numpy as np
 
 from ..analysis.modal import modal_analysis
 from ..units import rad_s_from_hz
-from .coupling_matrix import CouplingSpectrum, bands_below_one, coupling_blocks, coupling_spectrum
+from .coupling_matrix import (
+    CouplingSpectrum,
+    bands_below_one,
+    coupling_blocks,
+    coupling_spectrum,
+    onset_frequency,
+)
 from .excitation import Excitation
 from .model import CouplingModel, coupling_model
 from .order import CouplingOrder, bound_order, coupling_order, partial_sums
@@ -232,8 +238,6 @@ def coupling_sweep(vehicle, frequencies_hz, excitation: Excitation | None = None
             progress(min(start + CHUNK, f.size), f.size)
     data = _concatenate(batches)
     norm_values = data["spectrum"].norm(norm)
-    bands = bands_below_one(f, norm_values)
-    onset = bands[-1][0] if bands and bands[-1][1] == f[-1] else None
     at = None
     if excitation.frequency_hz is not None and f.size > 1:
         at = coupling_sweep(model, [excitation.frequency_hz], excitation, tolerance=tolerance,
@@ -244,8 +248,8 @@ def coupling_sweep(vehicle, frequencies_hz, excitation: Excitation | None = None
         frequencies_hz=f,
         settings=settings,
         excitation=excitation,
-        bands_hz=bands,
-        onset_hz=onset,
+        bands_hz=bands_below_one(f, norm_values),
+        onset_hz=onset_frequency(f, norm_values),
         mount_names=tuple(m.name for m in model.mounts),
         modes=_modes(model),
         at_excitation=at,
