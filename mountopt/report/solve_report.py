@@ -28,8 +28,9 @@ __all__ = ["SCHEMA", "grounded_frf", "torque_purity", "coupling_errors", "solve_
            "summary_markdown", "optimised_problem_text", "write_solve_results"]
 
 SCHEMA = "mountopt.solve/1"
-FRF_HZ = np.linspace(1.0, 40.0, 391)
-"""Frequencies of the grounded FRF plot and of the θ_y-purity check [Hz]."""
+FRF_HZ = np.geomspace(1.0, 40.0, 397)
+"""Frequencies of the grounded FRF plot and of the θ_y-purity check [Hz] (log-spaced, so that
+no point falls exactly on the round-number resonance of an undamped test layout)."""
 COUPLING_HZ = np.linspace(20.0, 30.0, 101)
 """The paper's band for the coupling-order finding (section 4.2, Figures 8-9) [Hz]."""
 
