@@ -120,10 +120,14 @@ def tra_analysis(K_e: np.ndarray, M_e: np.ndarray, torque_axis, grounded: ModalR
     norm_sq = float(q @ M_e @ q)
     fractions = (grounded.shapes.T @ (M_e @ q)) ** 2 / norm_sq
     index = int(np.argmax(fractions))
+    try:
+        residual = float(tra_residual(K_e, M_e, q))
+    except ZeroDivisionError:  # K(e) q_TRA = 0: eq. (27)'s relative residual is undefined
+        residual = float("nan")
     return TRAResult(
         direction=q,
         axis=q[3:].copy(),
-        residual=float(tra_residual(K_e, M_e, q)),
+        residual=residual,
         rayleigh_frequency_hz=float(hz_from_rad_s(tra_rayleigh_omega(K_e, M_e, q))),
         mode_index=index,
         mode_frequency_hz=float(grounded.frequencies_hz[index]),

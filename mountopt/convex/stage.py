@@ -154,8 +154,8 @@ class StiffnessStage:
         tick = time.perf_counter()
         try:
             return verify(self.problem, x, scales=self.scales)
-        except ModelError:
-            return None
+        except (ModelError, ArithmeticError, np.linalg.LinAlgError):
+            return None  # the design cannot be evaluated: never accepted
         finally:
             times["verify"] = time.perf_counter() - tick
 
@@ -179,7 +179,7 @@ class StiffnessStage:
                    f"duality gap {solution.relative_gap:.2g} > {INACCURATE_GAP:g}: the design is "
                    "feasible but not certified optimal")
         elif verification is None:
-            why = "the SDP's stiffnesses do not make a valid vehicle (a negative stiffness)"
+            why = "the verifier cannot evaluate the SDP's design (an invalid or singular vehicle)"
         elif not verification.feasible:
             names = ", ".join(c.name for c in verification.violated)
             why = f"the NumPy verifier rejects the SDP's design: {names}"
