@@ -38,11 +38,11 @@ class StiffnessResult:
     x : (n,) array
         Full design vector, SI: the input geometry with the SDP's stiffnesses ("optimal", or a
         rejected candidate when "failed"); the input ``x`` unchanged when there is no candidate.
-    objective : float
-        The verifier's weighted objective at ``x`` when "optimal", else NaN.
-    sdp_objective : float
-        The same objective as the SDP modelled it at its solution (NaN without one); equal to
-        ``objective`` to solver precision.
+    objective : float or None
+        The verifier's weighted objective at ``x`` when "optimal", else None.
+    sdp_objective : float or None
+        The same objective as the SDP modelled it at its solution (None without one); equal
+        to ``objective`` to solver precision.
     solver_status : str
         Clarabel's own status (``"Solved"``, ``"PrimalInfeasible"``, …, or ``"Exception"``).
     cvxpy_status : str
@@ -66,8 +66,8 @@ class StiffnessResult:
 
     status: str
     x: np.ndarray
-    objective: float
-    sdp_objective: float
+    objective: float | None
+    sdp_objective: float | None
     solver_status: str
     cvxpy_status: str
     conflicts: tuple = ()
@@ -159,8 +159,8 @@ class StiffnessStage:
         finally:
             times["verify"] = time.perf_counter() - tick
 
-    def _failed(self, x, times, common, message, sdp_objective=float("nan")):
-        return StiffnessResult(status="failed", x=x, objective=float("nan"),
+    def _failed(self, x, times, common, message, sdp_objective=None):
+        return StiffnessResult(status="failed", x=x, objective=None,
                                sdp_objective=sdp_objective, message=message,
                                verification=self._verify(x, times), timings=times, **common)
 
@@ -184,7 +184,7 @@ class StiffnessStage:
             names = ", ".join(c.name for c in verification.violated)
             why = f"the NumPy verifier rejects the SDP's design: {names}"
         if not accepted:
-            return StiffnessResult(status="failed", x=candidate, objective=float("nan"),
+            return StiffnessResult(status="failed", x=candidate, objective=None,
                                    sdp_objective=sdp_objective, verification=verification,
                                    message=f"failed: Clarabel '{solution.clarabel_status}', but "
                                            f"{why}", timings=times, **common)
@@ -204,8 +204,8 @@ class StiffnessStage:
 
         diagnosis = diagnose(formulation)
         times["diagnose"] = diagnosis.seconds
-        return StiffnessResult(status="infeasible", x=x, objective=float("nan"),
-                               sdp_objective=float("nan"), conflicts=diagnosis.conflicts,
+        return StiffnessResult(status="infeasible", x=x, objective=None,
+                               sdp_objective=None, conflicts=diagnosis.conflicts,
                                message=diagnosis.message, verification=self._verify(x, times),
                                timings=times, **common)
 
