@@ -56,14 +56,6 @@ class Scaling:
         return solve_triangular(self.L, v, lower=True)
 
 
-def _congruence(L, scale):
-    def apply(K):
-        half = solve_triangular(L, K, lower=True)
-        return solve_triangular(L, half.T, lower=True).T / scale
-
-    return apply
-
-
 def system_scaling(K: AffineMatrix, M: np.ndarray, k_ref: float, s_upper: np.ndarray) -> Scaling:
     """Scale the stiffness ``K(x_s)`` of one system (see the module docstring).
 
@@ -83,4 +75,10 @@ def system_scaling(K: AffineMatrix, M: np.ndarray, k_ref: float, s_upper: np.nda
     lam = float(eigh(0.5 * (stiffest + stiffest.T), M, eigvals_only=True)[-1])
     if not np.isfinite(lam) or lam <= 0.0:
         lam = k_ref / float(M[0, 0])
-    return Scaling(L=L, lam_ref=lam, K=per_unit.map(_congruence(L, lam)))
+    # L⁻¹ (…) L⁻ᵀ on the whole stack at once: for 6×6 and 12×12 matrices one explicit inverse
+    # of a well-conditioned triangular factor is cheaper than hundreds of triangular solves.
+    L_inv = solve_triangular(L, np.eye(L.shape[0]), lower=True)
+    K_scaled = AffineMatrix(L_inv @ per_unit.constant @ L_inv.T / lam,
+                            np.einsum("ij,sjk,lk->sil", L_inv, per_unit.coefficients, L_inv,
+                                      optimize=True) / lam)
+    return Scaling(L=L, lam_ref=lam, K=K_scaled)

@@ -1,0 +1,202 @@
+"""Benchmark: the convex stiffness stage, cold solve vs parametric re-solve, 3 to 12 mounts.
+
+For each number of mounts n, a synthetic layout (a 150 kg powerplant with products of inertia,
+n mounts on an ellipse around it, seeded random orientations, every k_u, k_v, k_w free in
+[20, 400] N/mm) with the SDP's typical constraints: every grounded mode in [4, 25] Hz (two 6×6
+LMIs), the TRA residual ρ ≤ 0.1 (a second-order cone), the static sag under the weight ≤ 4 mm
+(a 7×7 LMI); objective: distance from the baseline.
+
+* **cold**: a new :class:`~mountopt.convex.StiffnessStage` and its first solve: cvxpy model
+  construction, canonicalisation, Clarabel, the verifier (cvxpy itself is imported beforehand);
+* **re-solve**: the same stage at another geometry (every mount moved by up to 10 mm): new
+  parameter values only, cvxpy's cached affine map instead of canonicalisation;
+* **compile**: the time in ``get_problem_data`` of each (canonicalisation vs parameter refill);
+* **Clarabel**: the time in the solver itself.
+
+Times are the best of ``--repeats`` runs (the machine is shared: the minimum is the run least
+disturbed by other processes, as ``timeit`` reports); ratios are to the 3-mount cold solve (scaling) or to
+the cold solve of the same n (re-solve), all in this run. The 4-cylinder row compares with IPOPT
+(:func:`mountopt.nlp.solve_layout`, one start) on the same fixed-geometry problem as
+``tests/test_convex_paper.py``. Run from the repository root::
+
+    python benchmarks/bench_convex.py [--repeats 5] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from mountopt.convex import StiffnessStage  # noqa: E402
+from mountopt.design import design_problem  # noqa: E402
+from mountopt.io.problem_file import parse_problem  # noqa: E402
+
+INF = float("inf")
+CONSTRAINTS = [
+    {"kind": "frequency_band", "min_hz": 4.0, "max_hz": 25.0},
+    {"kind": "tra_residual", "max": 0.1},
+    {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 4.0]},
+]
+
+
+def ring_problem(n: int, seed: int = 0):
+    """n mounts on an ellipse (semi-axes 0.45 × 0.35 m) around G, seeded orientations."""
+    rng = np.random.default_rng(seed + n)
+    mounts = []
+    for i in range(n):
+        angle = 2 * np.pi * i / n
+        position = [450 * np.cos(angle), 350 * np.sin(angle), 80 * np.cos(3 * angle)]
+        mounts.append({"name": f"m{i + 1}", "position_mm": position,
+                       "euler_deg": rng.uniform(-30, 30, 3).tolist(),
+                       "stiffness_N_per_mm": rng.uniform(80, 250, 3).tolist()})
+    data = {
+        "meta": {"name": f"ring-{n}"},
+        "powerplant": {"mass_kg": 150.0, "cg_mm": [0.0, 0.0, 0.0],
+                       "inertia_kg_m2": {"xx": 9.0, "yy": 6.0, "zz": 8.5, "xy": -1.2,
+                                         "xz": 0.1, "yz": 1.0}},
+        "mounts": mounts,
+        "optimize": {
+            "variables": [{"mount": m["name"], "position_mm": {"delta": [10, 10, 10]},
+                           "stiffness_N_per_mm": {"lower": [20, 20, 20],
+                                                  "upper": [400, 400, 400]}} for m in mounts],
+            "constraints": CONSTRAINTS,
+            "objectives": [{"kind": "baseline_distance"}],
+        },
+    }
+    return design_problem(parse_problem(data, f"<ring-{n}>"))
+
+
+def moved(problem, seed: int):
+    """The baseline design with every position moved by up to 10 mm (seeded)."""
+    x = problem.space.baseline.copy()
+    rng = np.random.default_rng(seed)
+    for j, v in enumerate(problem.space.variables):
+        if v.field.endswith(".position"):
+            x[j] += rng.uniform(-0.01, 0.01)
+    return x
+
+
+def measure(problem, repeats: int) -> dict:
+    """Best-of-repeats times [s] of cold solves and re-solves, and the statuses seen."""
+    cold, cold_compile, cold_solver = [], [], []
+    warm, warm_compile, warm_solver = [], [], []
+    statuses = set()
+    for r in range(repeats):
+        began = time.perf_counter()
+        stage = StiffnessStage(problem)
+        first = stage.solve(problem.space.baseline)
+        cold.append(time.perf_counter() - began)
+        cold_compile.append(first.timings["compile"])
+        cold_solver.append(first.timings["solve"])
+        began = time.perf_counter()
+        again = stage.solve(moved(problem, seed=r))
+        warm.append(time.perf_counter() - began)
+        warm_compile.append(again.timings["compile"])
+        warm_solver.append(again.timings["solve"])
+        assert again.reused_model
+        statuses.update({first.status, again.status})
+    med = min
+    return {"cold_s": med(cold), "cold_compile_s": med(cold_compile),
+            "cold_clarabel_s": med(cold_solver), "resolve_s": med(warm),
+            "resolve_compile_s": med(warm_compile), "resolve_clarabel_s": med(warm_solver),
+            "statuses": sorted(statuses)}
+
+
+def paper_row(repeats: int) -> dict:
+    """The 4-cylinder fixed-geometry problem of tests/test_convex_paper.py: SDP vs IPOPT."""
+    from mountopt.nlp import solve_layout
+
+    data = tomllib.loads((REPO / "problems" / "paper-4cyl.toml").read_text(encoding="utf-8"))
+    data["optimize"] = {
+        "starts": 1, "tolerance": 1e-10,
+        "variables": [
+            {"mount": "1", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
+            {"mount": "2", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
+            {"mount": "3 (torque rod)", "stiffness_N_per_mm": {"lower": [20, 0, 0],
+                                                               "upper": [400, 0, 0]}},
+        ],
+        "constraints": [{"kind": "tra_residual", "max": 0.3},
+                        {"kind": "frequency_band", "min_hz": 3.5, "max_hz": 20.0},
+                        {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 5.0]}],
+        "objectives": [{"kind": "baseline_distance"}],
+    }
+    problem = design_problem(parse_problem(data, "<paper-4cyl>"))
+    row = measure(problem, repeats)
+    ipopt = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        layout = solve_layout(problem, progress=False)
+        ipopt.append(time.perf_counter() - began)
+    sdp = StiffnessStage(problem).solve(problem.space.baseline)
+    row.update(ipopt_s=min(ipopt), ipopt_status=layout.status,
+               sdp_objective=sdp.objective, ipopt_objective=layout.objective)
+    return row
+
+
+def machine() -> str:
+    import clarabel
+    import cvxpy
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+
+    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
+            f"Python {platform.python_version()}, cvxpy {cvxpy.__version__}, "
+            f"Clarabel {clarabel.__version__}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--mounts", type=int, nargs="+", default=[3, 4, 6, 8, 10, 12])
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    import cvxpy  # noqa: F401 - imported before any timing
+
+    StiffnessStage(ring_problem(3)).solve(ring_problem(3).space.baseline)  # warm caches
+    rows = {n: measure(ring_problem(n), args.repeats) for n in args.mounts}
+    base = rows[args.mounts[0]]["cold_s"]
+    print(f"machine: {machine()}; best of {args.repeats} runs\n")
+    print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
+          "re-solve [ms] | re-solve / cold | compile re-solve [ms] | compile re-solve / cold | "
+          "Clarabel [ms] | status |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for n, r in rows.items():
+        print(f"| {n} | {3 * n} | {1e3 * r['cold_s']:.1f} | {r['cold_s'] / base:.2f} | "
+              f"{1e3 * r['cold_compile_s']:.1f} | {1e3 * r['resolve_s']:.1f} | "
+              f"{r['resolve_s'] / r['cold_s']:.3f} | {1e3 * r['resolve_compile_s']:.2f} | "
+              f"{r['resolve_compile_s'] / r['cold_compile_s']:.3f} | "
+              f"{1e3 * r['resolve_clarabel_s']:.1f} | {', '.join(r['statuses'])} |")
+    paper = paper_row(args.repeats)
+    print("\n| paper 4-cyl (7 stiffnesses) | cold [ms] | re-solve [ms] | IPOPT [ms] | "
+          "re-solve / IPOPT | cold / IPOPT | objective SDP | objective IPOPT |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"| fixed geometry | {1e3 * paper['cold_s']:.1f} | {1e3 * paper['resolve_s']:.1f} | "
+          f"{1e3 * paper['ipopt_s']:.1f} | {paper['resolve_s'] / paper['ipopt_s']:.2f} | "
+          f"{paper['cold_s'] / paper['ipopt_s']:.2f} | {paper['sdp_objective']:.10g} | "
+          f"{paper['ipopt_objective']:.10g} |")
+    if args.json:
+        args.json.write_text(json.dumps({"machine": machine(), "rings": rows, "paper": paper},
+                                        indent=2), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
