@@ -1,0 +1,193 @@
+"""Benchmark: one layout problem, IPOPT (exact CasADi derivatives) vs scipy.optimize.
+
+The problem is ``problems/paper-4cyl-tra.toml`` with the TRA residual limited to 0.01 instead of
+0 (so that every method faces smooth constraints): minimise the distance from the baseline
+layout, 13 variables, every grounded mode in [5, 17] Hz, the TRA mode in [8, 12] Hz, static sag
+≤ 5 mm.
+
+* IPOPT: :func:`mountopt.nlp.solve_layout` (build + solve of every start, each verified).
+* SLSQP: :func:`scipy.optimize.minimize` with finite-difference gradients (its default), the
+  objective and constraints evaluated by the NumPy verifier (eigh and direct solves), from the
+  same starts.
+* differential_evolution: the same functions as NonlinearConstraints, seeded, with the
+  multi-start's first point in its initial population (``x0``), one run per start.
+
+Every result is re-verified; the table gives wall time, the ratio to IPOPT in the same run, and
+the best verified objective among the verifier-feasible points. Run from the repository root::
+
+    python benchmarks/bench_layout.py [--starts 4] [--seed 0] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import mountopt  # noqa: E402
+from mountopt.design import TRAResidualLimit, design_problem  # noqa: E402
+from mountopt.nlp import build_layout_nlp, solve_layout, start_points  # noqa: E402
+from mountopt.verify import objective_scales, verify  # noqa: E402
+
+
+def benchmark_problem():
+    """paper-4cyl-tra with ρ_TRA ≤ 0.01 (a smooth inequality for every method)."""
+    design = design_problem(mountopt.load_problem(REPO / "problems" / "paper-4cyl-tra.toml"))
+    constraints = tuple(TRAResidualLimit(0.01) if isinstance(c, TRAResidualLimit) else c
+                        for c in design.constraints)
+    return dataclasses.replace(design, constraints=constraints)
+
+
+class VerifierFunctions:
+    """Objective and constraint margins of the verifier as functions of z ∈ [0, 1]ⁿ (cached
+    per point: SLSQP asks for f and g at the same point)."""
+
+    def __init__(self, design):
+        self.design = design
+        self.lower, self.width = design.space.lower, design.space.upper - design.space.lower
+        self.scales = objective_scales(design)
+        self._z = None
+        self._check = None
+        self.calls = 0
+
+    def x(self, z):
+        return self.lower + self.width * np.clip(z, 0.0, 1.0)
+
+    def check(self, z):
+        z = np.asarray(z, dtype=float)
+        if self._z is None or not np.array_equal(z, self._z):
+            self.calls += 1
+            self._z, self._check = z.copy(), verify(self.design, self.x(z), self.scales)
+        return self._check
+
+    def objective(self, z):
+        return self.check(z).objective
+
+    def margins(self, z):
+        """Each non-bound check's margin over its bound scale (≥ 0 when satisfied)."""
+        out = []
+        for c in self.check(z).checks:
+            if c.kind == "bounds":
+                continue
+            finite = [abs(b) for b in (c.lower, c.upper) if np.isfinite(b) and b != 0.0]
+            out.append(c.margin / (max(finite) if finite else 1.0))
+        return np.array(out)
+
+
+def _best(design, points, scales):
+    checks = [verify(design, x, scales) for x in points]
+    feasible = [c for c in checks if c.feasible]
+    return (min(c.objective for c in feasible) if feasible else np.nan), len(feasible)
+
+
+def run_ipopt(design, starts, seed):
+    began = time.perf_counter()
+    nlp = build_layout_nlp(design)
+    built = time.perf_counter()
+    result = solve_layout(design, starts=starts, seed=seed, progress=False, nlp=nlp)
+    seconds = time.perf_counter() - began
+    best, feasible = _best(design, [r.x for r in result.starts], objective_scales(design))
+    return {"method": "IPOPT (CasADi, exact Hessian)", "seconds": seconds,
+            "build_seconds": built - began, "best_verified_objective": best,
+            "feasible_starts": feasible, "evaluations": None}
+
+
+def run_slsqp(design, starts, seed):
+    f = VerifierFunctions(design)
+    points = start_points(design, starts, seed)
+    began = time.perf_counter()
+    ends = []
+    for _, x0 in points:
+        z0 = (x0 - f.lower) / f.width
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = minimize(f.objective, z0, method="SLSQP", bounds=[(0.0, 1.0)] * z0.size,
+                           constraints=[{"type": "ineq", "fun": f.margins}],
+                           options={"maxiter": 500, "ftol": 1e-10})
+        ends.append(f.x(out.x))
+    seconds = time.perf_counter() - began
+    best, feasible = _best(design, ends, f.scales)
+    return {"method": "SLSQP, finite differences", "seconds": seconds,
+            "best_verified_objective": best, "feasible_starts": feasible,
+            "evaluations": f.calls}
+
+
+def run_de(design, starts, seed):
+    f = VerifierFunctions(design)
+    points = start_points(design, starts, seed)
+    began = time.perf_counter()
+    ends = []
+    for i, (_, x0) in enumerate(points):
+        z0 = (x0 - f.lower) / f.width
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = differential_evolution(
+                f.objective, [(0.0, 1.0)] * z0.size, x0=z0, seed=seed + i, tol=1e-8,
+                maxiter=300, polish=False,
+                constraints=NonlinearConstraint(f.margins, 0.0, np.inf))
+        ends.append(f.x(out.x))
+    seconds = time.perf_counter() - began
+    best, feasible = _best(design, ends, f.scales)
+    return {"method": "differential_evolution", "seconds": seconds,
+            "best_verified_objective": best, "feasible_starts": feasible,
+            "evaluations": f.calls}
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import casadi
+    import scipy
+
+    return (f"{cpu}, {platform.system()} {platform.machine()}, Python "
+            f"{platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
+            f"CasADi {casadi.__version__}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--starts", type=int, default=4)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--skip-de", action="store_true", help="skip differential_evolution")
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args(argv)
+    design = benchmark_problem()
+    rows = [run_ipopt(design, args.starts, args.seed), run_slsqp(design, args.starts, args.seed)]
+    if not args.skip_de:
+        rows.append(run_de(design, args.starts, args.seed))
+    reference = rows[0]["seconds"]
+    print(f"Machine: {machine()}")
+    print(f"Problem: paper-4cyl-tra with TRA residual ≤ 0.01, {design.space.size} variables, "
+          f"{args.starts} starts (seed {args.seed})\n")
+    print("| method | wall time [s] | × IPOPT | best verified objective | feasible starts | "
+          "verifier calls |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for row in rows:
+        row["ratio_to_ipopt"] = row["seconds"] / reference
+        print(f"| {row['method']} | {row['seconds']:.3f} | {row['ratio_to_ipopt']:.1f} | "
+              f"{row['best_verified_objective']:.6g} | {row['feasible_starts']}/{args.starts} | "
+              f"{row['evaluations'] if row['evaluations'] is not None else '-'} |")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"machine": machine(), "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
