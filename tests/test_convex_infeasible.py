@@ -35,6 +35,7 @@ def test_a_frequency_ceiling_and_a_static_limit_that_cannot_both_hold_are_named(
     assert "every grounded mode ≤ 8 Hz" in result.message
     assert "|z| ≤ 3 mm under weight" in result.message
     assert "stiffness bounds" not in result.message  # the bounds play no part
+    assert "relaxing any one of them alone makes the whole problem feasible" in result.message
     assert result.verification is not None  # the input design, re-checked
     assert result.timings["diagnose"] > 0.0
 

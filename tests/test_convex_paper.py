@@ -11,13 +11,14 @@ poses the frequencies through eigenvalues) and Clarabel (the SDP).
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 
 import numpy as np
 import pytest
 
 from mountopt.convex import solve_stiffness
-from mountopt.design import design_problem
+from mountopt.design import TRAResidualLimit, design_problem
 from mountopt.io.problem_file import parse_problem
 
 INF = float("inf")
@@ -64,3 +65,18 @@ def test_sdp_optimum_equals_ipopt_on_the_fixed_geometry(paper_problem_path, obje
     active = {c.kind for c in sdp.verification.checks if abs(c.margin) < 1e-6 * max(
         1.0, abs(c.upper) if np.isfinite(c.upper) else 1.0)}
     assert {"tra_residual", "frequency_band", "static_deflection"} <= active
+
+
+def test_exact_decoupling_at_the_paper_geometry_is_diagnosed(paper_problem_path):
+    # At the paper's geometry and within these bounds, exact decoupling (eq. 27) needs an almost
+    # singular K(e) (its minimum-stiffness solutions have modes near 0 Hz), so it cannot carry
+    # the powerplant's weight within 5 mm: Clarabel proves it, the diagnosis names the pair and
+    # that only the TRA condition, relaxed alone, restores feasibility (the ρ ≤ 0.3 case above).
+    problem = _paper_problem(paper_problem_path, "baseline_distance")
+    exact = dataclasses.replace(problem, constraints=(TRAResidualLimit(0.0),)
+                                + problem.constraints[1:])
+    result = solve_stiffness(exact, exact.space.baseline)
+    assert result.status == "infeasible" and result.solver_status == "PrimalInfeasible"
+    assert result.conflicts == ("optimize.constraints[0]", "optimize.constraints[2]")
+    assert "relaxing optimize.constraints[0] alone makes the whole problem feasible" in (
+        result.message)

@@ -6,6 +6,8 @@ from all groups, each group in turn is dropped for good if the rest is still pro
 and kept if dropping it makes the rest feasible. What remains is an *irreducible* infeasible set:
 together infeasible, and feasible as soon as any one of them is relaxed. The bounds are tried
 first, so that a conflict between user constraints is reported without them when one exists.
+Then each conflicting group is relaxed alone in the *whole* problem, to say which single
+relaxation (if any) makes the problem feasible.
 
 Every test is a feasibility SDP solved by Clarabel with the same status table; a test that ends
 neither "optimal" nor "infeasible" (including Clarabel's "AlmostSolved") keeps its group and is
@@ -34,6 +36,9 @@ class Diagnosis:
         The groups of the irreducible infeasible set, e.g. ``"optimize.constraints[0]"``.
     labels : tuple of str
         What each conflicting group means.
+    fixes : tuple of str
+        The conflicting groups whose relaxation *alone* makes the whole problem feasible (an
+        irreducible set says only that the *set* becomes feasible; another conflict may remain).
     unresolved : tuple of str
         Groups whose test neither proved feasibility nor infeasibility (kept in ``conflicts``).
     solves : int
@@ -43,6 +48,7 @@ class Diagnosis:
 
     conflicts: tuple
     labels: tuple
+    fixes: tuple
     unresolved: tuple
     solves: int
     seconds: float
@@ -59,7 +65,14 @@ class Diagnosis:
                     "≥ 0)")
         else:
             text = ("infeasible: these constraints cannot hold together: " + "; ".join(named)
-                    + "; relaxing any one of them removes the conflict")
+                    + " (without any one of them the rest of this set can hold)")
+        if self.fixes and set(self.fixes) == set(self.conflicts) and len(named) > 1:
+            text += "; relaxing any one of them alone makes the whole problem feasible"
+        elif self.fixes:
+            text += ("; relaxing " + " or ".join(self.fixes)
+                     + " alone makes the whole problem feasible")
+        else:
+            text += "; relaxing one of them alone is not enough: another conflict remains"
         if self.unresolved:
             text += (f" (the relaxation tests of {list(self.unresolved)} did not resolve, so those "
                      "are kept in the set)")
@@ -93,9 +106,15 @@ def diagnose(formulation: Formulation) -> Diagnosis:
             active = trial
         elif status != "optimal":
             unresolved.append(group)
+    fixes = []
+    for group in active:
+        solves += 1
+        if _feasibility(formulation, [g for g in groups if g != group]) == "optimal":
+            fixes.append(group)
     return Diagnosis(
         conflicts=tuple(active),
         labels=tuple(formulation.label(g) for g in active),
+        fixes=tuple(fixes),
         unresolved=tuple(unresolved),
         solves=solves,
         seconds=time.perf_counter() - start,
