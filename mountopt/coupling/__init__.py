@@ -41,9 +41,11 @@ from .coupling_matrix import (
     assemble_coupling_matrix,
     bands_below_one,
     coupling_blocks,
+    coupling_norms,
     coupling_spectrum,
     determinant_identity,
     onset_frequency,
+    spectral_radius,
 )
 from .excitation import Excitation, ground_displacement, idle_torque, point_load
 from .model import CouplingModel, coupling_model
@@ -91,6 +93,7 @@ __all__ = [
     "chassis_tra_response",
     "coupling_blocks",
     "coupling_model",
+    "coupling_norms",
     "coupling_order",
     "coupling_spectrum",
     "coupling_sweep",
@@ -106,6 +109,7 @@ __all__ = [
     "point_load",
     "read_excitation",
     "read_settings",
+    "spectral_radius",
     "stiffness_inertia_ratio",
     "tra_rotation",
 ]

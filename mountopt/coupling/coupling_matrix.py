@@ -18,6 +18,8 @@ are not — they are computed in SI (m, rad), as the paper's Figure 5.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +33,8 @@ __all__ = [
     "coupling_blocks",
     "assemble_coupling_matrix",
     "coupling_spectrum",
+    "coupling_norms",
+    "spectral_radius",
     "determinant_identity",
     "bands_below_one",
     "onset_frequency",
@@ -38,6 +42,51 @@ __all__ = [
 
 NORMS = ("frobenius", "2")
 """Matrix norms of D offered for the Neumann-series criterion (eq. 23)."""
+
+PARALLEL_MIN = 1000
+"""Batches of at least this many matrices have their eigenvalues computed on several threads.
+
+NumPy's batched LAPACK calls release the GIL, so the frequency batch can be split across the
+cores; below this size the thread start-up costs more than it saves."""
+
+
+THREADS: int | None = None
+"""Threads for the batched eigenvalue problems: None uses every CPU this process may use, 1
+runs on the calling thread only (the benchmark measures both)."""
+
+
+def _threads() -> int:
+    if THREADS is not None:
+        return max(1, int(THREADS))
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def batched(function, stack: np.ndarray, threads: int | None = None) -> np.ndarray:
+    """Apply a batched NumPy linear-algebra ``function`` to a (n_f, n, n) stack, on threads.
+
+    Parameters
+    ----------
+    function : callable
+        E.g. :func:`numpy.linalg.eigvals`; it must act on each matrix independently.
+    stack : (n_f, n, n) array
+    threads : int, optional
+        Number of threads (default :data:`THREADS`; always 1 for batches under
+        :data:`PARALLEL_MIN`).
+
+    Returns
+    -------
+    array
+        ``function(stack)``, identical whatever the number of threads.
+    """
+    threads = _threads() if threads is None else int(threads)
+    if threads <= 1 or stack.shape[0] < PARALLEL_MIN:
+        return function(stack)
+    parts = np.array_split(stack, threads)
+    with ThreadPoolExecutor(threads) as pool:
+        return np.concatenate(list(pool.map(function, parts)))
 
 
 def coupling_blocks(model: CouplingModel, omegas) -> tuple:
@@ -70,11 +119,20 @@ def assemble_coupling_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return D
 
 
+def _product_eigenvalues(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the 6×6 products ``A B`` (real arithmetic when both are real)."""
+    AB = A @ B
+    if not np.any(AB.imag):
+        # Undamped: real LAPACK is several times faster than complex on a 6×6.
+        return batched(np.linalg.eigvals, np.ascontiguousarray(AB.real)).astype(complex)
+    return batched(np.linalg.eigvals, AB)
+
+
 def _largest_singular_value(X: np.ndarray) -> np.ndarray:
     # σ_max² is the largest eigenvalue of the Hermitian XᴴX (cheaper than a batched SVD, and
     # accurate to round-off relative to σ_max).
     gram = np.conj(np.swapaxes(X, -1, -2)) @ X
-    return np.sqrt(np.clip(np.linalg.eigvalsh(gram)[..., -1], 0.0, None))
+    return np.sqrt(np.clip(batched(np.linalg.eigvalsh, gram)[..., -1], 0.0, None))
 
 
 @dataclass(frozen=True)
@@ -141,12 +199,47 @@ def coupling_spectrum(model: CouplingModel, omegas, blocks: tuple | None = None)
     """
     omegas = np.asarray(omegas, dtype=float)
     A, B = coupling_blocks(model, omegas) if blocks is None else blocks
-    mu = np.linalg.eigvals(A @ B)
+    mu = _product_eigenvalues(A, B)
     order = np.argsort(-np.abs(mu), axis=1)
     mu = np.take_along_axis(mu, order, axis=1)
+    frobenius, two = coupling_norms(model, omegas, (A, B))
+    return CouplingSpectrum(omegas, mu, np.sqrt(np.abs(mu[:, 0])), frobenius, two)
+
+
+def coupling_norms(model: CouplingModel, omegas, blocks: tuple | None = None) -> tuple:
+    """``(‖D‖_F, ‖D‖₂)`` from the blocks: ``√(‖A‖_F² + ‖B‖_F²)`` and ``max(‖A‖₂, ‖B‖₂)``.
+
+    Parameters
+    ----------
+    model : CouplingModel
+    omegas : (n_f,) array [rad/s]
+    blocks : (A, B), optional
+
+    Returns
+    -------
+    tuple of two (n_f,) arrays [-]
+    """
+    A, B = coupling_blocks(model, omegas) if blocks is None else blocks
     frobenius = np.sqrt(np.sum(np.abs(A) ** 2, axis=(1, 2)) + np.sum(np.abs(B) ** 2, axis=(1, 2)))
     two = np.maximum(_largest_singular_value(A), _largest_singular_value(B))
-    return CouplingSpectrum(omegas, mu, np.sqrt(np.abs(mu[:, 0])), frobenius, two)
+    return frobenius, two
+
+
+def spectral_radius(model: CouplingModel, omegas, blocks: tuple | None = None) -> np.ndarray:
+    """ρ(D) alone, ``√ρ(A B)``: one 6×6 eigenvalue problem per frequency.
+
+    Parameters
+    ----------
+    model : CouplingModel
+    omegas : (n_f,) array [rad/s]
+    blocks : (A, B), optional
+
+    Returns
+    -------
+    (n_f,) array [-]
+    """
+    A, B = coupling_blocks(model, omegas) if blocks is None else blocks
+    return np.sqrt(np.abs(_product_eigenvalues(A, B)).max(axis=1))
 
 
 def determinant_identity(model: CouplingModel, omegas) -> np.ndarray:

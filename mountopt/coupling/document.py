@@ -73,8 +73,8 @@ def _curves(sweep) -> dict:
             "powerplant": _orders(sweep.order.powerplant),
             "chassis": _orders(sweep.order.chassis),
             "bound": _orders(sweep.bound_order),
-            "error_order_1": _real(sweep.order.errors[0], 8),
-            "error_order_2": _real(sweep.order.errors[min(1, sweep.order.max_order - 1)], 8),
+            **{f"error_order_{n}": _real(sweep.order.errors[n - 1], 8)
+               for n in (1, 2) if n <= sweep.order.max_order},
         },
         "response": _body_curves(sweep),
     }

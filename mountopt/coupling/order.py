@@ -46,9 +46,10 @@ VECTOR_NORMS = ("kinetic", "euclidean")
 
 def apply_coupling(A: np.ndarray, B: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``D x`` for every frequency, with ``D = [[0, A], [B, 0]]``: (n_f, 12) complex."""
-    top = np.einsum("fij,fj->fi", A, x[:, 6:])
-    bottom = np.einsum("fij,fj->fi", B, x[:, :6])
-    return np.concatenate([top, bottom], axis=1)
+    out = np.empty(x.shape, dtype=complex)
+    out[:, :6] = (A @ x[:, 6:, None])[..., 0]
+    out[:, 6:] = (B @ x[:, :6, None])[..., 0]
+    return out
 
 
 def partial_sums(A: np.ndarray, B: np.ndarray, q0: np.ndarray, orders) -> dict:

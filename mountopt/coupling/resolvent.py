@@ -15,8 +15,10 @@ For a system ``Z(ω) = K + jH + jωC − ω² M`` the response ``Z(ω)⁻¹ F`` 
 * **solve**: batched ``numpy.linalg.solve`` on ``Z(ω)`` when the eigenvector matrix is too ill
   conditioned for the factorised form to be trusted (a defective or nearly defective system).
 
-Either factorised form is ``Z(ω)⁻¹ = P diag(g(ω)) Q``, so a sweep costs two small matrix
-products per frequency instead of an LU factorisation.
+Either factorised form is ``Z(ω)⁻¹ = P diag(g(ω)) Q = Σ_r g_r(ω) P[:, r] Q[r, :]``. For a
+right-hand side R shared by all frequencies the residues ``P[:, r] (Q R)[r, :]`` are formed once
+and the whole sweep is one matrix product of the gains (n_f × m) with them, instead of an LU
+factorisation per frequency.
 """
 
 from __future__ import annotations
@@ -163,10 +165,23 @@ class Resolvent:
             total = R if Rv is None else R + jw * Rv
             Z = self.system.dynamic_stiffness(omegas)
             return np.linalg.solve(Z, np.broadcast_to(total, (len(omegas),) + total.shape[1:]))
+        gains = self.gains(omegas)
+        if R.shape[0] == 1 and (Rv is None or Rv.shape[0] == 1):
+            # Shared right-hand side: Z⁻¹R = Σ_r g_r(ω) P[:, r] (QR)[r, :], one GEMM of the
+            # gains against the constant residue matrices.
+            out = gains @ self._residues(R[0])
+            if Rv is not None:
+                out = out + (1j * omegas[:, None] * gains) @ self._residues(Rv[0])
+            return out.reshape(len(omegas), self.system.size, R.shape[2])
         QR = _left(self.Q, R)
         if Rv is not None:
             QR = QR + jw * _left(self.Q, Rv)
-        return _left(self.P, self.gains(omegas)[:, :, None] * QR)
+        return _left(self.P, gains[:, :, None] * QR)
+
+    def _residues(self, rhs: np.ndarray) -> np.ndarray:
+        """``P[:, r] (Q rhs)[r, :]`` for every pole r, flattened: (m, n·k)."""
+        QR = self.Q @ rhs
+        return (self.P.T[:, :, None] * QR[:, None, :]).reshape(self.P.shape[1], -1)
 
     def solve_vector(self, omegas, force, force_viscous=None) -> np.ndarray:
         """``Z(ω)⁻¹ (F + jω F_v)`` for vector right-hand sides.
