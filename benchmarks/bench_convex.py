@@ -11,10 +11,11 @@ LMIs), the TRA residual ρ ≤ 0.1 (a second-order cone), the static sag under t
 * **re-solve**: the same stage at another geometry (every mount moved by up to 10 mm): new
   parameter values only, cvxpy's cached affine map instead of canonicalisation;
 * **compile**: the time in ``get_problem_data`` of each (canonicalisation vs parameter refill);
-* **Clarabel**: the time in the solver itself.
+* **Clarabel**, **verifier**: the time in the solver itself and in the NumPy verifier (part of
+  every solve: nothing is reported before it).
 
-Times are the best of ``--repeats`` runs (the machine is shared: the minimum is the run least
-disturbed by other processes, as ``timeit`` reports); ratios are to the 3-mount cold solve (scaling) or to
+Times are the best of ``--repeats`` runs, taken round-robin over the sizes (the machine is
+shared: the minimum is the run least disturbed by other processes, as ``timeit`` reports); ratios are to the 3-mount cold solve (scaling) or to
 the cold solve of the same n (re-solve), all in this run. The 4-cylinder row compares with IPOPT
 (:func:`mountopt.nlp.solve_layout`, one start) on the same fixed-geometry problem as
 ``tests/test_convex_paper.py``. Run from the repository root::
@@ -86,30 +87,30 @@ def moved(problem, seed: int):
     return x
 
 
-def measure(problem, repeats: int) -> dict:
-    """Best-of-repeats times [s] of cold solves and re-solves, and the statuses seen."""
-    cold, cold_compile, cold_solver = [], [], []
-    warm, warm_compile, warm_solver = [], [], []
-    statuses = set()
-    for r in range(repeats):
-        began = time.perf_counter()
-        stage = StiffnessStage(problem)
-        first = stage.solve(problem.space.baseline)
-        cold.append(time.perf_counter() - began)
-        cold_compile.append(first.timings["compile"])
-        cold_solver.append(first.timings["solve"])
-        began = time.perf_counter()
-        again = stage.solve(moved(problem, seed=r))
-        warm.append(time.perf_counter() - began)
-        warm_compile.append(again.timings["compile"])
-        warm_solver.append(again.timings["solve"])
-        assert again.reused_model
-        statuses.update({first.status, again.status})
-    med = min
-    return {"cold_s": med(cold), "cold_compile_s": med(cold_compile),
-            "cold_clarabel_s": med(cold_solver), "resolve_s": med(warm),
-            "resolve_compile_s": med(warm_compile), "resolve_clarabel_s": med(warm_solver),
-            "statuses": sorted(statuses)}
+def measure_once(problem, seed: int) -> dict:
+    """One cold solve and one re-solve [s] (the stage's own timings for the parts)."""
+    began = time.perf_counter()
+    stage = StiffnessStage(problem)
+    first = stage.solve(problem.space.baseline)
+    cold = time.perf_counter() - began
+    x = moved(problem, seed=seed)
+    began = time.perf_counter()
+    again = stage.solve(x)
+    warm = time.perf_counter() - began
+    assert again.reused_model
+    return {"cold_s": cold, "cold_compile_s": first.timings["compile"],
+            "cold_clarabel_s": first.timings["solve"], "resolve_s": warm,
+            "resolve_compile_s": again.timings["compile"],
+            "resolve_clarabel_s": again.timings["solve"],
+            "resolve_verify_s": again.timings["verify"],
+            "statuses": {first.status, again.status}}
+
+
+def best(runs: list) -> dict:
+    """The minimum of every time over the runs, and every status seen."""
+    out = {key: min(run[key] for run in runs) for key in runs[0] if key != "statuses"}
+    out["statuses"] = sorted(set().union(*(run["statuses"] for run in runs)))
+    return out
 
 
 def paper_row(repeats: int) -> dict:
@@ -131,12 +132,13 @@ def paper_row(repeats: int) -> dict:
         "objectives": [{"kind": "baseline_distance"}],
     }
     problem = design_problem(parse_problem(data, "<paper-4cyl>"))
-    row = measure(problem, repeats)
-    ipopt = []
-    for _ in range(repeats):
+    runs, ipopt = [], []
+    for r in range(repeats):  # interleaved, so that a busy spell of the machine hits both
+        runs.append(measure_once(problem, r))
         began = time.perf_counter()
         layout = solve_layout(problem, progress=False)
         ipopt.append(time.perf_counter() - began)
+    row = best(runs)
     sdp = StiffnessStage(problem).solve(problem.space.baseline)
     row.update(ipopt_s=min(ipopt), ipopt_status=layout.status,
                sdp_objective=sdp.objective, ipopt_objective=layout.objective)
@@ -171,19 +173,25 @@ def main(argv=None) -> int:
     import cvxpy  # noqa: F401 - imported before any timing
 
     StiffnessStage(ring_problem(3)).solve(ring_problem(3).space.baseline)  # warm caches
-    rows = {n: measure(ring_problem(n), args.repeats) for n in args.mounts}
+    problems = {n: ring_problem(n) for n in args.mounts}
+    runs = {n: [] for n in args.mounts}
+    for r in range(args.repeats):  # round-robin over n: a busy spell hits every size alike
+        for n in args.mounts:
+            runs[n].append(measure_once(problems[n], r))
+    rows = {n: best(runs[n]) for n in args.mounts}
     base = rows[args.mounts[0]]["cold_s"]
     print(f"machine: {machine()}; best of {args.repeats} runs\n")
     print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
           "re-solve [ms] | re-solve / cold | compile re-solve [ms] | compile re-solve / cold | "
-          "Clarabel [ms] | status |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+          "Clarabel [ms] | verifier [ms] | status |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for n, r in rows.items():
         print(f"| {n} | {3 * n} | {1e3 * r['cold_s']:.1f} | {r['cold_s'] / base:.2f} | "
               f"{1e3 * r['cold_compile_s']:.1f} | {1e3 * r['resolve_s']:.1f} | "
               f"{r['resolve_s'] / r['cold_s']:.3f} | {1e3 * r['resolve_compile_s']:.2f} | "
               f"{r['resolve_compile_s'] / r['cold_compile_s']:.3f} | "
-              f"{1e3 * r['resolve_clarabel_s']:.1f} | {', '.join(r['statuses'])} |")
+              f"{1e3 * r['resolve_clarabel_s']:.1f} | {1e3 * r['resolve_verify_s']:.1f} | "
+              f"{', '.join(r['statuses'])} |")
     paper = paper_row(args.repeats)
     print("\n| paper 4-cyl (7 stiffnesses) | cold [ms] | re-solve [ms] | IPOPT [ms] | "
           "re-solve / IPOPT | cold / IPOPT | objective SDP | objective IPOPT |")

@@ -34,7 +34,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import null_space
 
 from ..analysis.tra import tra_direction
 from ..conventions import DOF_KEYS
@@ -329,7 +328,7 @@ def _tra(basis: StiffnessBasis, grounded: Scaling) -> _TRA:
     q = tra_direction(basis.M_e, basis.torque_axis)
     qh = grounded.L.T @ q
     qh /= np.linalg.norm(qh)
-    N = null_space(qh[None, :])  # 6 × 5, orthonormal, ⊥ q̂
+    N = np.linalg.svd(qh[None, :])[2][1:].T  # 6 × 5: orthonormal basis of q̂⊥
     K = grounded.K
     lam_a = np.array([qh @ G @ qh for G in K.coefficients])
     res_A = np.array([N.T @ G @ qh for G in K.coefficients]).T  # 5 × n_s

@@ -19,9 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cholesky, eigh, solve_triangular
 
-from .basis import AffineMatrix, StiffnessBasis
+from .basis import AffineMatrix
 
 __all__ = ["Scaling", "system_scaling", "reference_stiffness"]
 
@@ -41,6 +40,8 @@ class Scaling:
     ----------
     L : (n, n) array
         Lower Cholesky factor of the mass matrix, ``M = L Lᵀ`` [kg^½, kg^½·m].
+    L_inv : (n, n) array
+        ``L⁻¹``.
     lam_ref : float [rad²/s²]
         Eigenvalue scale ``λ_ref``.
     K : AffineMatrix
@@ -48,12 +49,13 @@ class Scaling:
     """
 
     L: np.ndarray
+    L_inv: np.ndarray
     lam_ref: float
     K: AffineMatrix
 
     def whiten(self, v: np.ndarray) -> np.ndarray:
         """``L⁻¹ v`` (a load or a mass-weighted vector in the scaled coordinates)."""
-        return solve_triangular(self.L, v, lower=True)
+        return self.L_inv @ v
 
 
 def system_scaling(K: AffineMatrix, M: np.ndarray, k_ref: float, s_upper: np.ndarray) -> Scaling:
@@ -70,15 +72,19 @@ def system_scaling(K: AffineMatrix, M: np.ndarray, k_ref: float, s_upper: np.nda
         Upper bounds of the scaled variables (``upper / k_ref``).
     """
     per_unit = AffineMatrix(K.constant, K.coefficients * k_ref)  # in the variable s
-    L = cholesky(M, lower=True)
-    stiffest = per_unit(s_upper)
-    lam = float(eigh(0.5 * (stiffest + stiffest.T), M, eigvals_only=True)[-1])
+    L = np.linalg.cholesky(M)
+    # One explicit inverse of the (well-conditioned, 6×6 or 12×12) triangular factor, applied to
+    # the whole stack at once: far cheaper than a LAPACK call per matrix at these sizes.
+    L_inv = np.linalg.solve(L, np.eye(L.shape[0]))
+
+    def congruence(A):
+        return L_inv @ A @ L_inv.T
+
+    stiffest = congruence(per_unit(s_upper))
+    lam = float(np.linalg.eigvalsh(0.5 * (stiffest + stiffest.T))[-1])  # eigenvalues of (K, M)
     if not np.isfinite(lam) or lam <= 0.0:
         lam = k_ref / float(M[0, 0])
-    # L⁻¹ (…) L⁻ᵀ on the whole stack at once: for 6×6 and 12×12 matrices one explicit inverse
-    # of a well-conditioned triangular factor is cheaper than hundreds of triangular solves.
-    L_inv = solve_triangular(L, np.eye(L.shape[0]), lower=True)
-    K_scaled = AffineMatrix(L_inv @ per_unit.constant @ L_inv.T / lam,
+    K_scaled = AffineMatrix(congruence(per_unit.constant) / lam,
                             np.einsum("ij,sjk,lk->sil", L_inv, per_unit.coefficients, L_inv,
                                       optimize=True) / lam)
-    return Scaling(L=L, lam_ref=lam, K=K_scaled)
+    return Scaling(L=L, L_inv=L_inv, lam_ref=lam, K=K_scaled)
