@@ -47,15 +47,29 @@ def test_coupling_writes_json_and_plots(demo, tmp_path, monkeypatch, capsys):
     assert at["coupling_order"]["powerplant"] == [1] and at["coupling_order"]["chassis"] == [1]
 
 
-def test_out_flag_and_json_on_stdout(demo, tmp_path, capsys):
+def test_out_flag_and_json_on_stdout(demo, tmp_path, capsys, monkeypatch):
+    import mountopt.cli.analyze as analyze_cli
+    import mountopt.coupling.sweep as sweep_module
+
+    # Small batches and no delay: the progress line shows, and the batches are stitched.
+    monkeypatch.setattr(sweep_module, "CHUNK", 5)
+    monkeypatch.setattr(analyze_cli, "PROGRESS_AFTER_S", 0.0)
     status = main(["analyze", str(demo), "--json", "-", "--coupling", "--points", "12",
                    "--out", str(tmp_path / "elsewhere"), "--rpm", "700", "--cylinders", "3"])
     captured = capsys.readouterr()
     assert status == 0
     json.loads(captured.out)  # stdout holds only the modal JSON
     assert "at 17.5 Hz" in captured.err
+    assert "coupling sweep: 5/12 frequencies" in captured.err
+    assert "coupling sweep: 12/12 frequencies" in captured.err
     document = json.loads((tmp_path / "elsewhere" / "coupling.json").read_text("utf-8"))
     assert document["excitation"]["frequency_hz"] == pytest.approx(17.5)
+    monkeypatch.setattr(sweep_module, "CHUNK", 2000)
+    whole = analyze_coupling(load_problem(demo), {"points": 12, "rpm": 700.0, "cylinders": 3})
+    # Stitched batches hold the same numbers as one batch (10 digits in the JSON).
+    np.testing.assert_allclose(document["coupling"]["norm_2"], whole.spectrum.norm_2, rtol=1e-9)
+    assert document["coupling_order"]["chassis"] == [None if n < 0 else int(n)
+                                                     for n in whole.order.chassis]
 
 
 @pytest.mark.parametrize("argv, message", [

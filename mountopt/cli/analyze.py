@@ -49,7 +49,7 @@ def add_arguments(parser) -> None:
     group.add_argument("--tolerance", type=float, metavar="REL",
                        help="relative tolerance of the coupling order (0.01 = 1 %%)")
     group.add_argument("--rpm", type=float, help="idle speed [rev/min]")
-    group.add_argument("--cylinders", type=int, help="number of cylinders (4-stroke)")
+    group.add_argument("--cylinders", type=int, metavar="N", help="number of cylinders (4-stroke)")
     group.add_argument("--torque", type=float, metavar="N_M",
                        help="idle torque amplitude about the crankshaft [N·m]")
 
@@ -70,8 +70,8 @@ def _coupling_overrides(args) -> dict:
 class _Progress:
     """``progress(done, total)`` that prints to stderr once a sweep takes more than a moment."""
 
-    def __init__(self, stream=sys.stderr):
-        self.stream = stream
+    def __init__(self, stream=None):
+        self.stream = sys.stderr if stream is None else stream
         self.start = time.perf_counter()
         self.shown = False
 

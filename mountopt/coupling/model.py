@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -112,13 +113,12 @@ class CouplingModel:
 
     # --- spectral factorisations -------------------------------------------------------------
     @cached_property
-    def resolvents(self) -> dict:
-        """One :class:`Resolvent` per system: ``"powerplant"``, ``"chassis"``, ``"coupled"``."""
-        return {
-            "powerplant": Resolvent.of(self.powerplant),
-            "chassis": Resolvent.of(self.chassis),
-            "coupled": Resolvent.of(self.coupled),
-        }
+    def resolvents(self) -> "_Resolvents":
+        """One :class:`Resolvent` per system: ``"powerplant"``, ``"chassis"``, ``"coupled"``.
+
+        Each is factorised on first use only (the exact response needs only ``"coupled"``).
+        """
+        return _Resolvents(self)
 
     # --- elements in R -----------------------------------------------------------------------
     @cached_property
@@ -144,6 +144,29 @@ class CouplingModel:
         """``T = [I | A]`` of eq. (6) for a point of ``body`` (``"powerplant"``/``"chassis"``)."""
         cg = self.vehicle.powerplant.cg if body == "powerplant" else self.vehicle.chassis.body.cg
         return np.asarray(transfer_matrix(np.asarray(point, dtype=float) - cg))
+
+
+class _Resolvents(Mapping):
+    """The factorisations of a model's three systems, computed on first access."""
+
+    _NAMES = ("powerplant", "chassis", "coupled")
+
+    def __init__(self, model: CouplingModel):
+        self._model = model
+        self._done: dict = {}
+
+    def __getitem__(self, name: str) -> Resolvent:
+        if name not in self._NAMES:
+            raise KeyError(f"no system {name!r}; systems are {list(self._NAMES)}")
+        if name not in self._done:
+            self._done[name] = Resolvent.of(getattr(self._model, name))
+        return self._done[name]
+
+    def __iter__(self):
+        return iter(self._NAMES)
+
+    def __len__(self) -> int:
+        return len(self._NAMES)
 
 
 def coupling_model(vehicle) -> CouplingModel:

@@ -96,7 +96,8 @@ class CouplingSettings:
     ----------
     fmin_hz, fmax_hz : float [Hz]
     points : int
-    spacing : {"linear", "log"}
+    spacing : {"linear", "log", "custom"}
+        ``"custom"`` for a grid given directly to :func:`~mountopt.coupling.coupling_sweep`.
     tolerance : float [-]
     max_order : int
     norm : {"frobenius", "2"}

@@ -10,6 +10,7 @@ with the check of (32), the mount forces on the chassis and the chassis accelera
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -289,6 +290,4 @@ def analyze_coupling(problem, overrides: dict | None = None, progress=None) -> C
 
 
 def _with_settings(sweep: CouplingSweep, settings: CouplingSettings) -> CouplingSweep:
-    import dataclasses
-
     return dataclasses.replace(sweep, settings=settings)
