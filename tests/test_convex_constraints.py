@@ -166,3 +166,19 @@ def test_static_rotation_under_torque_is_the_compliance_lmi():
     k_w = torque / (4 * A_X**2 * limit_deg * DEG)
     np.testing.assert_allclose(result.x, [1e3, 1e3, k_w], rtol=REL)
     assert B_Y > 0  # the box's other half-size does not enter θ_y
+
+
+@pytest.mark.parametrize("system,f_hi", [("coupled", 12.0), ("blocked_chassis", 3.0)])
+def test_frequency_ceilings_of_the_chassis_systems_are_lmis(system, f_hi):
+    # The 12×12 coupled K of eq. (10) and K(c) (mounts + suspensions) are affine in the mount
+    # stiffnesses too. From 200 N/mm, above both ceilings, the distance to the baseline is least
+    # when the ceiling is active: the verifier's highest mode (eigh) lands on f_hi.
+    problem = shared_box([{"kind": "frequency_band", "system": system, "max_hz": f_hi}],
+                         DISTANCE, stiffness=(200.0, 200.0, 200.0), chassis=True)
+    from mountopt import analyze
+
+    before = analyze(problem.space.vehicle(problem.space.baseline)).systems[system]
+    assert before.frequencies_hz[-1] > f_hi  # the ceiling binds
+    result = _solve(problem)
+    frequencies = result.verification.analysis.systems[system].frequencies_hz
+    assert frequencies[-1] == pytest.approx(f_hi, rel=REL)
