@@ -55,3 +55,24 @@ def test_missing_convex_stage_is_a_clear_error(monkeypatch):
     for stage in ("stiffness", "alternate"):
         with pytest.raises(mountopt.MountoptError, match=f"stage '{stage}' needs the convex"):
             mountopt.solve(problem, stage=stage)
+
+
+@pytest.mark.parametrize("stage", ["stiffness", "alternate"])
+def test_convex_stages_reach_the_closed_form_and_are_verified(stage):
+    """Stage dispatch through mountopt.convex.solve_stiffness (the agreed contract): on the
+    stiffness-only TRA problem the SDP alone attains the closed form of eq. (35)."""
+    pytest.importorskip("cvxpy")
+    pytest.importorskip("mountopt.convex")
+    from nlp_cases import tra_optimum, tra_problem
+
+    import mountopt
+
+    result = mountopt.solve(mountopt.parse_problem(tra_problem(9.0)), stage=stage)
+    assert (result.status, result.stage) == ("optimal", stage)
+    assert result.verification.feasible
+    assert result.stats["stiffness_stage"]["status"] == "optimal"
+    # Clarabel's and IPOPT's tolerances (1e-8) on O(1) scaled problems: 1e-6 relative.
+    assert result.x == pytest.approx(tra_optimum(9.0), rel=1e-6)
+    if stage == "alternate":
+        assert result.stats["stiffness_stage"]["kept"] in ("layout", "stiffness")
+        assert len(result.starts) == 2  # IPOPT ran first

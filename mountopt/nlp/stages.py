@@ -58,7 +58,7 @@ def _sdp_result(problem: DesignProblem, x, scales, baseline, stage: str, progres
         status = "infeasible" if sdp.status in ("optimal", "infeasible") else "failed"
         conflicts = f"; conflicting groups: {', '.join(sdp.conflicts)}" if sdp.conflicts else ""
         violated = ", ".join(c.name for c in check.violated[:4]) or "none"
-        message = (f"{status} (stiffness SDP {sdp.status}: {sdp.message}{conflicts}); verified "
+        message = (f"{status} (stiffness SDP: {sdp.message}{conflicts}); verified "
                    f"largest relative violation {violation(check):.3g}, violated: {violated}")
     return status, point, check, record, message
 
