@@ -14,7 +14,7 @@ This is the only package that imports cvxpy, and it does so only when a solve is
 (:mod:`mountopt.convex.model`), so importing it is cheap.
 """
 
-from .formulation import ConvexityError, convexity_problems
+from .convexity import ConvexityError, convexity_problems
 from .stage import StiffnessResult, StiffnessStage, solve_stiffness
 from .status import STATUS_TABLE, map_status
 

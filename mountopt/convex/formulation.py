@@ -21,6 +21,8 @@ Parameters. The formulation, with the paper's equation numbers (docs/convex.md):
 * stiffness bounds, and ``k ≥ 0`` for every local stiffness (never relaxed);
 * ratios and shared stiffnesses are the design space's ties: they are the parametrisation.
 
+What is *not* convex in the stiffnesses is refused beforehand (:mod:`mountopt.convex.convexity`).
+
 Objectives (each divided by its verifier scale, :func:`mountopt.verify.objective_scales`):
 ``chassis_coupling`` (``‖L_c⁻¹ K(ce) q_TRA‖² / m_c``, the sums of eq. 36), ``baseline_distance``,
 ``total_stiffness`` (a weighted sum of squares plus a linear term), and ``tra_residual`` alone
@@ -30,6 +32,7 @@ Objectives (each divided by its verifier scale, :func:`mountopt.verify.objective
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -39,22 +42,18 @@ from ..analysis.tra import tra_direction
 from ..conventions import DOF_KEYS
 from ..design.spec import (
     DesignProblem,
-    EnergyDecoupling,
     FrequencyBand,
-    ModeSeparation,
-    MountDeflectionLimit,
     StaticDeflectionLimit,
     TRAFrequencyBand,
     TRAResidualLimit,
 )
-from ..errors import MountoptError
 from ..units import DEG, MM, rad_s_from_hz
 from ..verify.quantities import static_load
 from .basis import StiffnessBasis
+from .convexity import SYSTEM_SIZES, band_sides, loaded_dof
 from .scaling import Scaling, reference_stiffness, system_scaling
 
-__all__ = ["ConvexityError", "Piece", "Formulation", "formulate", "convexity_problems",
-           "PHYSICAL", "BOUNDS"]
+__all__ = ["Piece", "Formulation", "formulate", "PHYSICAL", "BOUNDS"]
 
 PHYSICAL = "physical (k ≥ 0)"
 """Group of the non-negativity of every local stiffness: never relaxed by the diagnosis."""
@@ -62,10 +61,6 @@ PHYSICAL = "physical (k ≥ 0)"
 BOUNDS = "stiffness bounds"
 """Group of the stiffness variables' bounds."""
 
-
-
-class ConvexityError(MountoptError, ValueError):
-    """A constraint or objective that the convex stiffness stage cannot take."""
 
 
 @dataclass(frozen=True)
@@ -166,7 +161,7 @@ class Formulation:
     def restricted(self, groups) -> "Formulation":
         """The same problem with only the pieces of ``groups`` (and :data:`PHYSICAL`)."""
         keep = set(groups) | {PHYSICAL}
-        return _replace(self, pieces=tuple(p for p in self.pieces if p.group in keep))
+        return dataclasses.replace(self, pieces=tuple(p for p in self.pieces if p.group in keep))
 
     def x_s(self, s) -> np.ndarray:
         """Stiffness variables [N/m] from the scaled ones."""
@@ -182,112 +177,6 @@ class Formulation:
             return self.ratio_weight * res / math.hypot(res, lam)
         quad = self.Q @ s + self.q
         return self.objective_scale * float(quad @ quad + self.c @ s + self.c0)
-
-
-def _replace(formulation, **changes):
-    import dataclasses
-
-    return dataclasses.replace(formulation, **changes)
-
-
-# --- convexity -----------------------------------------------------------------------------
-
-def _band_sides(c: FrequencyBand, size: int):
-    """(lower_all, upper_all, problem): which LMIs a band gives, or why it is not convex."""
-    lo, hi = c.min_hz > 0.0, math.isfinite(c.max_hz)
-    if c.mode is None:
-        return lo, hi, None
-    if c.mode.label is not None:
-        return False, False, (f"a band on the mode labelled '{c.mode.label}' (which mode carries a "
-                              "label depends on the stiffnesses)")
-    index = c.mode.index
-    if index == 0 and not hi:
-        return lo, False, None
-    if index == size - 1 and not lo:
-        return False, hi, None
-    if index == 0:
-        return False, False, ("an upper bound on the lowest mode (λ_min ≤ ω² is not a convex set "
-                              "of stiffnesses; only its lower bound is an LMI)")
-    if index == size - 1:
-        return False, False, ("a lower bound on the highest mode (λ_max ≥ ω² is not convex; only "
-                              "its upper bound is an LMI)")
-    return False, False, (f"a band on the middle mode #{index + 1} (only the lowest mode's lower "
-                          "bound and the highest mode's upper bound are LMIs)")
-
-
-def _loaded_dof(load: np.ndarray) -> int | None:
-    nonzero = np.flatnonzero(np.abs(load) > 1e-12 * np.abs(load).max())
-    return int(nonzero[0]) if nonzero.size == 1 else None
-
-
-def _static_problem(problem: DesignProblem, c: StaticDeflectionLimit) -> str | None:
-    load = static_load(problem.space.base, c.load, c.torque_N_m)
-    limited = [i for i, v in enumerate(c.limits) if math.isfinite(v)]
-    dof = _loaded_dof(load)
-    if dof is None:
-        return (f"a deflection limit under a load along several dofs ({c.load}); only the "
-                "compliance along the load is an LMI")
-    others = [DOF_KEYS[i] for i in limited if i != dof]
-    if others:
-        return (f"a deflection limit on {others} under {c.load}, which loads dof "
-                f"'{DOF_KEYS[dof]}' only (only the deflection along the load, Fᵀ K⁻¹ F, is convex)")
-    return None
-
-
-_SIZES = {"grounded": 6, "blocked_chassis": 6, "coupled": 12}
-
-
-def _objective_problems(problem: DesignProblem) -> list:
-    found = []
-    exact_tra = any(isinstance(c, TRAResidualLimit) and c.max_residual == 0.0
-                    for c in problem.constraints)
-    active = [o for o in problem.objectives if o.weight > 0.0]
-    for i, o in enumerate(problem.objectives):
-        key = f"optimize.objectives[{i}] ({o.kind})"
-        if o.weight == 0.0:
-            continue
-        if o.kind in ("chassis_response", "transmitted_force", "energy_decoupling"):
-            found.append(f"{key}: not convex in the stiffnesses")
-        elif o.kind == "tra_residual" and not exact_tra and len(active) > 1:
-            found.append(f"{key}: the TRA residual ratio of eq. (27) is quasi-convex, so the "
-                         "SDP minimises it only as the sole objective term (or bound it with a "
-                         "tra_residual constraint)")
-        elif o.kind == "chassis_coupling" and not problem.space.base.has_chassis:
-            found.append(f"{key}: needs a [chassis]")
-    return found
-
-
-def convexity_problems(problem: DesignProblem) -> list[str]:
-    """Why each constraint or objective the stiffness SDP cannot take is refused (empty: none)."""
-    found = []
-    for i, c in enumerate(problem.constraints):
-        key = f"optimize.constraints[{i}]"
-        why = None
-        if isinstance(c, ModeSeparation):
-            why = "mode_separation: the gap between adjacent eigenvalues is not convex"
-        elif isinstance(c, EnergyDecoupling):
-            why = "energy_decoupling: energy shares of a mode are not convex in the stiffnesses"
-        elif isinstance(c, MountDeflectionLimit):
-            why = ("mount_deflection: a mount's deflection e_aᵀ Π T K⁻¹ F is not convex in the "
-                   "stiffnesses")
-        elif isinstance(c, FrequencyBand):
-            why = _band_sides(c, _SIZES[c.system])[2]
-            why = None if why is None else f"frequency_band: {why}"
-        elif isinstance(c, StaticDeflectionLimit):
-            why = _static_problem(problem, c)
-            why = None if why is None else f"static_deflection: {why}"
-        if why is not None:
-            found.append(f"{key} ({why})")
-    return found + _objective_problems(problem)
-
-
-def check_convex(problem: DesignProblem) -> None:
-    """Raise :class:`ConvexityError` naming everything the SDP cannot take."""
-    found = convexity_problems(problem)
-    if found:
-        them = "them" if len(found) > 1 else "it"
-        raise ConvexityError("the stiffness stage (SDP) cannot take " + "; ".join(found)
-                             + f"; use stage = \"layout\" (IPOPT) for {them}")
 
 
 # --- pieces -------------------------------------------------------------------------------
@@ -361,7 +250,7 @@ def _constraint_pieces(problem, basis, scalings, tra) -> list:
     for i, c in enumerate(problem.constraints):
         group = f"optimize.constraints[{i}]"
         if isinstance(c, FrequencyBand):
-            lower, upper, _ = _band_sides(c, _SIZES[c.system])
+            lower, upper, _ = band_sides(c, SYSTEM_SIZES[c.system])
             sc = scalings[c.system]
             label = _band_label(c, lower, upper)
             if lower:
@@ -391,7 +280,7 @@ def _constraint_pieces(problem, basis, scalings, tra) -> list:
         elif isinstance(c, StaticDeflectionLimit):
             sc = scalings["grounded"]
             load = static_load(problem.space.base, c.load, c.torque_N_m)
-            dof = _loaded_dof(load)
+            dof = loaded_dof(load)
             limited = [j for j, v in enumerate(c.limits) if math.isfinite(v)]
             if not limited:
                 continue
@@ -455,7 +344,7 @@ def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) ->
     Parameters
     ----------
     problem : DesignProblem
-        Must pass :func:`check_convex`.
+        Must pass :func:`mountopt.convex.convexity.check_convex`.
     basis : StiffnessBasis
         From :func:`mountopt.convex.basis.stiffness_basis` at the design ``x``.
     x : (n,) array

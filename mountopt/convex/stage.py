@@ -17,7 +17,8 @@ from ..design.spec import DesignProblem
 from ..errors import ModelError
 from ..verify import Verification, objective_scales, verify
 from .basis import stiffness_basis, stiffness_variables
-from .formulation import ConvexityError, Formulation, check_convex, formulate
+from .convexity import ConvexityError, check_convex
+from .formulation import Formulation, formulate
 from .status import INACCURATE_GAP, map_status
 
 __all__ = ["StiffnessResult", "StiffnessStage", "solve_stiffness"]
