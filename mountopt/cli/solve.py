@@ -9,7 +9,6 @@ input.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 HELP = "Optimise the mount layout ([optimize] section) with IPOPT; verify and report it."

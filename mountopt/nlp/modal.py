@@ -32,7 +32,8 @@ from ..conventions import DOF_KEYS
 from ..model.assembly import coupled_matrix
 from .builder import NLPBuilder, StartContext
 
-__all__ = ["ModalBlock", "modal_block", "system_label_dofs"]
+__all__ = ["ModalBlock", "modal_block", "label_selection", "dominant_dof_selector",
+           "system_stiffness", "system_label_dofs"]
 
 _TWO_PI = 2.0 * np.pi
 

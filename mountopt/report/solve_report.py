@@ -272,6 +272,7 @@ def frequencies_png(design, result) -> bytes:
             f = verification.analysis.systems[name].frequencies_hz
             ax.plot(np.arange(1, f.size + 1), f, marker, label=label)
         ax.set_title(name)
+        ax.xaxis.set_major_locator(_figure().MaxNLocator(integer=True))
         ax.set_xlabel("mode")
         ax.set_ylabel("frequency [Hz]")
         ax.grid(alpha=0.3)
