@@ -234,7 +234,11 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                             f"{'yes' if record.feasible else 'no'}")
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
-        best = min(good, key=lambda i: records[i].objective)
+        lowest = min(records[i].objective for i in good)
+        # Ties (the same optimum from several starts, up to IPOPT's tolerance) go to the
+        # earliest start, so that reports do not depend on round-off.
+        tie = 1e-9 * max(1.0, abs(lowest))
+        best = min(i for i in good if records[i].objective <= lowest + tie)
         status = "optimal"
         message = (f"optimal: start {best + 1} of {len(records)}, verified objective "
                    f"{records[best].objective:.6g} (baseline {baseline.objective:.6g}); every "
