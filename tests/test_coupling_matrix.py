@@ -66,11 +66,10 @@ def test_eigenvalues_are_plus_minus_roots_of_the_6x6_product():
     slow = naive.eigenvalues_loop(model, omegas)
     for lam_fast, lam_slow in zip(fast, slow):
         scale = np.abs(lam_slow).max()
-        # Match each 12×12 eigenvalue to its nearest ± root; the distance is round-off of the
-        # 12×12 eigensolver, relative to the largest eigenvalue (eigenvalues near 0 are only
-        # known to eps·‖D‖ absolutely).
+        # Match each 12×12 eigenvalue to its nearest ± root, relative to the largest
+        # eigenvalue: eigenvalues near 0 are only known to eps·‖D‖ absolutely, by either path.
         distance = np.abs(lam_slow[:, None] - lam_fast[None, :]).min(axis=1)
-        assert distance.max() <= 1e-8 * scale
+        assert distance.max() <= IDENTICAL * scale
         # Eigenvalues come in ± pairs (D is block off-diagonal).
         np.testing.assert_allclose(np.sort_complex(lam_fast), np.sort_complex(-lam_fast),
                                    atol=1e-12 * scale)

@@ -11,7 +11,9 @@ For a system ``Z(ω) = K + jH + jωC − ω² M`` the response ``Z(ω)⁻¹ F`` 
   ``A = [[0, ω₀ I], [−L(K + jH)L / ω₀, −L C L]]``, ``A = W Λ W⁻¹``, gives
   ``Z(jω)⁻¹ = L W_top diag(1 / (jω − μ_r)) (W⁻¹)_{:, n:} L / ω₀``. The scale ω₀ (geometric mean
   of the undamped natural frequencies) balances the two halves of the state so that W is well
-  conditioned.
+  conditioned. With hysteretic damping as well (K + jH), half of the μ_r lie in the right
+  half-plane — hysteretic damping is not causal — which does not matter here: the formula is an
+  algebraic identity for every ω that is not a pole, not a time integration.
 * **solve**: batched ``numpy.linalg.solve`` on ``Z(ω)`` when the eigenvector matrix is too ill
   conditioned for the factorised form to be trusted (a defective or nearly defective system).
 
