@@ -31,7 +31,6 @@ from mountopt.coupling import (
     stiffness_inertia_ratio,
 )
 from mountopt.coupling import naive
-from mountopt.model.kinematics import transfer_matrix
 from mountopt.units import rad_s_from_hz
 from test_coupling_vehicles import DAMPINGS, passenger_car
 

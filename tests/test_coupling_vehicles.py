@@ -145,7 +145,8 @@ def test_demo_problem_file_matches_the_python_vehicle(repo_root):
     from mountopt.io.problem_file import load_problem
     from mountopt.model.systems import vehicle_matrices
 
-    from_file = vehicle_matrices(load_problem(repo_root / "problems/demo-4cyl-chassis.toml").vehicle)
+    demo = load_problem(repo_root / "problems/demo-4cyl-chassis.toml")
+    from_file = vehicle_matrices(demo.vehicle)
     built = vehicle_matrices(passenger_car("mixed"))
     for name in ("M_e", "K_e", "H_e", "C_e", "M_c", "K_c", "H_c", "C_c", "K_ec", "H_ec", "C_ec"):
         a, b = getattr(from_file, name), getattr(built, name)

@@ -12,7 +12,8 @@ Off-diagonal entries count as zero when ``|X_jk| ≤ rtol √(X_jj X_kk)`` (a un
   ``r(e) = (x_e, y_e, z_e)``, ``r(c) = (x_c, y_c, z_c)`` the mount position from each CG and
   ``k`` its global complex stiffness,
   ``v_i = (k_xx z_e − k_xz x_e, k_xy z_e − k_yz x_e, k_xz z_e − k_zz x_e)`` and
-  ``q(c) = −θ0y / ω² · [Σv / m_c, Σ(r(c) × v)_x / I_xx, Σ(r(c) × v)_y / I_yy, Σ(r(c) × v)_z / I_zz]``.
+  ``q(c) = −θ0y / ω² · [Σv / m_c, Σ(r(c) × v)_x / I_xx, Σ(r(c) × v)_y / I_yy,
+  Σ(r(c) × v)_z / I_zz]``.
   Written out, the θ_y(c) sum is ``Σ k_xx z_e z_c − k_xz (x_e z_c + z_e x_c) + k_zz x_e x_c``;
   the paper prints ``−2 k_xz x_e z_c`` for the middle term, which holds only when
   ``x_e z_c = z_e x_c``.

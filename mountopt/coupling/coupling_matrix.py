@@ -183,7 +183,8 @@ class CouplingSpectrum:
         raise ValueError(f"Bad value of norm: {kind!r}. Valid options are {NORMS}.")
 
 
-def coupling_spectrum(model: CouplingModel, omegas, blocks: tuple | None = None) -> CouplingSpectrum:
+def coupling_spectrum(model: CouplingModel, omegas,
+                      blocks: tuple | None = None) -> CouplingSpectrum:
     """Coupling eigenvalues, spectral radius and norms of D at every frequency.
 
     Parameters

@@ -47,7 +47,7 @@ def _inverse_sqrt(M: np.ndarray) -> np.ndarray:
 
 
 def _left(matrix: np.ndarray, batch: np.ndarray) -> np.ndarray:
-    """``matrix @ batch[f]`` for every f, as one BLAS product: (a, b) × (n_f, b, k) → (n_f, a, k)."""
+    """``matrix @ batch[f]`` for every f, one BLAS product: (a, b), (n_f, b, k) → (n_f, a, k)."""
     return np.tensordot(batch, matrix, axes=([1], [1])).transpose(0, 2, 1)
 
 

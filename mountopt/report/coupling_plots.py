@@ -172,10 +172,12 @@ def _energy(sweep) -> Figure:
     top.legend(fontsize=6, ncol=6, loc="lower center", bbox_to_anchor=(0.5, 1.08))
     at = sweep.at_excitation
     if at is not None:
-        shares, when = at.energy_percent[0], f"at the excitation frequency {at.frequencies_hz[0]:g} Hz"
+        shares = at.energy_percent[0]
+        when = f"at the excitation frequency {at.frequencies_hz[0]:g} Hz"
     else:
-        peak = int(np.argmax(np.real(np.sum(np.abs(sweep.exact) ** 2, axis=1))))
-        shares, when = sweep.energy_percent[peak], f"at {sweep.frequencies_hz[peak]:.2f} Hz (largest response)"
+        peak = int(np.argmax(np.sum(np.abs(sweep.exact) ** 2, axis=1)))
+        shares = sweep.energy_percent[peak]
+        when = f"at {sweep.frequencies_hz[peak]:.2f} Hz (largest response)"
     # Log scale: the chassis holds orders of magnitude less energy than the powerplant. Shares
     # ≤ 0 (cross terms of the inertia tensor) have no bar on it.
     bars = bottom.bar(np.arange(12), np.where(shares > 0.0, shares, np.nan), color=colors,
