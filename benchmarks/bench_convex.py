@@ -10,6 +10,8 @@ LMIs), the TRA residual ρ ≤ 0.1 (a second-order cone), the static sag under t
   construction, canonicalisation, Clarabel, the verifier (cvxpy itself is imported beforehand);
 * **re-solve**: the same stage at another geometry (every mount moved by up to 10 mm): new
   parameter values only, cvxpy's cached affine map instead of canonicalisation;
+* **new targets**: the same stage retargeted (:meth:`~mountopt.convex.StiffnessStage.retarget`)
+  to other frequency, TRA and sag limits, then solved: again parameters only;
 * **compile**: the time in ``get_problem_data`` of each (canonicalisation vs parameter refill);
 * **Clarabel**, **verifier**: the time in the solver itself and in the NumPy verifier (part of
   every solve: nothing is reported before it).
@@ -48,9 +50,14 @@ CONSTRAINTS = [
     {"kind": "tra_residual", "max": 0.1},
     {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 4.0]},
 ]
+RETARGETED = [  # the same structure, other targets
+    {"kind": "frequency_band", "min_hz": 4.5, "max_hz": 22.0},
+    {"kind": "tra_residual", "max": 0.12},
+    {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 3.5]},
+]
 
 
-def ring_problem(n: int, seed: int = 0):
+def ring_problem(n: int, seed: int = 0, constraints=CONSTRAINTS):
     """n mounts on an ellipse (semi-axes 0.45 × 0.35 m) around G, seeded orientations."""
     rng = np.random.default_rng(seed + n)
     mounts = []
@@ -70,7 +77,7 @@ def ring_problem(n: int, seed: int = 0):
             "variables": [{"mount": m["name"], "position_mm": {"delta": [10, 10, 10]},
                            "stiffness_N_per_mm": {"lower": [20, 20, 20],
                                                   "upper": [400, 400, 400]}} for m in mounts],
-            "constraints": CONSTRAINTS,
+            "constraints": constraints,
             "objectives": [{"kind": "baseline_distance"}],
         },
     }
@@ -87,8 +94,9 @@ def moved(problem, seed: int):
     return x
 
 
-def measure_once(problem, seed: int) -> dict:
-    """One cold solve and one re-solve [s] (the stage's own timings for the parts)."""
+def measure_once(problem, seed: int, retargeted=None) -> dict:
+    """One cold solve, one re-solve at a moved geometry and (given ``retargeted``) one with
+    new targets [s] (the stage's own timings for the parts)."""
     began = time.perf_counter()
     stage = StiffnessStage(problem)
     first = stage.solve(problem.space.baseline)
@@ -98,12 +106,20 @@ def measure_once(problem, seed: int) -> dict:
     again = stage.solve(x)
     warm = time.perf_counter() - began
     assert again.reused_model
-    return {"cold_s": cold, "cold_compile_s": first.timings["compile"],
+    times, statuses = {}, {first.status, again.status}
+    if retargeted is not None:
+        began = time.perf_counter()
+        stage.retarget(retargeted)
+        target = stage.solve(retargeted.space.baseline)
+        times["retarget_s"] = time.perf_counter() - began
+        assert target.reused_model
+        statuses.add(target.status)
+    return {**times, "cold_s": cold, "cold_compile_s": first.timings["compile"],
             "cold_clarabel_s": first.timings["solve"], "resolve_s": warm,
             "resolve_compile_s": again.timings["compile"],
             "resolve_clarabel_s": again.timings["solve"],
             "resolve_verify_s": again.timings["verify"],
-            "statuses": {first.status, again.status}}
+            "statuses": statuses}
 
 
 def best(runs: list) -> dict:
@@ -174,21 +190,24 @@ def main(argv=None) -> int:
 
     StiffnessStage(ring_problem(3)).solve(ring_problem(3).space.baseline)  # warm caches
     problems = {n: ring_problem(n) for n in args.mounts}
+    retargeted = {n: ring_problem(n, constraints=RETARGETED) for n in args.mounts}
     runs = {n: [] for n in args.mounts}
     for r in range(args.repeats):  # round-robin over n: a busy spell hits every size alike
         for n in args.mounts:
-            runs[n].append(measure_once(problems[n], r))
+            runs[n].append(measure_once(problems[n], r, retargeted[n]))
     rows = {n: best(runs[n]) for n in args.mounts}
     base = rows[args.mounts[0]]["cold_s"]
     print(f"machine: {machine()}; best of {args.repeats} runs\n")
     print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
-          "re-solve [ms] | re-solve / cold | compile re-solve [ms] | compile re-solve / cold | "
-          "Clarabel [ms] | verifier [ms] | status |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+          "re-solve [ms] | re-solve / cold | new targets [ms] | new targets / cold | "
+          "compile re-solve [ms] | compile re-solve / cold | Clarabel [ms] | verifier [ms] | "
+          "status |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for n, r in rows.items():
         print(f"| {n} | {3 * n} | {1e3 * r['cold_s']:.1f} | {r['cold_s'] / base:.2f} | "
               f"{1e3 * r['cold_compile_s']:.1f} | {1e3 * r['resolve_s']:.1f} | "
-              f"{r['resolve_s'] / r['cold_s']:.3f} | {1e3 * r['resolve_compile_s']:.2f} | "
+              f"{r['resolve_s'] / r['cold_s']:.3f} | {1e3 * r['retarget_s']:.1f} | "
+              f"{r['retarget_s'] / r['cold_s']:.3f} | {1e3 * r['resolve_compile_s']:.2f} | "
               f"{r['resolve_compile_s'] / r['cold_compile_s']:.3f} | "
               f"{1e3 * r['resolve_clarabel_s']:.1f} | {1e3 * r['resolve_verify_s']:.1f} | "
               f"{', '.join(r['statuses'])} |")

@@ -164,3 +164,19 @@ def test_solve_stiffness_keeps_the_stage_of_a_problem():
     second = solve_stiffness(problem, problem.space.baseline)
     assert second.reused_model
     np.testing.assert_array_equal(first.x, second.x)
+
+
+def test_new_targets_and_bounds_reuse_the_compiled_model():
+    # Same structure, other numbers: a higher frequency floor and other bounds.
+    stage = StiffnessStage(shared_box(BAND, TOTAL))
+    stage.solve(stage.problem.space.baseline)
+    compiled = stage._model.problem
+    other = shared_box([{"kind": "frequency_band", "min_hz": 6.0}], TOTAL, lower=(2, 2, 2),
+                       upper=(250, 250, 250))
+    stage.retarget(other)
+    result = stage.solve(other.space.baseline)
+    assert result.reused_model and stage._model.problem is compiled
+    fresh = StiffnessStage(other).solve(other.space.baseline)
+    np.testing.assert_allclose(result.x, fresh.x, rtol=1e-7)  # Clarabel's own precision
+    assert result.verification.analysis.grounded.frequencies_hz[0] == pytest.approx(6.0,
+                                                                                    rel=1e-6)

@@ -1,8 +1,9 @@
 """The stiffness stage: the SDP at a fixed geometry, its status, verification and diagnosis.
 
 :func:`solve_stiffness` is the contract the layout pipeline (``mountopt solve``, stages
-``"stiffness"`` and ``"alternate"``) calls. :class:`StiffnessStage` keeps the compiled cvxpy model
-of one design problem, so that a re-solve at another geometry only refills parameters.
+``"stiffness"`` and ``"alternate"``) calls. :class:`StiffnessStage` keeps the compiled cvxpy model,
+so that a re-solve at another geometry (:meth:`StiffnessStage.solve`) or with other bounds and
+targets (:meth:`StiffnessStage.retarget`) only refills parameters.
 """
 
 from __future__ import annotations
@@ -98,14 +99,23 @@ class StiffnessStage:
     """
 
     def __init__(self, problem: DesignProblem, clarabel_settings: dict | None = None):
+        self.settings = dict(clarabel_settings or {})
+        self._model = None
+        self.retarget(problem)
+
+    def retarget(self, problem: DesignProblem) -> None:
+        """Switch to another problem (other bounds, targets, weights), keeping the model.
+
+        The next :meth:`solve` reuses the compiled cvxpy model when the new problem has the
+        same structure (the same kinds of constraints and objectives over the same variables):
+        only the parameter values change.
+        """
         if not stiffness_variables(problem.space):
             raise ConvexityError("the design space has no stiffness variable, so the stiffness "
                                  "stage has nothing to choose; use stage = \"layout\"")
         check_convex(problem)
         self.problem = problem
-        self.settings = dict(clarabel_settings or {})
         self.scales = objective_scales(problem)
-        self._model = None
 
     def formulate(self, x) -> Formulation:
         """The scaled SDP at the geometry of ``x`` (pure NumPy)."""
