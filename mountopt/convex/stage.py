@@ -9,7 +9,7 @@ targets (:meth:`StiffnessStage.retarget`) only refills parameters.
 from __future__ import annotations
 
 import time
-import weakref
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -221,18 +221,22 @@ class StiffnessStage:
                                timings=times, **common)
 
 
-_STAGES: dict = {}
-"""id(problem) → (weak reference to the problem, its StiffnessStage): reuse across calls."""
+_STAGES: OrderedDict = OrderedDict()
+"""id(problem) → (the problem, its StiffnessStage), most recent last: reuse across calls."""
+
+_KEEP = 4
+"""Stages kept (each holds its compiled cvxpy model and its problem)."""
 
 
 def _stage(problem: DesignProblem) -> StiffnessStage:
     entry = _STAGES.get(id(problem))
-    if entry is not None and entry[0]() is problem:
+    if entry is not None and entry[0] is problem:
+        _STAGES.move_to_end(id(problem))
         return entry[1]
     stage = StiffnessStage(problem)
-    for key in [k for k, (ref, _) in _STAGES.items() if ref() is None]:
-        del _STAGES[key]
-    _STAGES[id(problem)] = (weakref.ref(problem), stage)
+    _STAGES[id(problem)] = (problem, stage)
+    while len(_STAGES) > _KEEP:
+        _STAGES.popitem(last=False)
     return stage
 
 
@@ -251,7 +255,8 @@ def solve_stiffness(problem: DesignProblem, x) -> StiffnessResult:
     -------
     StiffnessResult
         Verified by :func:`mountopt.verify.verify` before it is called optimal. Repeated calls
-        with the same ``problem`` object reuse the compiled model (only parameters change).
+        with the same ``problem`` object reuse the compiled model (only parameters change);
+        the stages of the last four problems are kept.
 
     Raises
     ------
