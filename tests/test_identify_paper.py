@@ -13,16 +13,8 @@ import mountopt
 from mountopt.identify import identify
 
 # Courteille et al. (2005), Table 3 (chassis rows) and Table 4.
-TABLE3_CHASSIS = {
-    "3cyl": [3.48, 4.89, 5.01, 5.32, 5.62, 7.07],
-    "4cyl": [3.72, 4.72, 5.05, 5.58, 5.76, 6.64],
-    "6cyl": [3.43, 3.98, 4.54, 4.86, 5.45, 7.76],
-}
-TABLE4 = {
-    "3cyl": [3.01, 3.78, 4.39, 4.84, 5.98, 6.11, 6.34, 6.55, 8.09, 9.54, 11.41, 15.34],
-    "4cyl": [2.58, 3.39, 3.78, 4.01, 4.88, 5.02, 5.43, 7.15, 7.97, 9.28, 12.67, 12.95],
-    "6cyl": [2.28, 2.67, 3.02, 3.39, 4.07, 4.14, 5.31, 6.68, 7.85, 9.35, 11.93, 13.28],
-}
+from mountopt.reproduce.paper_data import TABLE3_CHASSIS_HZ as TABLE3_CHASSIS
+from mountopt.reproduce.paper_data import TABLE4_COUPLED_HZ as TABLE4
 
 # Largest |error| [%] over the 18 frequencies, as documented in docs/identify.md. The 3- and
 # 4-cylinder printed powerplants do not reproduce Table 3 (grounded), so no chassis reaches
@@ -34,8 +26,8 @@ def _errors(vehicle: str):
     analysis = mountopt.analyze(mountopt.load_problem(f"problems/paper-{vehicle}.toml"))
     blocked = analysis.blocked_chassis.frequencies_hz
     coupled = analysis.coupled.frequencies_hz
-    return (100 * (blocked - TABLE3_CHASSIS[vehicle]) / TABLE3_CHASSIS[vehicle],
-            100 * (coupled - TABLE4[vehicle]) / TABLE4[vehicle])
+    return (100 * (blocked / np.array(TABLE3_CHASSIS[vehicle]) - 1),
+            100 * (coupled / np.array(TABLE4[vehicle]) - 1))
 
 
 def test_6cyl_reproduces_table3_chassis_and_table4_within_1_percent():

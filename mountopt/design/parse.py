@@ -92,6 +92,9 @@ def design_problem(problem: Problem) -> DesignProblem:
     if needs_idle and not problem.vehicle.has_chassis:
         raise reader.error("optimize.objectives", needs_idle[0],
                            "this objective needs a [chassis] in the problem file")
+    if any(o.kind == "chassis_coupling" for o in objectives) and not problem.vehicle.has_chassis:
+        raise reader.error("optimize.objectives", "chassis_coupling",
+                           "this objective needs a [chassis] in the problem file")
     if not objectives:
         objectives = (Objective("baseline_distance"),)
     return DesignProblem(space=space, constraints=constraints, objectives=objectives, idle=idle,

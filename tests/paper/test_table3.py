@@ -18,12 +18,8 @@ import numpy as np
 import pytest
 
 from mountopt import analyze, load_problem
+from mountopt.reproduce.paper_data import TABLE3_POWERPLANT_HZ
 
-TABLE3_POWERPLANT_HZ = {
-    "3cyl": [4.12, 4.92, 6.55, 9.14, 10.73, 14.89],
-    "4cyl": [3.28, 5.99, 6.57, 8.80, 12.58, 12.67],
-    "6cyl": [4.47, 5.25, 7.69, 9.06, 9.52, 12.90],
-}
 
 # Computed from the printed Tables 1–2 (``mountopt analyze problems/paper-Ncyl.toml``).
 COMPUTED_HZ = {

@@ -1,0 +1,25 @@
+"""``mountopt reproduce``: regenerate ``results/paper/`` (REPRODUCTION.md, figures, JSON)."""
+
+from __future__ import annotations
+
+HELP = ("Reproduce the paper's Tables 3-4, Figures 4-9 and section 4.3 from the shipped problem "
+        "files into results/paper/.")
+
+
+def add_arguments(parser) -> None:
+    """Set up the arguments of ``mountopt reproduce``."""
+    parser.add_argument("--out", default="results/paper", metavar="DIR",
+                        help="output folder, replaced whole (default: results/paper)")
+    parser.add_argument("--problems", default="problems", metavar="DIR",
+                        help="folder holding paper-{3,4,6}cyl.toml and paper-4cyl-tra.toml "
+                             "(default: problems)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args) -> int:
+    """Compute the reproduction and write its folder."""
+    from ..reproduce.run import reproduce
+
+    folder = reproduce(args.out, args.problems, progress=not args.quiet)
+    print(f"wrote {folder}/REPRODUCTION.md")
+    return 0
