@@ -163,7 +163,7 @@ def test_series_converges_iff_spectral_radius_below_one():
     assert spectrum.spectral_radius[1] > 1.5
     sums = partial_sums(A, B, q0, [10, 60, 120])
     converged = np.linalg.norm(sums[120][0] - q[0]) / np.linalg.norm(q[0])
-    # ρ ≈ 0.2 at 20 Hz: ρ^120 underflows any tolerance; what remains is round-off.
+    # ρ = 0.13 at 20 Hz: ρ^120 underflows any tolerance; what remains is round-off.
     assert converged <= 1e-9
     diverging = [np.linalg.norm(sums[n][1] - q[1]) for n in (10, 60, 120)]
     assert diverging[0] < diverging[1] < diverging[2]
