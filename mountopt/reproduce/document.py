@@ -197,13 +197,15 @@ def _verdict_rows(result, document) -> list:
     rows.append(f"| eq. (29): θ_y of the grounded decoupled powerplant | closed form | largest "
                 f"relative difference {_small(s['eq29_max_relative_difference'])} | **holds** |")
     tol = CLAIMS["neumann_tolerance"]
-    rows.append(f"| Figure 8: powerplant N = 2 within 1 % of N → ∞, 20–30 Hz | ≤ 1 % | "
+    rows.append(f"| Figure 8: powerplant N = 2 within 1 % of N → ∞, 20–30 Hz (kinetic-energy "
+                f"norm of the body's response) | ≤ 1 % | "
                 f"max {100 * s['powerplant_order2_max_error']:.3f} % | "
                 f"{'**holds**' if s['powerplant_order2_max_error'] <= tol else '**fails**'} |")
     above = s["chassis_order1_above_tolerance_hz"]
     where = ("everywhere within 1 %" if above is None
              else f"above 1 % over {above[0]:.1f}–{above[1]:.1f} Hz")
-    rows.append(f"| Figure 9: chassis N = 1 suffices, 20–30 Hz | \"good approximation\" | max "
+    rows.append(f"| Figure 9: chassis N = 1 suffices, 20–30 Hz (kinetic-energy norm) | "
+                f"\"good approximation\" | max "
                 f"{100 * s['chassis_order1_max_error']:.2f} % ({where}); N = 2 equals N = 1 "
                 f"for the chassis (D is off-diagonal), N = 3: max "
                 f"{100 * s['chassis_order3_max_error']:.3f} % | "
@@ -259,9 +261,10 @@ def reproduction_markdown(result, document) -> str:
         "- **Printed powerplant data of the 3- and 4-cylinder are inconsistent**: their grounded "
         "frequencies (Table 3) do not follow from Tables 1-2 under any convention "
         "(`docs/paper-deviations.md`); their chassis fits inherit this.",
-        f"- **No damping.** Figures 4-5 and the claims are undamped, like the tables. The "
-        f"frequency responses (Figures 6-9) use a loss factor η = {LOSS_FACTOR:g} in every "
-        "mount and suspension.",
+        f"- **No damping.** Figures 4-5 and the claims are undamped, like the tables. Figure 7 "
+        f"uses a loss factor η = {LOSS_FACTOR:g} in every mount and suspension; Figures 6, 8 "
+        "and 9 use `paper-4cyl-tra.toml` as shipped (η = 0.1 in the mounts, undamped "
+        "suspensions).",
         f"- **No torque amplitude.** The responses use {TORQUE_N_M:g} N·m; they are linear in "
         "it, so only their magnitude depends on it.",
         "- **No decoupled layout.** Section 4.3's TRA-decoupled 4-cylinder is mountopt's own "

@@ -3,8 +3,10 @@
 1. ``problems/paper-4cyl-tra.toml`` is solved (IPOPT layout stage, then the convex stiffness
    stage at IPOPT's geometry when it is installed: ``stage = "alternate"``); the NumPy verifier
    checks the result.
-2. The identified chassis of ``problems/paper-4cyl.toml`` is put under the decoupled powerplant
-   (the paper publishes none).
+2. The decoupled powerplant sits on the identified chassis of ``problems/paper-4cyl.toml`` (the
+   paper publishes none; ``paper-4cyl-tra.toml`` carries a copy, and a file without one gets
+   it from ``paper-4cyl.toml``). Damping is the file's: η = 0.1 in the mounts, none in the
+   suspensions, whose resonances (3–8 Hz) lie far below the 20–30 Hz of Figures 8–9.
 3. Under the idle crank torque, the chassis response is computed three ways: exact (eq. 14),
    order-N (eq. 24) and the closed form (36), and the grounded powerplant response (29).
 """
@@ -58,7 +60,7 @@ class DecoupledStudy:
     solution : LayoutResult
         The verified optimum of ``paper-4cyl-tra``.
     vehicle : Vehicle
-        The decoupled powerplant on the identified chassis, with :data:`LOSS_FACTOR`.
+        The decoupled powerplant on the identified chassis.
     grounded_hz : array [Hz]
         Figure 6 grid, 0.5–30 Hz.
     grounded_response : (n, 6) complex array [m, rad]
@@ -126,8 +128,9 @@ def decoupled_study(tra_problem, chassis_problem, progress: bool = False) -> Dec
     except ImportError:  # pragma: no cover - cvxpy is a runtime dependency
         stage = "layout"
     solution = solve(tra_problem, stage=stage, progress=progress)
-    vehicle = dataclasses.replace(solution.vehicle, chassis=chassis_problem.vehicle.chassis)
-    vehicle = with_loss_factor(vehicle)
+    vehicle = solution.vehicle
+    if vehicle.chassis is None:
+        vehicle = dataclasses.replace(vehicle, chassis=chassis_problem.vehicle.chassis)
     model = coupling_model(vehicle)
     idle = IDLE["4cyl"]
     excitation = idle_torque(vehicle, TORQUE_N_M, cylinders=idle["cylinders"], rpm=idle["rpm"])

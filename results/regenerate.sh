@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Regenerate every committed output under results/ from the shipped problem files.
+# Run from the repository root after `pip install .`:  bash results/regenerate.sh
+# (add --with-identify to also re-run the chassis identification, several minutes on 2 cores).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if [[ "${1:-}" == "--with-identify" ]]; then
+    for n in 3 4 6; do
+        mountopt identify "problems/identify/paper-${n}cyl-chassis.toml" \
+            --out "problems/paper-${n}cyl.toml" --report "results/identify/paper-${n}cyl.json"
+    done
+fi
+mountopt solve problems/paper-4cyl-tra.toml --quiet          # results/paper-4cyl-tra/
+mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/
+mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
+mountopt reproduce --quiet                                   # results/paper/
