@@ -1,7 +1,7 @@
 """Benchmark: one layout problem, IPOPT (exact CasADi derivatives) vs scipy.optimize.
 
-The problem is ``problems/paper-4cyl-tra.toml`` with the TRA residual limited to 0.01 instead of
-0 (so that every method faces smooth constraints): minimise the distance from the baseline
+The problem is ``problems/paper-4cyl-tra.toml`` (without its chassis) with the TRA residual
+limited to 0.01 instead of 0 (so that every method faces smooth constraints): minimise the distance from the baseline
 layout, 13 variables, every grounded mode in [5, 17] Hz, the TRA mode in [8, 12] Hz, static sag
 ≤ 5 mm.
 
@@ -42,11 +42,15 @@ from mountopt.verify import objective_scales, verify  # noqa: E402
 
 
 def benchmark_problem():
-    """paper-4cyl-tra with ρ_TRA ≤ 0.01 (a smooth inequality for every method)."""
+    """paper-4cyl-tra with ρ_TRA ≤ 0.01 (a smooth inequality for every method), without its
+    chassis: every constraint concerns the grounded powerplant, and the verifier would otherwise
+    also run the 12-dof analysis at each scipy evaluation (which would flatter IPOPT)."""
     design = design_problem(mountopt.load_problem(REPO / "problems" / "paper-4cyl-tra.toml"))
     constraints = tuple(TRAResidualLimit(0.01) if isinstance(c, TRAResidualLimit) else c
                         for c in design.constraints)
-    return dataclasses.replace(design, constraints=constraints)
+    space = dataclasses.replace(design.space,
+                                base=dataclasses.replace(design.space.base, chassis=None))
+    return dataclasses.replace(design, constraints=constraints, space=space)
 
 
 class VerifierFunctions:
@@ -174,7 +178,7 @@ def main(argv=None) -> int:
         rows.append(run_de(design, args.starts, args.seed))
     reference = rows[0]["seconds"]
     print(f"Machine: {machine()}")
-    print(f"Problem: paper-4cyl-tra with TRA residual ≤ 0.01, {design.space.size} variables, "
+    print(f"Problem: paper-4cyl-tra (no chassis), TRA residual ≤ 0.01, {design.space.size} variables, "
           f"{args.starts} starts (seed {args.seed})\n")
     print("| method | wall time [s] | × IPOPT | best verified objective | feasible starts | "
           "verifier calls |")
