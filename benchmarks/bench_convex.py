@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import sys
 import time
 import tomllib
@@ -40,6 +39,9 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+
+PACKAGES = ("numpy", "cvxpy", "clarabel")
 from mountopt.convex import StiffnessStage  # noqa: E402
 from mountopt.design import design_problem  # noqa: E402
 from mountopt.io.problem_file import parse_problem  # noqa: E402
@@ -161,25 +163,6 @@ def paper_row(repeats: int) -> dict:
     return row
 
 
-def machine() -> str:
-    import clarabel
-    import cvxpy
-
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import os
-
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}, cvxpy {cvxpy.__version__}, "
-            f"Clarabel {clarabel.__version__}")
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -197,7 +180,7 @@ def main(argv=None) -> int:
             runs[n].append(measure_once(problems[n], r, retargeted[n]))
     rows = {n: best(runs[n]) for n in args.mounts}
     base = rows[args.mounts[0]]["cold_s"]
-    print(f"machine: {machine()}; best of {args.repeats} runs\n")
+    print(f"machine: {summary(describe(*PACKAGES))}; best of {args.repeats} runs\n")
     print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
           "re-solve [ms] | re-solve / cold | new targets [ms] | new targets / cold | "
           "compile re-solve [ms] | compile re-solve / cold | Clarabel [ms] | verifier [ms] | "
@@ -220,7 +203,7 @@ def main(argv=None) -> int:
           f"{paper['cold_s'] / paper['ipopt_s']:.2f} | {paper['sdp_objective']:.10g} | "
           f"{paper['ipopt_objective']:.10g} |")
     if args.json:
-        args.json.write_text(json.dumps({"machine": machine(), "rings": rows, "paper": paper},
+        args.json.write_text(json.dumps({"machine": describe(*PACKAGES), "rings": rows, "paper": paper},
                                         indent=2), encoding="utf-8")
     return 0
 

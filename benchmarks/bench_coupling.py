@@ -22,8 +22,6 @@ import argparse
 import dataclasses
 import json
 import os
-import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -33,6 +31,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
 from mountopt.coupling import (  # noqa: E402
     blocked_response,
     coupling_blocks,
@@ -143,25 +142,6 @@ def _cases(vehicle, omegas):
     ]
 
 
-def _machine() -> dict:
-    def run(command):
-        try:
-            return subprocess.run(command, capture_output=True, text=True, check=True).stdout
-        except (OSError, subprocess.CalledProcessError):
-            return ""
-
-    lscpu = run(["lscpu"]).splitlines()
-    model = next((line.split(":", 1)[1].strip() for line in lscpu
-                  if line.startswith("Model name")), platform.processor())
-    return {
-        "nproc": run(["nproc"]).strip() or str(os.cpu_count()),
-        "cpu": model,
-        "numpy": np.__version__,
-        "python": platform.python_version(),
-        "load_average": [round(x, 2) for x in os.getloadavg()],
-    }
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=10_000)
@@ -170,9 +150,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     omegas = rad_s_from_hz(np.linspace(1.0, 40.0, args.points))
     demo = load_problem(DEMO).vehicle
-    machine = _machine()
-    print(f"machine: nproc {machine['nproc']}, {machine['cpu']}, numpy {machine['numpy']}, "
-          f"Python {machine['python']}, load average {machine['load_average']}")
+    machine = describe("numpy")
+    print(f"machine: {summary(machine)}")
     print(f"sweep: {args.points} frequencies 1–40 Hz, best of {args.repeat}\n")
     header = f"{'vehicle':<28} {'quantity':<30} {'fast [s]':>9} {'naive [s]':>10} " \
              f"{'ratio':>7} {'max rel diff':>13}"

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import platform
 import sys
 import time
 import warnings
@@ -35,6 +34,9 @@ from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+
+PACKAGES = ("numpy", "scipy", "casadi")
 import mountopt  # noqa: E402
 from mountopt.design import TRAResidualLimit, design_problem  # noqa: E402
 from mountopt.nlp import build_layout_nlp, solve_layout, start_points  # noqa: E402
@@ -148,23 +150,6 @@ def run_de(design, starts, seed):
             "evaluations": f.calls}
 
 
-def machine() -> str:
-    cpu = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import casadi
-    import scipy
-
-    return (f"{cpu}, {platform.system()} {platform.machine()}, Python "
-            f"{platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
-            f"CasADi {casadi.__version__}")
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--starts", type=int, default=4)
@@ -177,7 +162,7 @@ def main(argv=None) -> int:
     if not args.skip_de:
         rows.append(run_de(design, args.starts, args.seed))
     reference = rows[0]["seconds"]
-    print(f"Machine: {machine()}")
+    print(f"Machine: {summary(describe(*PACKAGES))}")
     print(f"Problem: paper-4cyl-tra (no chassis), TRA residual ≤ 0.01, {design.space.size} variables, "
           f"{args.starts} starts (seed {args.seed})\n")
     print("| method | wall time [s] | × IPOPT | best verified objective | feasible starts | "
@@ -189,7 +174,7 @@ def main(argv=None) -> int:
               f"{row['best_verified_objective']:.6g} | {row['feasible_starts']}/{args.starts} | "
               f"{row['evaluations'] if row['evaluations'] is not None else '-'} |")
     if args.json:
-        Path(args.json).write_text(json.dumps({"machine": machine(), "rows": rows}, indent=2))
+        Path(args.json).write_text(json.dumps({"machine": describe(*PACKAGES), "rows": rows}, indent=2))
     return 0
 
 

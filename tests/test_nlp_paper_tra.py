@@ -72,7 +72,7 @@ def test_grounded_response_to_crank_torque_is_theta_y_only(solved):
 def test_coupling_orders_between_20_and_30_hz_on_the_identified_chassis(solved):
     """Paper section 4.2 (Figures 8-9): N = 2 for the powerplant and N = 1 for the chassis are
     within 1 % of N → ∞ between 20 and 30 Hz. On the identified chassis (not the paper's) the
-    powerplant finding holds; the chassis one does not below 24.2 Hz (documented deviation,
+    powerplant finding holds; the chassis one does not below 23.8 Hz (documented deviation,
     docs/optimize.md): pinned here with its measured size, not hidden by a loose tolerance."""
     from mountopt.report.solve_report import coupling_errors
 
@@ -81,8 +81,9 @@ def test_coupling_orders_between_20_and_30_hz_on_the_identified_chassis(solved):
     errors = coupling_errors(result.vehicle)
     f = np.array(errors["frequencies_hz"])
     chassis = np.array(errors["chassis_order_1"])
-    assert errors["max_powerplant_order_2"] < 0.01          # reproduced (measured 0.019 %)
-    assert errors["max_chassis_order_1"] == pytest.approx(0.0412, abs=5e-4)  # measured 4.12 %
+    # Errors in each body's kinetic-energy norm (mountopt.coupling, as REPRODUCTION.md).
+    assert errors["max_powerplant_order_2"] < 0.01          # reproduced (measured 0.028 %)
+    assert errors["max_chassis_order_1"] == pytest.approx(0.0371, abs=5e-4)  # measured 3.71 %
     above = f[chassis > 0.01]
-    assert (above.min(), above.max()) == (20.0, pytest.approx(24.2))  # where it is not reproduced
+    assert (above.min(), above.max()) == (20.0, pytest.approx(23.8))  # where it is not reproduced
     assert chassis[np.argmin(abs(f - 25.0))] < 0.01          # at the 25 Hz idle frequency

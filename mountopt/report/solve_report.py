@@ -10,14 +10,12 @@ from __future__ import annotations
 import copy
 import io
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..conventions import DOF_SYMBOLS
+from ..io.atomic import write_folder_atomic
 from ..io.toml_writer import dumps_problem
 from ..model.fields import field_value
 from ..model.systems import vehicle_matrices
@@ -66,28 +64,17 @@ def torque_purity(vehicle, frf: np.ndarray) -> dict:
 def coupling_errors(vehicle, frequencies_hz=COUPLING_HZ, torque_N_m: float = 1.0) -> dict:
     """Relative error of the order-N responses (eq. 24) against the exact one (eq. 14).
 
-    Batched over frequency. ``powerplant_order_2`` and ``chassis_order_1`` are
-    ``‖q_N − q‖ / ‖q‖`` of each body, per frequency (the paper's 1 % finding, section 4.2).
+    Computed by :mod:`mountopt.coupling` under the crank torque; ``powerplant_order_2`` and
+    ``chassis_order_1`` are ``‖q_N − q‖ / ‖q‖`` of each body in its kinetic-energy norm, per
+    frequency (the paper's 1 % finding, section 4.2).
     """
-    matrices = vehicle_matrices(vehicle)
-    Z = matrices.system("coupled").dynamic_stiffness(
-        rad_s_from_hz(np.asarray(frequencies_hz, dtype=float)))
-    force = np.zeros(12, dtype=complex)
-    force[:6] = _torque(vehicle, torque_N_m)
-    exact = np.linalg.solve(Z, np.broadcast_to(force, (Z.shape[0], 12))[..., None])[..., 0]
-    Z_e, Z_c, K_ec = Z[:, :6, :6], Z[:, 6:, 6:], -Z[:, :6, 6:]
-    q0_e = np.linalg.solve(Z_e, np.broadcast_to(force[:6], (Z.shape[0], 6))[..., None])
-    q1_c = np.linalg.solve(Z_c, np.swapaxes(K_ec, 1, 2) @ q0_e)        # D q0 (chassis part)
-    q2_e = np.linalg.solve(Z_e, K_ec @ q1_c)                          # D² q0 (powerplant part)
-    pp_2 = (q0_e + q2_e)[..., 0]
-    ch_1 = q1_c[..., 0]
+    from ..coupling import coupling_sweep, idle_torque
 
-    def error(approx, reference):
-        return np.linalg.norm(approx - reference, axis=1) / np.linalg.norm(reference, axis=1)
-
-    pp = error(pp_2, exact[:, :6])
-    ch = error(ch_1, exact[:, 6:])
-    return {"frequencies_hz": [float(f) for f in frequencies_hz],
+    sweep = coupling_sweep(vehicle, np.asarray(frequencies_hz, dtype=float),
+                           idle_torque(vehicle, torque_N_m), orders=(1, 2))
+    pp = sweep.order.error(2, "powerplant")
+    ch = sweep.order.error(1, "chassis")
+    return {"frequencies_hz": [float(f) for f in frequencies_hz], "norm": "kinetic",
             "powerplant_order_2": pp.tolist(), "chassis_order_1": ch.tolist(),
             "max_powerplant_order_2": float(pp.max()), "max_chassis_order_1": float(ch.max()),
             "within_1_percent": bool(pp.max() <= 0.01 and ch.max() <= 0.01)}
@@ -353,32 +340,4 @@ def write_solve_results(out_dir, problem, design, result) -> Path:
         "frequencies.png": frequencies_png(design, result),
         "frf.png": frf_png(result),
     }
-    parent = out_dir.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
-        umask = os.umask(0)
-        os.umask(umask)
-        staging.chmod(0o777 & ~umask)  # mkdtemp makes it 0700; the results are for everyone
-    except OSError as exc:
-        raise OSError(exc.errno, exc.strerror, str(out_dir)) from exc
-    old = None
-    try:
-        for name, data in files.items():
-            with open(staging / name, "wb") as stream:
-                stream.write(data)
-                stream.flush()
-                os.fsync(stream.fileno())
-        if out_dir.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=parent))
-            os.replace(out_dir, old / "previous")
-        os.replace(staging, out_dir)
-    except OSError as exc:
-        if old is not None and not out_dir.exists():
-            os.replace(old / "previous", out_dir)
-        shutil.rmtree(staging, ignore_errors=True)
-        raise OSError(exc.errno, exc.strerror, str(out_dir)) from exc
-    finally:
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    return out_dir
+    return write_folder_atomic(out_dir, files)
