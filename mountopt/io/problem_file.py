@@ -36,7 +36,7 @@ from .validate import MISSING, FileReader
 __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
 
 CORE_SECTIONS = ("meta", "conventions", "powerplant", "mounts", "chassis")
-EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize", "convex")
+EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize")
 """Sections kept as raw tables here and validated by the layer that uses them."""
 
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
@@ -51,8 +51,9 @@ class Problem:
     vehicle : Vehicle
         The mechanical model, in SI.
     sections : dict
-        The raw extension sections (``analysis``, ``excitation``, ``identify``, ``optimize``,
-        ``convex``), validated later by the layer that uses each.
+        The raw extension sections (``analysis``, ``excitation``, ``identify``, ``optimize``),
+        validated later by the layer that uses each. The convex stage is configured inside
+        ``[optimize]`` (``stage = "stiffness"`` or ``"alternate"``).
     source : str
         Path of the file (``"<dict>"`` for in-memory data), used in error messages.
     """
