@@ -1,8 +1,8 @@
 """Numeric evaluation of every design quantity, with NumPy and SciPy only.
 
 This is the verifier's own arithmetic: eigenvalues from :func:`scipy.linalg.eigh` and
-responses from direct solves on the final numbers, independent of how the NLP or the SDP
-formulated them.
+responses from direct solves on the final numbers (the textbook loops of
+:mod:`mountopt.coupling.naive`), independent of how the NLP or the SDP formulated them.
 """
 
 from __future__ import annotations
@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.tra import tra_direction
+from ..coupling import naive
+from ..coupling.model import coupling_model
 from ..model.kinematics import transfer_matrix
 from ..model.systems import VehicleMatrices
 from ..units import rad_s_from_hz
@@ -64,11 +66,6 @@ def idle_force(vehicle, torque_N_m: float) -> np.ndarray:
     return force
 
 
-def _dynamic(matrices: VehicleMatrices, omega: float):
-    system = matrices.system("coupled")
-    return system, system.dynamic_stiffness(omega)
-
-
 def idle_response(vehicle, matrices: VehicleMatrices, frequency_hz: float, torque_N_m: float):
     """Exact coupled response at the idle frequency (eq. 14): a direct 12×12 solve.
 
@@ -77,33 +74,26 @@ def idle_response(vehicle, matrices: VehicleMatrices, frequency_hz: float, torqu
     (12,) complex array [m, rad]
     """
     omega = rad_s_from_hz(frequency_hz)
-    _, Z = _dynamic(matrices, omega)
-    return np.linalg.solve(Z, idle_force(vehicle, torque_N_m).astype(complex))
+    return naive.exact_response_loop(coupling_model(vehicle), [omega],
+                                     idle_force(vehicle, torque_N_m))[0]
 
 
 def neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order: int):
-    """Order-N response ``Σ_{n=0..N} Dⁿ q0`` (eq. 24), by direct block solves.
-
-    ``D = [[0, A], [B, 0]]`` with ``A = Z(e)⁻¹ K̄(ec)`` and ``B = Z(c)⁻¹ K̄(ce)`` (eq. 17), where
-    ``Z(b) = K̄(b) − ω² M(b)`` and ``K̄(ce) = K̄(ec)ᵀ``.
-    """
+    """Order-N response ``Σ_{n=0..N} Dⁿ q0`` (eq. 24) with the 12×12 D, by direct solves."""
     omega = rad_s_from_hz(frequency_hz)
-    Z = _dynamic(matrices, omega)[1]
-    Z_e, Z_c = Z[:6, :6], Z[6:, 6:]
-    K_ec = -Z[:6, 6:]
-    A = np.linalg.solve(Z_e, K_ec)
-    B = np.linalg.solve(Z_c, K_ec.T)
-    force = idle_force(vehicle, torque_N_m).astype(complex)
-    term = np.concatenate([np.linalg.solve(Z_e, force[:6]), np.linalg.solve(Z_c, force[6:])])
-    total = term.copy()
-    for _ in range(order):
-        term = np.concatenate([A @ term[6:], B @ term[:6]])
-        total = total + term
-    return total
+    return naive.order_n_response_loop(coupling_model(vehicle), [omega],
+                                       idle_force(vehicle, torque_N_m), order)[0]
+
+
+def _kinetic_norm(x: np.ndarray, M: np.ndarray) -> float:
+    return float(np.sqrt(np.real(np.conj(x) @ M @ x)))
 
 
 def coupling_order(vehicle, matrices, frequency_hz, torque_N_m, tolerance=0.01, max_order=50):
     """Smallest N whose order-N response is within ``tolerance`` (relative) of the exact one.
+
+    Each body's error is measured in its kinetic-energy norm ``√(xᴴ M(b) x)``, as in
+    :mod:`mountopt.coupling.order`, independent of the units of length and angle.
 
     Returns
     -------
@@ -113,12 +103,14 @@ def coupling_order(vehicle, matrices, frequency_hz, torque_N_m, tolerance=0.01, 
     """
     exact = idle_response(vehicle, matrices, frequency_hz, torque_N_m)
     found = {"powerplant": None, "chassis": None}
+    masses = {"powerplant": matrices.M_e, "chassis": matrices.M_c}
     for order in range(1, max_order + 1):
         approx = neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order)
         for body, part in (("powerplant", slice(0, 6)), ("chassis", slice(6, 12))):
             if found[body] is None:
-                error = np.linalg.norm(approx[part] - exact[part])
-                if error <= tolerance * np.linalg.norm(exact[part]):
+                M = masses[body]
+                error = _kinetic_norm(approx[part] - exact[part], M)
+                if error <= tolerance * _kinetic_norm(exact[part], M):
                     found[body] = order
         if None not in found.values():
             break
