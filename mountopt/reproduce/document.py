@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..units import MM, N_PER_MM
-from .figures import figure4, figure5, frequency_table_figure, frf_figure, save_png
+from .figures import figure4, figure5, frequency_table_figure, frf_figure, png_bytes
 from .paper_data import CLAIMS, IDLE, REPRODUCES_WITHIN_PERCENT
 from .section43 import LOSS_FACTOR, TORQUE_N_M
 
@@ -31,14 +31,6 @@ _CAUSES = {
     "coupled": "the identified chassis, fitted to a powerplant whose printed data do not "
                "reproduce Table 3",
 }
-
-
-def _bytes(figure) -> bytes:
-    import io
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    return buffer.getvalue()
 
 
 def figures(result) -> dict:
@@ -75,7 +67,7 @@ def figures(result) -> dict:
             "Figure 9: chassis of the decoupled 4-cylinder, coupling orders", "chassis",
             (20, 30)),
     }
-    return {name: _bytes(fig) for name, fig in out.items()}
+    return {name: png_bytes(fig) for name, fig in out.items()}
 
 
 def _band_above(frequencies, errors, tolerance):

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import io
-from pathlib import Path
 
 import numpy as np
 
 from ..conventions import DOF_SYMBOLS
-from ..io.atomic import write_bytes_atomic
 
-__all__ = ["frequency_table_figure", "figure4", "figure5", "frf_figure", "save_png"]
+__all__ = ["frequency_table_figure", "figure4", "figure5", "frf_figure", "png_bytes"]
 
 _VEHICLE_STYLE = {"3cyl": ("3 cylinder engine", "tab:blue", "-"),
                   "4cyl": ("4 cylinder engine", "tab:orange", "--"),
@@ -23,11 +21,11 @@ def _figure(size=(8, 4.5)):
     return Figure(figsize=size, layout="constrained")
 
 
-def save_png(figure, path) -> Path:
-    """Render ``figure`` to PNG and write it atomically."""
+def png_bytes(figure) -> bytes:
+    """``figure`` rendered as PNG (110 dpi)."""
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110)
-    return write_bytes_atomic(path, buffer.getvalue())
+    return buffer.getvalue()
 
 
 def frequency_table_figure(rows) -> object:

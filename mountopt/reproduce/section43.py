@@ -121,13 +121,8 @@ def decoupled_study(tra_problem, chassis_problem, progress: bool = False) -> Dec
     """
     from ..solve_api import solve
 
-    try:
-        import mountopt.convex  # noqa: F401
-
-        stage = "alternate"
-    except ImportError:  # pragma: no cover - cvxpy is a runtime dependency
-        stage = "layout"
-    solution = solve(tra_problem, stage=stage, progress=progress)
+    # IPOPT for the layout, then the SDP for the stiffnesses at IPOPT's geometry.
+    solution = solve(tra_problem, stage="alternate", progress=progress)
     vehicle = solution.vehicle
     if vehicle.chassis is None:
         vehicle = dataclasses.replace(vehicle, chassis=chassis_problem.vehicle.chassis)
