@@ -9,7 +9,6 @@ and coupled rows).
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from mountopt.reproduce.document import reproduction_document, reproduction_markdown
