@@ -17,7 +17,8 @@ LMIs), the TRA residual ρ ≤ 0.1 (a second-order cone), the static sag under t
   every solve: nothing is reported before it).
 
 Times are the best of ``--repeats`` runs, taken round-robin over the sizes (the machine is
-shared: the minimum is the run least disturbed by other processes, as ``timeit`` reports); ratios are to the 3-mount cold solve (scaling) or to
+shared: the minimum is the run least disturbed by other processes, as ``timeit`` reports);
+ratios are to the 3-mount cold solve (scaling) or to
 the cold solve of the same n (re-solve), all in this run. The 4-cylinder row compares with IPOPT
 (:func:`mountopt.nlp.solve_layout`, one start) on the same fixed-geometry problem as
 ``tests/test_convex_paper.py``. Run from the repository root::

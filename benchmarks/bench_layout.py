@@ -1,7 +1,8 @@
 """Benchmark: one layout problem, IPOPT (exact CasADi derivatives) vs scipy.optimize.
 
 The problem is ``problems/paper-4cyl-tra.toml`` (without its chassis) with the TRA residual
-limited to 0.01 instead of 0 (so that every method faces smooth constraints): minimise the distance from the baseline
+limited to 0.01 instead of 0 (so that every method faces smooth constraints): minimise the
+distance from the baseline
 layout, 13 variables, every grounded mode in [5, 17] Hz, the TRA mode in [8, 12] Hz, static sag
 ≤ 5 mm.
 

@@ -127,7 +127,8 @@ def test_cli_unreachable_is_one_line_exit_2(tmp_path, write_problem, capsys):
     status = main(["identify", str(path), "--out", str(out), "--report", str(report)])
     captured = capsys.readouterr()
     assert status == 2
-    error_lines = [l for l in captured.err.splitlines() if l.startswith("mountopt identify: error")]
+    error_lines = [line for line in captured.err.splitlines()
+                   if line.startswith("mountopt identify: error")]
     assert len(error_lines) == 1
     assert "targets not reached within the bounds" in error_lines[0]
     assert "Traceback" not in captured.err

@@ -158,7 +158,7 @@ def chassis_tra_response(model: CouplingModel, omegas, torque_N_m: float,
     omegas = np.asarray(omegas, dtype=float)
     theta = tra_rotation(model, omegas, torque_N_m, rtol)
     sums = np.zeros((len(omegas), 6), dtype=complex)
-    for _, (x_e, y_e, z_e), (x_c, y_c, z_c), k in _mount_terms(model, omegas):
+    for _, (x_e, _, z_e), (x_c, y_c, z_c), k in _mount_terms(model, omegas):
         kxx, kxy, kxz = k[:, 0, 0], k[:, 0, 1], k[:, 0, 2]
         kyz, kzz = k[:, 1, 2], k[:, 2, 2]
         v_x = kxx * z_e - kxz * x_e

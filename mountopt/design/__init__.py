@@ -5,6 +5,7 @@ from .space import DesignSpace, DesignSpaceBuilder, Variable
 from .spec import (
     GRAVITY,
     OBJECTIVE_KINDS,
+    ChassisCouplingLimit,
     DesignProblem,
     EnergyDecoupling,
     FrequencyBand,
@@ -20,7 +21,7 @@ from .spec import (
 )
 
 __all__ = [
-    "GRAVITY", "OBJECTIVE_KINDS", "DesignProblem", "DesignSpace", "DesignSpaceBuilder",
+    "GRAVITY", "OBJECTIVE_KINDS", "ChassisCouplingLimit", "DesignProblem", "DesignSpace", "DesignSpaceBuilder",
     "EnergyDecoupling", "FrequencyBand", "IdleExcitation", "ModeSelector", "ModeSeparation",
     "MountDeflectionLimit", "Objective", "SolverSettings", "StaticDeflectionLimit",
     "TRAFrequencyBand", "TRAResidualLimit", "Variable", "design_problem",

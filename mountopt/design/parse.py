@@ -19,6 +19,7 @@ from ..units import DEG, MM, N_PER_MM
 from .space import DesignSpaceBuilder
 from .spec import (
     OBJECTIVE_KINDS,
+    ChassisCouplingLimit,
     DesignProblem,
     EnergyDecoupling,
     FrequencyBand,
@@ -51,6 +52,7 @@ _CONSTRAINT_KEYS = {
     "tra_frequency": ("min_hz", "max_hz"),
     "static_deflection": ("load", "torque_N_m", "max_mm", "max_deg"),
     "mount_deflection": ("load", "torque_N_m", "mounts", "max_mm"),
+    "chassis_coupling": ("max_N_per_rad", "max_N_m_per_rad"),
 }
 
 
@@ -324,6 +326,8 @@ def _constraint(reader, problem, entry, key):
                                               maximum=1.0))
     if kind == "tra_frequency":
         return TRAFrequencyBand(min_hz=lo, max_hz=hi)
+    if kind == "chassis_coupling":
+        return _chassis_coupling(reader, problem, entry, key)
     load = reader.choice(entry.get("load", "weight"), f"{key}.load", ("weight", "torque"))
     torque = 0.0
     if load == "torque":
@@ -342,6 +346,18 @@ def _constraint(reader, problem, entry, key):
         raise reader.error(f"{key}.max_mm", MISSING, "give max_mm = [u, v, w]")
     limits = _limits(reader, entry, key, (("max_mm", MM),))
     return MountDeflectionLimit(load=load, mounts=mounts, limits=limits, torque_N_m=torque)
+
+
+def _chassis_coupling(reader, problem, entry, key) -> ChassisCouplingLimit:
+    if not problem.vehicle.has_chassis:
+        raise reader.error(f"{key}.kind", entry["kind"],
+                           "this constraint needs a [chassis] in the problem file")
+    # f = K(ce) q_TRA is already in SI per radian: forces [N/rad], moments [N·m/rad].
+    limits = _limits(reader, entry, key, (("max_N_per_rad", 1.0), ("max_N_m_per_rad", 1.0)))
+    if all(math.isinf(v) for v in limits):
+        raise reader.error(f"{key}.max_N_per_rad", MISSING,
+                           "give max_N_per_rad = [x, y, z] and/or max_N_m_per_rad = [rx, ry, rz]")
+    return ChassisCouplingLimit(limits=limits)
 
 
 def _objective(reader, entry, key) -> Objective:

@@ -29,6 +29,7 @@ __all__ = [
     "TRAFrequencyBand",
     "StaticDeflectionLimit",
     "MountDeflectionLimit",
+    "ChassisCouplingLimit",
     "IdleExcitation",
     "Objective",
     "OBJECTIVE_KINDS",
@@ -141,6 +142,27 @@ class MountDeflectionLimit:
     mounts: tuple
     limits: tuple
     torque_N_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class ChassisCouplingLimit:
+    """The chassis excitation per unit TRA rotation of the powerplant, bounded per component.
+
+    ``f = K(ce) q_TRA`` (eqs. 32–33, 36) is the generalized force that the mounts put on the
+    chassis, held fixed, when the powerplant turns by 1 rad about its TRA (``q_TRA`` of eq. 26,
+    :func:`mountopt.analysis.tra.tra_direction`): forces on G(c) along X, Y, Z [N/rad] and moments
+    about G(c) about X, Y, Z [N·m/rad]. It is linear in the mount stiffnesses. Each component is
+    bounded by ``|f_r| ≤ limits[r]``: inf leaves it free, 0 is the equality that removes that
+    chassis dof from the response of eq. (33), e.g. ``θ_z(c)``: ``Σ −k_xx z(e) y(c) = 0``
+    (eq. 36 for the layout of section 4.3).
+
+    Attributes
+    ----------
+    limits : tuple of 6 floats
+        Largest allowed ``|f_r|``: x, y, z [N/rad]; rx, ry, rz [N·m/rad]; inf = free.
+    """
+
+    limits: tuple
 
 
 @dataclass(frozen=True)

@@ -94,11 +94,11 @@ def load_problem(path) -> Problem:
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise ProblemFileError(str(path), "<file>", str(path), f"cannot read it ({exc.strerror})")
+        raise ProblemFileError(str(path), "<file>", str(path), f"cannot read it ({exc.strerror})") from None
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ProblemFileError(str(path), "<file>", "invalid TOML", f"a valid TOML file ({exc})")
+        raise ProblemFileError(str(path), "<file>", "invalid TOML", f"a valid TOML file ({exc})") from None
     return parse_problem(data, source=str(path), default_name=path.stem)
 
 

@@ -12,6 +12,7 @@ import numpy as np
 from ..analysis.tra import tra_direction
 from ..coupling import naive
 from ..coupling.model import coupling_model
+from ..model.assembly import mount_global_matrix
 from ..model.kinematics import transfer_matrix
 from ..model.systems import VehicleMatrices
 from ..units import rad_s_from_hz
@@ -27,6 +28,8 @@ __all__ = [
     "coupling_order",
     "chassis_response",
     "transmitted_force",
+    "chassis_excitation",
+    "chassis_excitation_magnitude",
     "chassis_coupling",
 ]
 
@@ -146,8 +149,51 @@ def transmitted_force(vehicle, matrices, frequency_hz, torque_N_m) -> float:
     return float(np.sqrt(total))
 
 
+def _needs_chassis(vehicle) -> None:
+    if not vehicle.has_chassis:
+        raise ValueError("the chassis excitation K(ce) q_TRA needs a chassis; this vehicle has "
+                         "none")
+
+
+def chassis_excitation(vehicle, matrices: VehicleMatrices) -> np.ndarray:
+    """``f = K(ce) q_TRA``: the generalized force on the fixed chassis per rad of TRA rotation.
+
+    ``K(ce) = K(ec)ᵀ`` (eq. 10) and ``q_TRA`` is eq. (26) with a unit rotation part. Column 5 of
+    K(ce) when the TRA is Y: the sums of eqs. (33) and (36).
+
+    Returns
+    -------
+    (6,) array
+        Forces on G(c) along X, Y, Z [N/rad], moments about G(c) about X, Y, Z [N·m/rad].
+    """
+    _needs_chassis(vehicle)
+    q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
+    return matrices.K_ec.T @ q
+
+
+def chassis_excitation_magnitude(vehicle, matrices: VehicleMatrices) -> np.ndarray:
+    """``Σ_i |T_i(c)|ᵀ |K_i| |T_i(e)| |q_TRA|``: each component of f with every term made positive.
+
+    The magnitude that ``f_r = Σ_i T_i(c)ᵀ K_i T_i(e) q_TRA`` is a cancellation of (for the
+    layout of section 4.3, ``Σ |k_xx z(e) y(c)|`` beside ``f_θz = Σ −k_xx z(e) y(c)``), and the
+    scale of its round-off: the verifier measures an equality ``f_r = 0`` against it.
+
+    Returns
+    -------
+    (6,) array [N/rad, N·m/rad]
+    """
+    _needs_chassis(vehicle)
+    q = np.abs(tra_direction(matrices.M_e, vehicle.conventions.torque_axis))
+    G_e, G_c = vehicle.powerplant.cg, vehicle.chassis.body.cg
+    total = np.zeros(6)
+    for m in vehicle.mounts:
+        K_i = np.abs(mount_global_matrix(m.rotation, m.stiffness))
+        total += np.abs(transfer_matrix(m.position - G_c)).T @ (
+            K_i @ (np.abs(transfer_matrix(m.position - G_e)) @ q))
+    return total
+
+
 def chassis_coupling(vehicle, matrices: VehicleMatrices) -> float:
     """``fᵀ M(c)⁻¹ f / m_c`` with ``f = K(ce) q_TRA`` [m²/s⁴ per rad²] (eqs. 32–33, 36)."""
-    q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
-    f = matrices.K_ec.T @ q
+    f = chassis_excitation(vehicle, matrices)
     return float(f @ np.linalg.solve(matrices.M_c, f) / vehicle.chassis.body.mass)
