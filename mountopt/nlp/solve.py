@@ -126,15 +126,14 @@ class LayoutResult:
 
 
 def violation(verification: Verification) -> float:
-    """Largest violation over the verifier's checks, relative to each check's bound scale."""
+    """Largest violation over the verifier's checks, relative to each check's ``scale``."""
     worst = 0.0
     for c in verification.checks:
         if c.satisfied:
             continue
         if np.isnan(c.margin):
             return np.inf
-        bounds = [abs(b) for b in (c.lower, c.upper) if np.isfinite(b) and b != 0.0]
-        worst = max(worst, -c.margin / (max(bounds) if bounds else 1.0))
+        worst = max(worst, -c.margin / (c.scale if c.scale > 0.0 else 1.0))
     return float(worst)
 
 

@@ -30,6 +30,8 @@ __all__ = [
     "transmitted_force",
     "chassis_excitation",
     "chassis_excitation_magnitude",
+    "chassis_excitation_scale",
+    "EXCITATION_FLOOR",
     "chassis_coupling",
 ]
 
@@ -176,7 +178,7 @@ def chassis_excitation_magnitude(vehicle, matrices: VehicleMatrices) -> np.ndarr
 
     The magnitude that ``f_r = Σ_i T_i(c)ᵀ K_i T_i(e) q_TRA`` is a cancellation of (for the
     layout of section 4.3, ``Σ |k_xx z(e) y(c)|`` beside ``f_θz = Σ −k_xx z(e) y(c)``), and the
-    scale of its round-off: the verifier measures an equality ``f_r = 0`` against it.
+    scale of its round-off; :func:`chassis_excitation_scale` adds a floor to it.
 
     Returns
     -------
@@ -191,6 +193,26 @@ def chassis_excitation_magnitude(vehicle, matrices: VehicleMatrices) -> np.ndarr
         total += np.abs(transfer_matrix(m.position - G_c)).T @ (
             K_i @ (np.abs(transfer_matrix(m.position - G_e)) @ q))
     return total
+
+
+EXCITATION_FLOOR = 1e-6
+"""Smallest scale of a component of f, relative to the largest component's magnitude: a
+component that is 0 by the layout's symmetry is computed from inputs that carry round-off
+(``cos 90° = 6e-17`` in a rotation), so its own magnitude is no scale at all."""
+
+
+def chassis_excitation_scale(vehicle, matrices: VehicleMatrices) -> np.ndarray:
+    """What an equality ``f_r = 0`` is measured against [N/rad, N·m/rad].
+
+    ``max(m_r, EXCITATION_FLOOR × max_s m_s)`` with ``m`` the magnitudes of
+    :func:`chassis_excitation_magnitude` (the floor compares N/rad with N·m/rad, i.e. uses 1 m as
+    the length scale: mount levers are 0.1–3 m). 1 when every magnitude is 0.
+    """
+    magnitude = chassis_excitation_magnitude(vehicle, matrices)
+    largest = float(magnitude.max())
+    if largest <= 0.0:
+        return np.ones(6)
+    return np.maximum(magnitude, EXCITATION_FLOOR * largest)
 
 
 def chassis_coupling(vehicle, matrices: VehicleMatrices) -> float:

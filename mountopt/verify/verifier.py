@@ -7,8 +7,12 @@ nor cvxpy, so it shares no formulation with the NLP or the SDP.
 
 Margins are in the constraint's own (engineer's) unit, positive when satisfied:
 ``margin = min(value − lower, upper − value)``. A constraint counts as satisfied when
-``margin ≥ −feasibility_tolerance × max(|finite bounds|)`` (or ``−feasibility_tolerance`` when every
-finite bound is 0, as for exact TRA decoupling), the only slack granted to a solver's round-off.
+``margin ≥ −feasibility_tolerance × scale``, the only slack granted to a solver's round-off, where
+``scale`` is the largest finite non-zero bound; when every finite bound is 0 it is the
+quantity's own magnitude: 1 for the dimensionless TRA residual (eq. 27 exactly), and for a
+chassis coupling equality ``f_r = 0`` the sum of the magnitudes of its terms, with a round-off
+floor (:func:`~mountopt.verify.quantities.chassis_excitation_scale`), so that the equality is
+checked to a relative ``feasibility_tolerance`` in any unit.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 from ..api import Analysis, analyze
 from ..conventions import DOF_KEYS
 from ..design.spec import (
+    ChassisCouplingLimit,
     DesignProblem,
     EnergyDecoupling,
     FrequencyBand,
@@ -35,7 +40,7 @@ from ..units import DEG, MM, N_PER_MM
 from . import quantities as qty
 
 __all__ = ["ConstraintCheck", "Verification", "verify", "objective_terms", "objective_scales",
-           "weighted_objective"]
+           "weighted_objective", "chassis_coupling_name", "CHASSIS_COUPLING_UNITS"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,10 @@ class ConstraintCheck:
         ``min(value − lower, upper − value)`` in ``unit``; negative when violated; NaN when the
         quantity could not be evaluated (e.g. no mode carries the label).
     satisfied : bool
+        ``margin ≥ −feasibility_tolerance × scale``.
+    scale : float
+        In ``unit``: what the tolerance and a violation are relative to (the largest finite
+        non-zero bound, else the quantity's own magnitude, see the module docstring).
     """
 
     name: str
@@ -63,6 +72,7 @@ class ConstraintCheck:
     unit: str
     margin: float
     satisfied: bool
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -132,14 +142,16 @@ def _fmt(value: float) -> str:
     return f"{value:.6g}"
 
 
-def _check(name, kind, value, lower, upper, unit, tolerance) -> ConstraintCheck:
+def _check(name, kind, value, lower, upper, unit, tolerance, zero_scale=1.0) -> ConstraintCheck:
+    """One check; ``zero_scale`` [unit] is the scale when every finite bound is 0."""
     value = float(value)
-    if math.isnan(value):
-        return ConstraintCheck(name, kind, value, lower, upper, unit, math.nan, False)
-    margin = min(value - lower, upper - value)
     bounds = [abs(b) for b in (lower, upper) if math.isfinite(b) and b != 0.0]
-    slack = tolerance * max(bounds) if bounds else tolerance
-    return ConstraintCheck(name, kind, value, lower, upper, unit, margin, margin >= -slack)
+    scale = max(bounds) if bounds else float(zero_scale)
+    if math.isnan(value):
+        return ConstraintCheck(name, kind, value, lower, upper, unit, math.nan, False, scale)
+    margin = min(value - lower, upper - value)
+    return ConstraintCheck(name, kind, value, lower, upper, unit, margin,
+                           margin >= -tolerance * scale, scale)
 
 
 _DISPLAY_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM)}
@@ -215,9 +227,29 @@ def _constraint_checks(problem: DesignProblem, vehicle, analysis: Analysis) -> l
                         checks.append(_check(f"mount {name} {axis} under {c.load}",
                                              "mount_deflection", value / MM, -limit / MM,
                                              limit / MM, "mm", tol))
+        elif isinstance(c, ChassisCouplingLimit):
+            checks += _chassis_coupling_checks(c, vehicle, analysis.matrices, tol)
         else:  # pragma: no cover - the parser only builds the classes above
             raise TypeError(f"unknown constraint {c!r}")
     return checks
+
+
+CHASSIS_COUPLING_UNITS = ("N/rad",) * 3 + ("N·m/rad",) * 3
+"""Units of the components of ``f = K(ce) q_TRA`` (forces, then moments, per rad of TRA)."""
+
+
+def chassis_coupling_name(dof: int) -> str:
+    """The verifier's (and the NLP's) name of component ``dof`` of ``f = K(ce) q_TRA``."""
+    return f"chassis coupling {DOF_KEYS[dof]} per TRA rad (K(ce) q_TRA)"
+
+
+def _chassis_coupling_checks(c: ChassisCouplingLimit, vehicle, matrices, tol) -> list:
+    """``|f_r| ≤ limit_r`` for each finite limit (eq. 36); SI is already N/rad and N·m/rad."""
+    f = qty.chassis_excitation(vehicle, matrices)
+    scale = qty.chassis_excitation_scale(vehicle, matrices)
+    return [_check(chassis_coupling_name(r), "chassis_coupling", f[r], -limit, limit,
+                   CHASSIS_COUPLING_UNITS[r], tol, zero_scale=scale[r])
+            for r, limit in enumerate(c.limits) if math.isfinite(limit)]
 
 
 def objective_terms(problem: DesignProblem, x, analysis: Analysis | None = None) -> dict:
