@@ -23,6 +23,7 @@ import numpy as np
 from ..analysis.tra import tra_direction, tra_residual
 from ..conventions import DOF_KEYS
 from ..design.spec import (
+    ChassisCouplingLimit,
     DesignProblem,
     EnergyDecoupling,
     FrequencyBand,
@@ -35,7 +36,8 @@ from ..design.spec import (
 from ..model.kinematics import euler_rotation, transfer_matrix
 from ..symbolic import symbolic_matrices
 from ..units import DEG, MM
-from ..verify import objective_scales
+from ..verify import CHASSIS_COUPLING_UNITS, chassis_coupling_name, objective_scales
+from ..verify.quantities import chassis_excitation_scale
 from . import modal as md
 from . import response as rs
 from .builder import NLPBuilder, StartContext
@@ -239,6 +241,43 @@ class _Formulation:
         rows += [ca.DM(v) for v in offsets if abs(v) > 1e-12 * size]
         return ca.vertcat(*rows)
 
+    def chassis_excitation(self):
+        """``f = K(ce) q_TRA`` from the symbolic K(ec) [N/rad, N·m/rad] (eqs. 33, 36)."""
+        if self.sym.K_ec is None:
+            raise ValueError("chassis coupling needs a chassis; this vehicle has none")
+        return ca.mtimes(self.sym.K_ec.T, ca.DM(self.q_tra))
+
+    def chassis_coupling(self, c: ChassisCouplingLimit):
+        """``|f_r| ≤ limit_r``: rows linear in the stiffnesses (bilinear once positions move).
+
+        A finite limit is the row ``f_r / limit ∈ [−1, 1]``. A limit of 0 is the equation
+        ``f_r / s_r = 0`` with ``s_r`` the verifier's scale of that equality at the baseline
+        (:func:`~mountopt.verify.quantities.chassis_excitation_scale`). An equation that holds
+        to the verifier's tolerance over the whole box (to first order from the baseline), such
+        as ``f_y`` of mounts with axes along R (0 up to the round-off of the rotations), is left
+        out, as IPOPT rejects equations it cannot move; one that cannot hold is kept (IPOPT then
+        reports the problem infeasible).
+        """
+        f = self.chassis_excitation()
+        scale = chassis_excitation_scale(self.baseline.vehicle, self.baseline.matrices)
+        tol = self.problem.settings.feasibility_tolerance
+        z = self.b.blocks[0].symbol
+        z0 = (self.space.baseline - self.space.lower) / (self.space.upper - self.space.lower)
+        reach = ca.Function("reach", [z], [f, ca.jacobian(f, z)])
+        f0, J = (np.array(v) for v in reach(z0))
+        # Largest |f_r| over z ∈ [0, 1]ⁿ, to first order from the baseline.
+        largest = np.abs(f0.ravel()) + np.abs(J) @ np.maximum(z0, 1.0 - z0)
+        for r, limit in enumerate(c.limits):
+            if not np.isfinite(limit):
+                continue
+            name, unit = chassis_coupling_name(r), CHASSIS_COUPLING_UNITS[r]
+            if limit > 0.0:
+                self.b.inequality(name, "chassis_coupling", f[r] / limit, -1.0, 1.0, f[r],
+                                  (-limit, limit), unit)
+            elif largest[r] > tol * scale[r]:
+                self.b.inequality(name, "chassis_coupling", f[r] / scale[r], 0.0, 0.0, f[r],
+                                  (-limit, limit), unit)
+
     # --- constraints ------------------------------------------------------------------------
     def band(self, name, lam, value, lo_hz, hi_hz, lam_ref, kind="frequency_band"):
         """``lo ≤ f ≤ hi`` written on λ = (2πf)², which is smooth (f = √λ / 2π is reported)."""
@@ -318,6 +357,8 @@ class _Formulation:
                         b.inequality(f"mount {name} {axis} under {c.load}", "mount_deflection",
                                      local[j] / limit, -1.0, 1.0, local[j] / MM,
                                      (-limit / MM, limit / MM), "mm")
+        elif isinstance(c, ChassisCouplingLimit):
+            self.chassis_coupling(c)
         else:  # pragma: no cover - the parser only builds the classes above
             raise TypeError(f"unknown constraint {c!r}")
 
@@ -372,7 +413,7 @@ class _Formulation:
             value = sum(ca.sum1(self.mount_field(m, "stiffness")) for m in self.vehicle.mounts)
             return kind, value, value
         if kind == "chassis_coupling":
-            f = ca.mtimes(self.sym.K_ec.T, ca.DM(self.q_tra))
+            f = self.chassis_excitation()
             M_c = self.baseline.matrices.M_c
             value = ca.dot(f, ca.mtimes(ca.DM(np.linalg.inv(M_c)), f)) / \
                 self.vehicle.chassis.body.mass
