@@ -18,6 +18,9 @@ Parameters. The formulation, with the paper's equation numbers (docs/convex.md):
   only (weight along Z, a torque about a coordinate axis), ``Fᵀ K⁻¹ F = F_i d_i ≥ 0`` with
   ``d = K⁻¹ F``, so ``|d_i| ≤ δ`` is exactly the LMI with ``c = |F_i| δ``. A limit on any other
   dof (or a load along several dofs) is not convex in K and is rejected;
+* the chassis excitation per rad of TRA, ``f = K(ce) q_TRA`` (eqs. 33, 36), linear in s:
+  ``|f_r| ≤ L_r`` as two linear inequalities ``1 ∓ f_r / L_r ≥ 0``, and ``L_r = 0`` as the
+  equality ``f_r / R_r = 0`` with ``R_r`` the largest ``|f_r|`` over the box;
 * stiffness bounds, and ``k ≥ 0`` for every local stiffness (never relaxed);
 * ratios and shared stiffnesses are the design space's ties: they are the parametrisation.
 
@@ -41,14 +44,17 @@ import numpy as np
 from ..analysis.tra import tra_direction
 from ..conventions import DOF_KEYS
 from ..design.spec import (
+    ChassisCouplingLimit,
     DesignProblem,
     FrequencyBand,
     StaticDeflectionLimit,
     TRAFrequencyBand,
     TRAResidualLimit,
 )
+from ..model.systems import vehicle_matrices
 from ..units import DEG, MM, rad_s_from_hz
-from ..verify.quantities import static_load
+from ..verify import CHASSIS_COUPLING_UNITS
+from ..verify.quantities import chassis_excitation_scale, static_load
 from .basis import StiffnessBasis
 from .convexity import SYSTEM_SIZES, band_sides, loaded_dof
 from .scaling import Scaling, reference_stiffness, system_scaling
@@ -245,7 +251,63 @@ def _static_label(c: StaticDeflectionLimit, dof: int) -> str:
     return f"static_deflection: |{DOF_KEYS[dof]}| ≤ {shown} under {c.load}"
 
 
-def _constraint_pieces(problem, basis, scalings, tra) -> list:
+@dataclass(frozen=True)
+class _Excitation:
+    """``f(s) = f0 + F s = K(ce) q_TRA`` [N/rad, N·m/rad] over the scaled variables s."""
+
+    f0: np.ndarray
+    F: np.ndarray  # 6 × n_s, per unit of s
+
+    def reach(self, lower, upper) -> np.ndarray:
+        """Largest ``|f_r|`` over the box ``lower ≤ s ≤ upper`` (exact: f is affine)."""
+        centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
+        return np.abs(self.f0 + self.F @ centre) + np.abs(self.F) @ half
+
+
+def _excitation(basis: StiffnessBasis, k_ref: float) -> _Excitation:
+    q = tra_direction(basis.M_e, basis.torque_axis)
+    # (K(ce) q)_i = Σ_j K(ec)_ji q_j for the constant and for each coefficient matrix.
+    return _Excitation(basis.K_ec.constant.T @ q,
+                       k_ref * np.einsum("sji,j->is", basis.K_ec.coefficients, q))
+
+
+def _coupling_label(c: ChassisCouplingLimit) -> str:
+    parts = []
+    for r, limit in enumerate(c.limits):
+        if math.isfinite(limit):
+            name = f"f_{DOF_KEYS[r]}"
+            parts.append(f"{name} = 0" if limit == 0.0
+                         else f"|{name}| ≤ {limit:g} {CHASSIS_COUPLING_UNITS[r]}")
+    return f"chassis_coupling: {', '.join(parts)} (f = K(ce) q_TRA, eq. 36)"
+
+
+def _coupling_pieces(group, c, excitation, lower, upper, scale, tol) -> list:
+    """``|f_r| ≤ L_r`` (two rows ``1 ∓ f_r/L_r ≥ 0``) and ``f_r / R_r = 0`` for ``L_r = 0``.
+
+    An equality that holds to the verifier's tolerance ``tol × scale_r`` over the whole box
+    (a component that the layout makes 0, up to the round-off of the rotations) is left out:
+    posed on its round-off, it would be an arbitrary hyperplane.
+    """
+    label = _coupling_label(c)
+    reach = excitation.reach(lower, upper)
+    f0, F = excitation.f0, excitation.F
+    pieces = []
+    bounded = [r for r, v in enumerate(c.limits) if math.isfinite(v) and v > 0.0]
+    if bounded:
+        limit = np.array([c.limits[r] for r in bounded])
+        pieces.append(_linear(group, label, "nonneg",
+                              np.vstack([-F[bounded] / limit[:, None], F[bounded] / limit[:, None]]),
+                              np.concatenate([1.0 - f0[bounded] / limit, 1.0 + f0[bounded] / limit])))
+    zero = [r for r, v in enumerate(c.limits) if v == 0.0 and reach[r] > tol * scale[r]]
+    if zero:
+        pieces.append(_linear(group, label, "zero", F[zero] / reach[zero, None],
+                              f0[zero] / reach[zero]))
+    return pieces
+
+
+def _constraint_pieces(problem, basis, scalings, tra, box) -> list:
+    """Every constraint's pieces; ``box = (k_ref, lower, upper, x)`` of the formulation."""
+    k_ref, lower, upper, x = box
     pieces = []
     for i, c in enumerate(problem.constraints):
         group = f"optimize.constraints[{i}]"
@@ -290,6 +352,11 @@ def _constraint_pieces(problem, basis, scalings, tra) -> list:
             pieces.append(_matrix_piece(group, _static_label(c, dof), sc.K, 0.0, 1.0,
                                         extra=(white / math.sqrt(norm2),
                                                compliance * sc.lam_ref / norm2)))
+        elif isinstance(c, ChassisCouplingLimit):
+            vehicle = problem.space.vehicle(x)
+            scale = chassis_excitation_scale(vehicle, vehicle_matrices(vehicle))
+            pieces += _coupling_pieces(group, c, _excitation(basis, k_ref), lower, upper, scale,
+                                       problem.settings.feasibility_tolerance)
     return pieces
 
 
@@ -321,13 +388,11 @@ def _objective(problem, basis, scalings, tra, scales, k_ref, x):
             c += w * k_ref * basis.local_factors.sum(axis=0)
             c0 += w * float(basis.local_constant.sum())
         elif o.kind == "chassis_coupling":
-            q = tra_direction(basis.M_e, basis.torque_axis)
+            excitation = _excitation(basis, k_ref)
             chassis = scalings["blocked_chassis"]
             root = math.sqrt(w / float(basis.M_c[0, 0]))
-            f0 = chassis.whiten(basis.K_ec.constant.T @ q)
-            F = np.array([chassis.whiten(G.T @ q) for G in basis.K_ec.coefficients]).T
-            rows_A.append(root * k_ref * F)
-            rows_b.append(root * f0)
+            rows_A.append(root * chassis.whiten(excitation.F))
+            rows_b.append(root * chassis.whiten(excitation.f0))
         elif o.kind == "tra_residual":
             if exact_tra:
                 continue  # ρ = 0 on the whole feasible set: a constant 0 term
@@ -368,7 +433,7 @@ def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) ->
     moving = np.any(basis.local_factors != 0.0, axis=1)
     pieces.append(_linear(PHYSICAL, "every local stiffness ≥ 0", "nonneg",
                           basis.local_factors[moving], basis.local_constant[moving] / k_ref))
-    pieces += _constraint_pieces(problem, basis, scalings, tra)
+    pieces += _constraint_pieces(problem, basis, scalings, tra, (k_ref, lower, upper, x))
     s_mid = 0.5 * (lower + upper)
     Q, q, c, c0, ratio, ratio_weight = _objective(problem, basis, scalings, tra, scales, k_ref, x)
     quad = Q @ s_mid + q
