@@ -15,6 +15,7 @@ import numpy as np
 
 from ..conventions import DOF_KEYS
 from ..design.spec import (
+    ChassisCouplingLimit,
     DesignProblem,
     EnergyDecoupling,
     FrequencyBand,
@@ -118,6 +119,8 @@ def convexity_problems(problem: DesignProblem) -> list[str]:
         elif isinstance(c, StaticDeflectionLimit):
             why = _static_problem(problem, c)
             why = None if why is None else f"static_deflection: {why}"
+        elif isinstance(c, ChassisCouplingLimit) and not problem.space.base.has_chassis:
+            why = "chassis_coupling: needs a [chassis]"  # linear in k (eq. 36) otherwise
         if why is not None:
             found.append(f"{key} ({why})")
     return found + _objective_problems(problem)

@@ -22,7 +22,7 @@ from .spec import (
 
 __all__ = [
     "GRAVITY", "OBJECTIVE_KINDS", "ChassisCouplingLimit", "DesignProblem", "DesignSpace",
-    "DesignSpaceBuilder",    "EnergyDecoupling", "FrequencyBand", "IdleExcitation", "ModeSelector", "ModeSeparation",
-    "MountDeflectionLimit", "Objective", "SolverSettings", "StaticDeflectionLimit",
-    "TRAFrequencyBand", "TRAResidualLimit", "Variable", "design_problem",
+    "DesignSpaceBuilder", "EnergyDecoupling", "FrequencyBand", "IdleExcitation", "ModeSelector",
+    "ModeSeparation", "MountDeflectionLimit", "Objective", "SolverSettings",
+    "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit", "Variable", "design_problem",
 ]

@@ -353,10 +353,15 @@ def _chassis_coupling(reader, problem, entry, key) -> ChassisCouplingLimit:
         raise reader.error(f"{key}.kind", entry["kind"],
                            "this constraint needs a [chassis] in the problem file")
     # f = K(ce) q_TRA is already in SI per radian: forces [N/rad], moments [N·m/rad].
-    limits = _limits(reader, entry, key, (("max_N_per_rad", 1.0), ("max_N_m_per_rad", 1.0)))
-    if all(math.isinf(v) for v in limits):
+    names = ("max_N_per_rad", "max_N_m_per_rad")
+    given = [name for name in names if name in entry]
+    if not given:
         raise reader.error(f"{key}.max_N_per_rad", MISSING,
                            "give max_N_per_rad = [x, y, z] and/or max_N_m_per_rad = [rx, ry, rz]")
+    limits = _limits(reader, entry, key, ((name, 1.0) for name in names))
+    if all(math.isinf(v) for v in limits):
+        raise reader.error(f"{key}.{given[-1]}", entry[given[-1]],
+                           "every limit is inf (free): give at least one finite limit")
     return ChassisCouplingLimit(limits=limits)
 
 
