@@ -121,7 +121,7 @@ def test_verifier_rows_are_the_sums_of_eq_36():
 
 
 def test_an_equality_is_checked_relative_to_the_magnitude_of_its_terms():
-    # f_θz = a·k with a = −z(e) y(c); at k_LHM = k_RHM a_R / (−a_L) (LTR fixed) f_θz = 0. The
+    # f_θz = a·k with a = −z(e) y(c); at k_LHM = −(a_R k_RHM + a_T k_LTR) / a_L, f_θz = 0. The
     # check's scale is Σ |a_i| k_i, and |f_θz| ≤ 1e-6 of it passes, 1e-5 of it fails, in N·m/rad.
     a = -Z * (Y - CG_C[1])
     k = np.array(K0) * 1e3
@@ -133,7 +133,8 @@ def test_an_equality_is_checked_relative_to_the_magnitude_of_its_terms():
         magnitude = float(np.abs(a) @ trial)
         (c,) = _coupling_checks(verify(problem, trial)).values()
         assert c.scale == pytest.approx(magnitude, rel=1e-12)  # round-off only
-        # f_θz = offset × (the magnitude before the step), to round-off of the cancellation.
+        # f_θz = offset × (the magnitude before the step); the step moves the magnitude by a
+        # relative ≤ 1e-5 (rel 1e-3 covers it), the cancellation's round-off is ~1e-16 (abs).
         assert c.value / magnitude == pytest.approx(offset, rel=1e-3, abs=1e-12)
         assert c.satisfied is ok, offset
 
@@ -324,3 +325,30 @@ def test_parser_errors_name_the_key_the_value_and_what_is_allowed(entry, chassis
 def test_parser_reads_the_limits_in_si_with_inf_free():
     problem = _problem([{"kind": "chassis_coupling", "max_N_m_per_rad": [INF, 250.0, 0.0]}])
     assert problem.constraints == (ChassisCouplingLimit((INF, INF, INF, INF, 250.0, 0.0)),)
+
+
+# --- the CLI ------------------------------------------------------------------------------------
+
+def test_cli_stiffness_stage_reports_the_rows_and_a_missing_chassis_is_exit_2(write_problem,
+                                                                             tmp_path, capsys):
+    pytest.importorskip("cvxpy")
+    import json
+
+    from mountopt.cli import main
+
+    data = _data([CASES["equality"][0]])
+    data["optimize"]["stage"] = "stiffness"
+    out = tmp_path / "out"
+    assert main(["solve", str(write_problem(data)), "--out", str(out), "--quiet"]) == 0
+    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    rows = {c["name"].split()[2]: c for c in report["optimum"]["constraints"]
+            if c["kind"] == "chassis_coupling"}
+    assert set(rows) == {"y", "z", "rx", "rz"} and all(c["satisfied"] for c in rows.values())
+    assert rows["rz"]["unit"] == "N·m/rad" and rows["rz"]["upper"] == 0.0
+    capsys.readouterr()
+    bare = _data([CASES["equality"][0]], chassis=False)
+    assert main(["solve", str(write_problem(bare)), "--out", str(tmp_path / "bare")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "optimize.constraints[0].kind" in err and "needs a [chassis]" in err
+    assert not (tmp_path / "bare").exists()
