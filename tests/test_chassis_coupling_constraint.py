@@ -241,6 +241,33 @@ def test_sdp_names_the_chassis_coupling_group_in_a_conflict():
     assert "relaxing any one of them alone makes the whole problem feasible" in result.message
 
 
+def test_an_equality_no_stiffness_moves_is_proven_infeasible_by_itself():
+    # Only RHM's k_zz is free, and RHM sits at x(e) = 0: no variable moves f, so f_x = Σ k_xx z
+    # = 1e4·0.15 + 5e4·0.20 − 1e4·0.25 = 9000 N/rad ≠ 0 for every design (f_y = 0 always holds).
+    pytest.importorskip("casadi")
+    pytest.importorskip("cvxpy")
+    from mountopt.convex import solve_stiffness
+    from mountopt.nlp import solve_layout
+
+    data = _data([_coupling((0.0, 0.0, INF))], k0=[lo for lo, _ in BOUNDS])
+    for variable in data["optimize"]["variables"]:  # k_xx fixed at its lower bound = k0
+        stiffness = variable["stiffness_N_per_mm"]
+        stiffness["upper"][0] = stiffness["lower"][0]
+    data["optimize"]["variables"][0]["stiffness_N_per_mm"]["upper"][2] = 300.0  # RHM k_zz
+    problem = design_problem(parse_problem(data, "<chassis-coupling>"))
+    assert [v.name for v in problem.space.variables] == ["mounts[RHM].stiffness.w"]
+    (c,) = [c for c in verify(problem, problem.space.baseline).checks if c.name.split()[2] == "x"]
+    assert c.value == pytest.approx(9000.0, rel=1e-12)  # round-off only
+    sdp = solve_stiffness(problem, problem.space.baseline)
+    assert (sdp.status, sdp.solver_status) == ("infeasible", "PrimalInfeasible"), sdp.message
+    assert sdp.conflicts == ("optimize.constraints[0]",)
+    assert "chassis_coupling: f_x = 0, f_y = 0" in sdp.message
+    assert "cannot hold by itself" in sdp.message
+    ipopt = solve_layout(problem, progress=False)
+    assert ipopt.status == "infeasible"
+    assert [v.name for v in ipopt.verification.violated] == [c.name]
+
+
 def test_sdp_refuses_the_constraint_without_a_chassis():
     pytest.importorskip("cvxpy")
     from mountopt.convex import ConvexityError, solve_stiffness

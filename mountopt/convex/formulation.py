@@ -284,21 +284,29 @@ def _coupling_label(c: ChassisCouplingLimit) -> str:
 def _coupling_pieces(group, c, excitation, lower, upper, scale, tol) -> list:
     """``|f_r| ≤ L_r`` (two rows ``1 ∓ f_r/L_r ≥ 0``) and ``f_r / R_r = 0`` for ``L_r = 0``.
 
-    An equality that holds to the verifier's tolerance ``tol × scale_r`` over the whole box
-    (a component that the layout makes 0, up to the round-off of the rotations) is left out:
-    posed on its round-off, it would be an arbitrary hyperplane.
+    For ``L_r = 0``, with ``ε_r = tol × scale_r`` the verifier's slack: a component that moves by
+    at most ε_r over the box is not posed as an equality (on its round-off it would be an
+    arbitrary hyperplane). It is left out when it holds everywhere (``R_r ≤ ε_r``: a component
+    that the layout makes 0, up to the round-off of the rotations), and otherwise posed as the
+    verifier's own test ``|f_r| ≤ ε_r``, which then fails with a clean certificate (a constant
+    equality that cannot hold is only "almost" infeasible for Clarabel).
     """
     label = _coupling_label(c)
     reach = excitation.reach(lower, upper)
+    moves = np.abs(excitation.F) @ (upper - lower)
     f0, F = excitation.f0, excitation.F
-    pieces = []
-    bounded = [r for r, v in enumerate(c.limits) if math.isfinite(v) and v > 0.0]
-    if bounded:
-        limit = np.array([c.limits[r] for r in bounded])
-        pieces.append(_linear(group, label, "nonneg",
-                              np.vstack([-F[bounded] / limit[:, None], F[bounded] / limit[:, None]]),
-                              np.concatenate([1.0 - f0[bounded] / limit, 1.0 + f0[bounded] / limit])))
-    zero = [r for r, v in enumerate(c.limits) if v == 0.0 and reach[r] > tol * scale[r]]
+    slack = tol * scale
+    rows_A, rows_b = [], []
+    for r, limit in enumerate(c.limits):
+        if limit > 0.0 and math.isfinite(limit):
+            rows_A += [-F[r] / limit, F[r] / limit]
+            rows_b += [1.0 - f0[r] / limit, 1.0 + f0[r] / limit]
+        elif limit == 0.0 and moves[r] <= slack[r] < reach[r]:
+            rows_A += [-F[r] / reach[r], F[r] / reach[r]]
+            rows_b += [(slack[r] - f0[r]) / reach[r], (slack[r] + f0[r]) / reach[r]]
+    pieces = [_linear(group, label, "nonneg", np.array(rows_A), np.array(rows_b))] \
+        if rows_A else []
+    zero = [r for r, v in enumerate(c.limits) if v == 0.0 and moves[r] > slack[r]]
     if zero:
         pieces.append(_linear(group, label, "zero", F[zero] / reach[zero, None],
                               f0[zero] / reach[zero]))
