@@ -13,6 +13,9 @@ with ``(y, z)(c) = (y, z)(e) − (y, z) of G(c)``. Only the k_xx are design vari
 linear in them, and with the ``baseline_distance`` objective ``Σ ((k − k₀)/w)²`` an active
 ``a·k = b`` has the closed-form optimum ``k* = k₀ − W² a (a·k₀ − b) / (aᵀ W² a)`` with the
 objective ``(a·k₀ − b)² / (aᵀ W² a)`` (W = diag of the bound widths w).
+
+On the paper's 4-cylinder geometry (rotated mounts, products of inertia), the SDP and IPOPT
+must agree to 1e-6 with the constraint active (issue 6).
 """
 
 from __future__ import annotations
@@ -189,6 +192,33 @@ def test_ipopt_and_the_sdp_reach_the_closed_form_optimum(case):
         active = checks["rz" if case == "equality" else "ry"]
         assert active.value == pytest.approx(b, abs=TOL * active.scale)
         assert all(c.satisfied for c in checks.values())
+
+
+@pytest.mark.parametrize("limits", [(INF,) * 4 + (12500.0, INF), (INF,) * 5 + (0.0,)],
+                         ids=["pitch bounded", "yaw zero"])
+def test_sdp_equals_ipopt_on_the_paper_4cyl_geometry(paper_problem_path, limits):
+    # tests/test_convex_paper.py's problem (Table 1 geometry with its rotated mounts, products of
+    # inertia, 7 stiffnesses, ρ ≤ 0.3, modes ≥ 3.5 Hz, sag ≤ 5 mm) plus the chassis coupling:
+    # without it the optimum has f_θy = 13573 N·m/rad and f_θz = −13.9 N·m/rad, so both
+    # entries are active.
+    pytest.importorskip("casadi")
+    pytest.importorskip("cvxpy")
+    from mountopt.convex import solve_stiffness
+    from mountopt.nlp import solve_layout
+    from test_convex_paper import REL, _paper_problem
+
+    base = _paper_problem(paper_problem_path, "baseline_distance")
+    problem = dataclasses.replace(base, constraints=base.constraints
+                                  + (ChassisCouplingLimit(limits),))
+    sdp = solve_stiffness(problem, problem.space.baseline)
+    ipopt = solve_layout(problem, progress=False)
+    assert sdp.status == "optimal", sdp.message
+    assert ipopt.status == "optimal", ipopt.message
+    assert sdp.objective == pytest.approx(ipopt.objective, rel=REL)  # measured: ~1e-9
+    unconstrained = solve_stiffness(base, base.space.baseline)
+    assert sdp.objective > unconstrained.objective * (1 + 1e-6)  # the entry is active
+    (c,) = [c for c in sdp.verification.checks if c.kind == "chassis_coupling"]
+    assert abs(c.margin) <= 1e-6 * c.scale and c.satisfied
 
 
 def test_only_the_rows_a_variable_moves_are_posed():

@@ -315,7 +315,7 @@ def _coupling_pieces(group, c, excitation, lower, upper, scale, tol) -> list:
 
 def _constraint_pieces(problem, basis, scalings, tra, box) -> list:
     """Every constraint's pieces; ``box = (k_ref, lower, upper, x)`` of the formulation."""
-    k_ref, lower, upper, x = box
+    k_ref, s_lower, s_upper, x = box
     pieces = []
     for i, c in enumerate(problem.constraints):
         group = f"optimize.constraints[{i}]"
@@ -363,8 +363,8 @@ def _constraint_pieces(problem, basis, scalings, tra, box) -> list:
         elif isinstance(c, ChassisCouplingLimit):
             vehicle = problem.space.vehicle(x)
             scale = chassis_excitation_scale(vehicle, vehicle_matrices(vehicle))
-            pieces += _coupling_pieces(group, c, _excitation(basis, k_ref), lower, upper, scale,
-                                       problem.settings.feasibility_tolerance)
+            pieces += _coupling_pieces(group, c, _excitation(basis, k_ref), s_lower, s_upper,
+                                       scale, problem.settings.feasibility_tolerance)
     return pieces
 
 
