@@ -25,6 +25,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from mountopt import parse_problem
 from mountopt.design import ChassisCouplingLimit, design_problem
@@ -152,6 +154,28 @@ def test_pitch_excitation_is_the_tra_stiffness_when_the_bodies_share_their_heigh
     assert c.value == pytest.approx(TRA_INERTIA[1] * omega**2, rel=1e-12)  # round-off only
 
 
+@given(data=st.data())
+def test_chassis_excitation_is_the_powerplant_restoring_force_moved_to_the_chassis_g(
+        data, random_layout):
+    # T_i(c) = T_i(e) P with P = [[I, A(G(e) − G(c))], [0, I]] for every mount, so
+    # K(ec) = K(e) P and f = Pᵀ K(e) q_TRA; the magnitudes bound |f| term by term.
+    from mountopt.analysis.tra import tra_direction
+    from mountopt.model.kinematics import transfer_matrix
+    from mountopt.model.systems import vehicle_matrices
+    from mountopt.verify.quantities import chassis_excitation, chassis_excitation_magnitude
+
+    vehicle = data.draw(random_layout(chassis=True))
+    matrices = vehicle_matrices(vehicle)
+    P = transfer_matrix(vehicle.powerplant.cg - vehicle.chassis.body.cg)
+    P = np.vstack([P, np.hstack([np.zeros((3, 3)), np.eye(3)])])
+    q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
+    f = chassis_excitation(vehicle, matrices)
+    magnitude = chassis_excitation_magnitude(vehicle, matrices)
+    # The same sums in another order: round-off relative to the magnitudes.
+    np.testing.assert_allclose(f, P.T @ matrices.K_e @ q, rtol=0, atol=1e-12 * magnitude.max())
+    assert np.all(np.abs(f) <= magnitude * (1 + 1e-12))
+
+
 # --- IPOPT and the SDP: the closed-form optimum -----------------------------------------------
 
 CASES = {
@@ -219,6 +243,35 @@ def test_sdp_equals_ipopt_on_the_paper_4cyl_geometry(paper_problem_path, limits)
     assert sdp.objective > unconstrained.objective * (1 + 1e-6)  # the entry is active
     (c,) = [c for c in sdp.verification.checks if c.kind == "chassis_coupling"]
     assert abs(c.margin) <= 1e-6 * c.scale and c.satisfied
+
+
+@pytest.mark.parametrize("free_geometry", [False, True], ids=["stiffness", "layout"])
+def test_equations_implied_by_exact_tra_decoupling_are_not_posed_twice(free_geometry):
+    # With eq. (27) exactly and principal axes along R, f = λ_TRA Pᵀ M(e) q_TRA = I_yy λ_TRA e_θy:
+    # f_x = 0 and f_θz = 0 follow from eq. (27)'s rows (eq. 35: Σ k z = Σ k z y = 0 here). Posed
+    # again they would outnumber the three stiffnesses (IPOPT: Not_Enough_Degrees_Of_Freedom).
+    pytest.importorskip("casadi")
+    pytest.importorskip("cvxpy")
+    from mountopt.convex import solve_stiffness
+    from mountopt.nlp import build_layout_nlp, solve_layout
+
+    problem = _problem([{"kind": "tra_residual", "max": 0.0},
+                        {"kind": "tra_frequency", "min_hz": 9.0},
+                        _coupling((0.0, INF, INF), (INF, INF, 0.0))],
+                       objectives=({"kind": "total_stiffness"},), free_geometry=free_geometry)
+    nlp = build_layout_nlp(problem)
+    assert not [r for r in nlp.builder.rows if r.kind == "chassis_coupling"]
+    result = solve_layout(problem, progress=False)
+    assert result.status == "optimal", result.message
+    checks = _coupling_checks(result.verification)
+    assert set(checks) == {"x", "rz"} and all(c.satisfied for c in checks.values())
+    if not free_geometry:  # the eq. (35) ray k = t v at f_TRA = 9 Hz (nlp_cases.tra_optimum)
+        from nlp_cases import tra_optimum
+
+        np.testing.assert_allclose(result.x, tra_optimum(9.0), rtol=1e-6)  # IPOPT tol 1e-10
+        sdp = solve_stiffness(problem, problem.space.baseline)
+        assert sdp.status == "optimal", sdp.message
+        assert sdp.objective == pytest.approx(result.objective, rel=1e-6)  # issue 6
 
 
 def test_only_the_rows_a_variable_moves_are_posed():

@@ -158,6 +158,7 @@ class _Formulation:
         self.sym = symbolic_matrices(self.vehicle, self.fields)
         self._modal, self._labels, self._static = {}, {}, {}
         self._idle = None
+        self._design_equations = []  # scaled equations in z alone: eq. (27) exactly, f_r = 0
         self.M_e = self.baseline.matrices.M_e
         self.q_tra = tra_direction(self.M_e, self.vehicle.conventions.torque_axis)
 
@@ -256,7 +257,8 @@ class _Formulation:
         to the verifier's tolerance over the whole box (to first order from the baseline), such
         as ``f_y`` of mounts with axes along R (0 up to the round-off of the rotations), is left
         out, as IPOPT rejects equations it cannot move; one that cannot hold is kept (IPOPT then
-        reports the problem infeasible).
+        reports the problem infeasible). So is an equation implied by those already posed
+        (:meth:`implied`).
         """
         f = self.chassis_excitation()
         scale = chassis_excitation_scale(self.baseline.vehicle, self.baseline.matrices)
@@ -274,9 +276,34 @@ class _Formulation:
             if limit > 0.0:
                 self.b.inequality(name, "chassis_coupling", f[r] / limit, -1.0, 1.0, f[r],
                                   (-limit, limit), unit)
-            elif largest[r] > tol * scale[r]:
+            elif largest[r] > tol * scale[r] and not self.implied(f[r] / scale[r], z0, tol):
+                self._design_equations.append(f[r] / scale[r])
                 self.b.inequality(name, "chassis_coupling", f[r] / scale[r], 0.0, 0.0, f[r],
                                   (-limit, limit), unit)
+
+    def implied(self, row, z0, tol: float) -> bool:
+        """True if the scaled equation ``row = 0`` follows from the design equations posed so far.
+
+        Its gradient at the baseline ``z0`` is a combination of theirs and its value the same
+        combination of their values (to ``tol``). IPOPT rejects dependent equations even when
+        they are consistent (Not_Enough_Degrees_Of_Freedom once they outnumber the variables).
+        The chassis coupling meets eq. (27) this way: ``T_i(c) = T_i(e) P`` with the same
+        transport ``P = [[I, A(G(e) − G(c))], [0, I]]`` for every mount, so ``K(ec) = K(e) P`` and
+        ``f = Pᵀ K(e) q_TRA``, which eq. (27) makes ``λ_TRA Pᵀ M(e) q_TRA``: with the principal axes
+        along R, ``f_θy = I_yy ω_TRA²`` and every other component is implied to be 0.
+        """
+        if not self._design_equations:
+            return False
+        z = self.b.blocks[0].symbol
+        posed = ca.vertcat(*self._design_equations)
+        values = ca.Function("implied", [z], [posed, ca.jacobian(posed, z), row,
+                                              ca.jacobian(row, z)])
+        g, G, h, H = (np.array(v, dtype=float) for v in values(z0))
+        H = H.ravel()
+        coefficients = np.linalg.lstsq(G.T, H, rcond=None)[0]
+        # Rows are O(1) by their scaling: a gradient left over below 1e-9 is round-off.
+        dependent = np.abs(H - G.T @ coefficients).max() <= 1e-9 * max(1.0, np.abs(H).max())
+        return bool(dependent and abs(h.item() - coefficients @ g.ravel()) <= tol)
 
     # --- constraints ------------------------------------------------------------------------
     def band(self, name, lam, value, lo_hz, hi_hz, lam_ref, kind="frequency_band"):
@@ -322,8 +349,9 @@ class _Formulation:
             if c.max_residual == 0.0:
                 # L⁻¹r ⊥ Lᵀq identically (qᵀr = 0), so its 5 components in an orthonormal
                 # basis N of the complement are independent linear equations (eq. 27).
-                b.inequality("TRA residual (eq. 27)", "tra_residual",
-                             self.tra_equations(residual, size) / size, 0.0, 0.0, value,
+                rows = self.tra_equations(residual, size) / size
+                self._design_equations.append(rows)
+                b.inequality("TRA residual (eq. 27)", "tra_residual", rows, 0.0, 0.0, value,
                              (-np.inf, 0.0))
             else:
                 tol = c.max_residual
@@ -421,7 +449,9 @@ class _Formulation:
         raise TypeError(f"unknown objective {kind!r}")  # pragma: no cover
 
     def build(self) -> LayoutNLP:
-        for c in self.problem.constraints:
+        # Chassis coupling last: its equations are tested against eq. (27)'s (``implied``).
+        for c in sorted(self.problem.constraints,
+                        key=lambda c: isinstance(c, ChassisCouplingLimit)):
             self.add_constraint(c)
         terms, objective = {}, 0
         for o in self.problem.objectives:
