@@ -42,6 +42,8 @@ sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
 
+from mountopt.io.atomic import write_text_atomic  # noqa: E402
+
 PACKAGES = ("numpy", "cvxpy", "clarabel")
 from mountopt.convex import StiffnessStage  # noqa: E402
 from mountopt.design import design_problem  # noqa: E402
@@ -204,8 +206,8 @@ def main(argv=None) -> int:
           f"{paper['cold_s'] / paper['ipopt_s']:.2f} | {paper['sdp_objective']:.10g} | "
           f"{paper['ipopt_objective']:.10g} |")
     if args.json:
-        args.json.write_text(json.dumps({"machine": describe(*PACKAGES), "rings": rows, "paper": paper},
-                                        indent=2), encoding="utf-8")
+        document = {"machine": describe(*PACKAGES), "rings": rows, "paper": paper}
+        write_text_atomic(args.json, json.dumps(document, indent=2))
     return 0
 
 

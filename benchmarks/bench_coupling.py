@@ -32,6 +32,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+
+from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.coupling import (  # noqa: E402
     blocked_response,
     coupling_blocks,
@@ -174,7 +176,7 @@ def main(argv=None) -> int:
     print(f"\nall results identical to {IDENTICAL:g} relative: {'yes' if ok else 'NO'}"
           f" (load average after: {machine['load_average_after']})")
     if args.json:
-        Path(args.json).write_text(json.dumps({"machine": machine, "points": args.points,
+        write_text_atomic(args.json, json.dumps({"machine": machine, "points": args.points,
                                                "rows": rows}, indent=2) + "\n")
     return 0 if ok else 1
 

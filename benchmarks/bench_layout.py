@@ -37,6 +37,8 @@ sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
 
+from mountopt.io.atomic import write_text_atomic  # noqa: E402
+
 PACKAGES = ("numpy", "scipy", "casadi")
 import mountopt  # noqa: E402
 from mountopt.design import TRAResidualLimit, design_problem  # noqa: E402
@@ -175,7 +177,7 @@ def main(argv=None) -> int:
               f"{row['best_verified_objective']:.6g} | {row['feasible_starts']}/{args.starts} | "
               f"{row['evaluations'] if row['evaluations'] is not None else '-'} |")
     if args.json:
-        Path(args.json).write_text(json.dumps({"machine": describe(*PACKAGES), "rows": rows}, indent=2))
+        write_text_atomic(args.json, json.dumps({"machine": describe(*PACKAGES), "rows": rows}, indent=2))
     return 0
 
 

@@ -124,7 +124,9 @@ def test_json_to_a_file(capsys, six, tmp_path):
                                rtol=1e-9)
     assert grounded["labels"] == list(expected.grounded.labels)
     assert np.array(grounded["energy_percent"]).shape == (6, 6)
+    # Energy entries carry 8 significant digits in the JSON: column sums hold to ~1e-8 relative.
     np.testing.assert_allclose(np.sum(grounded["energy_percent"], axis=0), 100.0, rtol=1e-7)
+    # The residual is written at full precision (a JSON float round-trips exactly).
     assert document["tra"]["residual"] == pytest.approx(expected.tra.residual, rel=1e-12)
     assert document["tra"]["mode_index"] == 3
     assert list(document["systems"]) == ["grounded"]  # absent systems are omitted

@@ -14,7 +14,8 @@ from nlp_cases import crossing_problem, k_for
 
 pytest.importorskip("casadi")
 
-FILES = {"crossing.toml", "report.json", "summary.md", "frequencies.png", "frf.png"}
+FILES = {"crossing.toml", "report.json", "summary.md", "frequencies.png", "frf.png",
+         ".mountopt-results"}  # the marker that lets the next run replace the folder
 
 
 def test_feasible_solve_writes_every_output_and_exits_0(write_problem, tmp_path, capsys):
@@ -91,6 +92,7 @@ def test_rerun_replaces_the_folder_whole_and_warm_start_resumes(write_problem, t
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("from an older run")
+    (out / ".mountopt-results").write_text("")  # an older run's folder carries the marker
     assert main(["solve", str(path), "--out", str(out), "--quiet"]) == 0
     assert {p.name for p in out.iterdir()} == FILES  # no stale file, no staging folder left
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "problem.toml"]

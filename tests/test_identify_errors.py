@@ -10,7 +10,8 @@ from identify_helpers import identify_data
 from mountopt.cli import main
 from mountopt.errors import ProblemFileError
 from mountopt.identify import identify, settings_of
-from mountopt.identify.nlp import IPOPT_STATUS, map_status
+from mountopt.identify.nlp import map_status
+from mountopt.nlp.status import IPOPT_STATUS
 
 
 def _settings_error(data) -> str:
@@ -96,10 +97,12 @@ def test_missing_identify_section():
 def test_unknown_ipopt_status_is_a_failure():
     assert map_status("Solve_Succeeded") == "converged"
     assert map_status("Solved_To_Acceptable_Level") == "converged"
-    assert map_status("Maximum_Iterations_Exceeded") == "iteration_limit"
+    assert map_status("Maximum_Iterations_Exceeded") == "failed"
+    assert map_status("Search_Direction_Becomes_Too_Small") == "failed"
+    assert map_status("Infeasible_Problem_Detected") == "infeasible"
     assert map_status("Some_New_Status") == "failed"
-    assert {v for v in IPOPT_STATUS.values()} == {"converged", "stalled", "iteration_limit",
-                                                   "failed"}
+    # One table for every IPOPT call: identification only renames its successes.
+    assert {map_status(s) for s in IPOPT_STATUS} == {"converged", "infeasible", "failed"}
 
 
 def _unreachable():

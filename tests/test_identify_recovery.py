@@ -47,6 +47,8 @@ def test_residuals_come_from_the_numpy_analysis(recovered):
     model = np.concatenate([freqs["blocked_chassis"].frequencies_hz,
                             freqs["coupled"].frequencies_hz])
     wanted = np.concatenate([target["blocked_chassis"], target["coupled"]])
+    # The report and this check run the same NumPy analysis on the same numbers: equal to
+    # round-off (frequencies of a few Hz, so 1e-12 Hz is ~1e-13 relative).
     np.testing.assert_allclose(recovered.best.frequencies_hz, model, rtol=0, atol=1e-12)
     # IPOPT tol 1e-10 on ½‖r‖²: the verified residual is far below the 1 % tolerance.
     assert np.max(np.abs(100 * (model - wanted) / wanted)) < 1e-3

@@ -40,6 +40,7 @@ def test_bounce_band_is_reached_through_mode_crossings():
     assert result.x[0] == pytest.approx(k_for(10.0), rel=1e-7)
     grounded = result.verification.analysis.grounded
     bounce = grounded.index_of("bounce")
+    # IPOPT stops at tol ~1e-10 on a scaled problem; the frequency follows to ~1e-9 relative.
     assert grounded.frequencies_hz[bounce] == pytest.approx(10.0, rel=1e-8)
     baseline = result.baseline.analysis.grounded
     assert baseline.index_of("bounce") == 0 and bounce == 2  # crossed modes 2 and 3

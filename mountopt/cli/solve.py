@@ -58,8 +58,13 @@ def warm_start_point(path, design):
                        "the same design variables as the problem being solved")
         from ..report.solve_report import _UNITS
 
-        return np.array([rows[v.name]["optimum"] * _UNITS[v.field.rsplit(".", 1)[1]][1]
-                         for v in design.space.variables])
+        try:
+            return np.array([float(rows[v.name]["optimum"]) * _UNITS[v.field.rsplit(".", 1)[1]][1]
+                             for v in design.space.variables])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise _bad(str(path), "variables[].optimum", None,
+                       f"a number for every design variable, as mountopt solve writes ({exc})"
+                       ) from None
     vehicle = load_problem(path).vehicle
     try:
         return np.array([field_value(vehicle, v.field)[v.component]
@@ -75,6 +80,7 @@ def run(args) -> int:
 
     from ..design import design_problem
     from ..errors import MountoptError
+    from ..io.atomic import check_replaceable_folder
     from ..io.problem_file import load_problem
     from ..nlp import solve_design
     from ..report.solve_report import write_solve_results
@@ -91,8 +97,9 @@ def run(args) -> int:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           **changes))
     x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
-    result = solve_design(design, x0=x0, progress=not args.quiet)
     out = Path(args.out) if args.out else Path("results") / design.name
+    check_replaceable_folder(out)  # before the solve: never lose a run to a bad --out
+    result = solve_design(design, x0=x0, progress=not args.quiet)
     write_solve_results(out, problem, design, result)
     print(result.message)
     if not result.verification.feasible:

@@ -284,11 +284,15 @@ def _possible_labels(problem, system):
     return names
 
 
-def _limits(reader, entry, key, names_units):
+def _limits(reader, entry, key, names_units, zero_allowed: bool = True):
     limits = []
     for name, unit in names_units:
         if name in entry:
             values = reader.vector(entry[name], f"{key}.{name}", minimum=0.0, allow_inf=True)
+            if not zero_allowed and np.any(values == 0.0):
+                raise reader.error(f"{key}.{name}", entry[name],
+                                   "expected limits > 0: no layout deflects by exactly 0 under a "
+                                   "load (use inf, or omit the key, to leave a dof free)")
             limits.extend(values * unit)
         else:
             limits.extend([np.inf] * 3)
@@ -311,6 +315,8 @@ def _constraint(reader, problem, entry, key):
         return FrequencyBand(mode=mode, min_hz=lo, max_hz=hi, system=system)
     if kind == "mode_separation":
         system = reader.choice(entry.get("system", "grounded"), f"{key}.system", SYSTEMS)
+        if system != "grounded" and not problem.vehicle.has_chassis:
+            raise reader.error(f"{key}.system", system, "this system needs a [chassis]")
         if "min_hz" not in entry:
             raise reader.error(f"{key}.min_hz", MISSING, "give the minimum separation in Hz")
         return ModeSeparation(min_hz=lo, system=system)
@@ -335,7 +341,8 @@ def _constraint(reader, problem, entry, key):
             raise reader.error(f"{key}.torque_N_m", MISSING, "load = 'torque' needs torque_N_m")
         torque = reader.number(entry["torque_N_m"], f"{key}.torque_N_m", exclusive_minimum=0.0)
     if kind == "static_deflection":
-        limits = _limits(reader, entry, key, (("max_mm", MM), ("max_deg", DEG)))
+        limits = _limits(reader, entry, key, (("max_mm", MM), ("max_deg", DEG)),
+                         zero_allowed=False)
         if all(math.isinf(v) for v in limits):
             raise reader.error(f"{key}.max_mm", MISSING, "give max_mm and/or max_deg")
         return StaticDeflectionLimit(load=load, limits=limits, torque_N_m=torque)
@@ -344,7 +351,7 @@ def _constraint(reader, problem, entry, key):
                                                             f"{key}.mounts")))
     if "max_mm" not in entry:
         raise reader.error(f"{key}.max_mm", MISSING, "give max_mm = [u, v, w]")
-    limits = _limits(reader, entry, key, (("max_mm", MM),))
+    limits = _limits(reader, entry, key, (("max_mm", MM),), zero_allowed=False)
     return MountDeflectionLimit(load=load, mounts=mounts, limits=limits, torque_N_m=torque)
 
 

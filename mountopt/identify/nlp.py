@@ -25,41 +25,25 @@ import casadi as ca
 import numpy as np
 
 from ..model.bodies import Vehicle
+from ..nlp.status import SUCCESS
+from ..nlp.status import map_status as ipopt_status
 from ..model.fields import field_value
 from ..symbolic import generalized_eigenvalues, symbolic_matrices
 from .settings import IdentifySettings
 
-__all__ = ["IPOPT_STATUS", "StartResult", "ResidualModel", "build_model", "solve_start"]
-
-IPOPT_STATUS = {
-    "Solve_Succeeded": "converged",
-    "Solved_To_Acceptable_Level": "converged",
-    "Search_Direction_Becomes_Too_Small": "stalled",
-    "Maximum_Iterations_Exceeded": "iteration_limit",
-    "Maximum_CpuTime_Exceeded": "iteration_limit",
-    "Maximum_WallTime_Exceeded": "iteration_limit",
-    "Restoration_Failed": "failed",
-    "Error_In_Step_Computation": "failed",
-    "Infeasible_Problem_Detected": "failed",
-    "Diverging_Iterates": "failed",
-    "User_Requested_Stop": "failed",
-    "Invalid_Number_Detected": "failed",
-    "Not_Enough_Degrees_Of_Freedom": "failed",
-    "Invalid_Problem_Definition": "failed",
-    "Invalid_Option": "failed",
-    "Unrecoverable_Exception": "failed",
-    "NonIpopt_Exception_Thrown": "failed",
-    "Insufficient_Memory": "failed",
-    "Internal_Error": "failed",
-}
-"""IPOPT ``return_status`` → mountopt status. Only ``"converged"`` counts as a solver success;
-any status not listed here maps to ``"failed"``. Even a converged start is accepted only after
-the NumPy analysis of the identified vehicle meets the tolerance (:mod:`mountopt.identify.run`)."""
-
+__all__ = ["map_status", "StartResult", "ResidualModel", "build_model", "solve_start"]
 
 def map_status(return_status: str) -> str:
-    """mountopt status of an IPOPT ``return_status`` (unknown → ``"failed"``)."""
-    return IPOPT_STATUS.get(return_status, "failed")
+    """IPOPT ``return_status`` → ``"converged"``, ``"infeasible"`` or ``"failed"``.
+
+    One status table serves every IPOPT call in mountopt (:data:`mountopt.nlp.status.IPOPT_STATUS`,
+    where any unknown string is a failure); an identification start counts as ``"converged"``
+    when IPOPT claims a local optimum there (its ``SUCCESS`` set). Even then it is accepted only
+    after the NumPy analysis of the identified vehicle meets the tolerance
+    (:mod:`mountopt.identify.run`).
+    """
+    status = ipopt_status(return_status)
+    return "converged" if status in SUCCESS else status
 
 
 @dataclass(frozen=True)
@@ -248,7 +232,7 @@ def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray,
         solve = solver if run == 0 else resume
         solution = solve(x0=point, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
                          ubg=np.full(ng, np.inf))
-        stats = solver.stats()
+        stats = solve.stats()  # the run just made (a resumed run has its own stats)
         return_status = str(stats.get("return_status", "unknown"))
         iterations += int(stats.get("iter_count", 0))
         point = np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0)

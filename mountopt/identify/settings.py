@@ -298,6 +298,8 @@ def _read_parameter(reader, entry, key, vehicle, product_sign) -> list:
     result = []
     for c, (lo, hi) in zip(components, bounds, strict=True):
         index = names.index(c)
+        _check_physical_bounds(reader, f"{key}.bounds_{suffix}", entry[f"bounds_{suffix}"],
+                               attr, index, lo, hi, factors)
         # Products of inertia: the file's convention ("integral" holds ∫xy dm) vs the field's
         # tensor sign (−∫xy dm); bounds are read in the file's convention.
         sign = product_sign if attr == "inertia" and index >= 3 else 1.0
@@ -314,6 +316,17 @@ def _read_parameter(reader, entry, key, vehicle, product_sign) -> list:
             scale=scale * sign,
         ))
     return result
+
+
+def _check_physical_bounds(reader, key, value, attr, index, lo, hi, factors) -> None:
+    """Masses and principal inertias must stay > 0, stiffnesses ≥ 0, over the whole box."""
+    lowest = min(f * b for f in factors for b in (lo, hi))
+    if (attr == "mass" or (attr == "inertia" and index < 3)) and lowest <= 0.0:
+        raise reader.error(key, value, "bounds must keep masses and principal moments of "
+                                       "inertia > 0 (with the factors applied)")
+    if attr == "stiffness" and lowest < 0.0:
+        raise reader.error(key, value, "bounds must keep stiffnesses ≥ 0 (with the factors "
+                                       "applied)")
 
 
 def _read_bounds(reader, value, key, count) -> list:

@@ -6,7 +6,12 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_text_atomic", "write_bytes_atomic", "write_folder_atomic"]
+__all__ = ["write_text_atomic", "write_bytes_atomic", "write_folder_atomic",
+           "check_replaceable_folder", "RESULTS_MARKER"]
+
+RESULTS_MARKER = ".mountopt-results"
+"""File that :func:`write_folder_atomic` puts in every folder it writes. Only an empty folder or
+one holding this marker is ever replaced, so that ``--out`` never deletes a user's own files."""
 
 
 def write_bytes_atomic(path, data: bytes) -> Path:
@@ -55,10 +60,35 @@ def write_text_atomic(path, text: str) -> Path:
     return write_bytes_atomic(path, text.encode("utf-8"))
 
 
+def check_replaceable_folder(folder) -> Path:
+    """Raise unless ``folder`` is absent, an empty folder, or a folder mountopt wrote.
+
+    Raises
+    ------
+    FileExistsError
+        When ``folder`` is a file, or a non-empty folder without :data:`RESULTS_MARKER`.
+    """
+    import errno
+
+    folder = Path(folder)
+    if not folder.exists() and not folder.is_symlink():
+        return folder
+    if folder.is_symlink() or not folder.is_dir():
+        raise FileExistsError(errno.EEXIST, "exists and is not a folder; choose another output",
+                              str(folder))
+    if any(folder.iterdir()) and not (folder / RESULTS_MARKER).is_file():
+        raise FileExistsError(
+            errno.EEXIST, f"is a folder mountopt did not write (no {RESULTS_MARKER}); it is "
+            "never replaced: choose another output folder or empty it", str(folder))
+    return folder
+
+
 def write_folder_atomic(folder, files: dict) -> Path:
     """Replace ``folder`` whole by the given files: build it beside, then swap it in.
 
     A failed run leaves the previous folder as it was; a reader never sees a half-written one.
+    Only a folder that :func:`check_replaceable_folder` accepts is replaced; the new one holds
+    :data:`RESULTS_MARKER`.
 
     Parameters
     ----------
@@ -74,7 +104,9 @@ def write_folder_atomic(folder, files: dict) -> Path:
     """
     import shutil
 
-    folder = Path(folder)
+    folder = check_replaceable_folder(folder)
+    files = {**files, RESULTS_MARKER: b"Written by mountopt: this folder is replaced whole by "
+                                      b"the next run that writes it.\n"}
     parent = folder.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)

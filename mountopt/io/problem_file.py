@@ -6,6 +6,7 @@ here; nothing below this layer sees millimetres or degrees.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,6 +41,7 @@ EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize")
 """Sections kept as raw tables here and validated by the layer that uses them."""
 
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
+_SAFE_NAME = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_. \-]*")
 
 
 @dataclass(frozen=True)
@@ -142,6 +144,11 @@ def _read_meta(reader: FileReader, value) -> dict:
     for key in ("name", "description", "source", "notes"):
         if key in value:
             meta[key] = reader.string(value[key], f"meta.{key}")
+    if "name" in meta and not _SAFE_NAME.fullmatch(meta["name"]):
+        # The name becomes a folder and file name (results/<name>/<name>.toml).
+        raise reader.error("meta.name", meta["name"],
+                           "expected a plain name: letters, digits, '.', '_', '-' and spaces, "
+                           "not starting with '.' (it names the results folder)")
     if "provenance" in value:
         meta["provenance"] = dict(reader.table(value["provenance"], "meta.provenance",
                                                value["provenance"].keys()
@@ -173,6 +180,11 @@ def _read_conventions(reader: FileReader, value) -> Conventions:
         table = reader.table(value["mode_names"], "conventions.mode_names", DOF_KEYS)
         for dof, name in table.items():
             names[dof] = reader.string(name, f"conventions.mode_names.{dof}")
+        for dof, name in table.items():
+            if list(names.values()).count(name) > 1:
+                raise reader.error(f"conventions.mode_names.{dof}", name,
+                                   "mode names must differ (a label must name one dof); "
+                                   f"names are {names}")
     kwargs["mode_names"] = names
     return Conventions(**kwargs)
 
@@ -271,6 +283,11 @@ def _read_chassis(reader, value, conventions) -> Chassis:
             damping=np.diag(damping),
             loss_factor=loss,
         ))
+    names = [s.name for s in suspensions]
+    for i, name in enumerate(names):
+        if names.index(name) != i:
+            raise reader.error(f"chassis.suspensions[{i}].name", name,
+                               "suspension names must be unique")
     return Chassis(body=body, suspensions=tuple(suspensions))
 
 

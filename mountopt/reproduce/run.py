@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.atomic import write_folder_atomic
+from ..io.atomic import check_replaceable_folder, write_folder_atomic
 from ..io.problem_file import load_problem
 from ..report.json_document import dumps_json
 from .claims import coupling_claims
@@ -102,6 +102,7 @@ def reproduce(out_dir="results/paper", problems_dir="problems", progress: bool =
     """
     from .document import figures, reproduction_document, reproduction_markdown
 
+    check_replaceable_folder(out_dir)  # before the work: never lose a run to a bad --out
     result = compute_reproduction(problems_dir, progress)
     files = dict(figures(result))
     document = reproduction_document(result)
