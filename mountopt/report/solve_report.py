@@ -167,8 +167,9 @@ def summary_markdown(problem, design, result, document: dict) -> str:
         lines.append(f"| {row['name']} | {row['unit']} | {_fmt(row['lower'])} | "
                      f"{_fmt(row['upper'])} | {_fmt(row['baseline'])} | {_fmt(row['optimum'])} |")
     lines += ["", "## Constraints at the optimum", "",
-              f"Satisfied when margin ≥ −{design.settings.feasibility_tolerance:g} × the largest "
-              "finite bound (docs/optimize.md).", "", best.table(), "",
+              f"Satisfied when margin ≥ −{design.settings.feasibility_tolerance:g} × the check's "
+              "scale: its largest finite non-zero bound, or for an equality (every bound 0) the "
+              "size of the terms it cancels (docs/optimize.md).", "", best.table(), "",
               "## Constraints at the baseline", "", base.table(), "", "## Modes", ""]
     for name, modal in best.analysis.systems.items():
         before = base.analysis.systems[name]
