@@ -32,7 +32,6 @@ import argparse
 import json
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +40,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+
+sys.path.insert(0, str(REPO / "tests"))  # the shared case of tests/test_convex_paper.py
+from convex_layouts import paper_4cyl_fixed_geometry  # noqa: E402
 
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 
@@ -138,21 +140,7 @@ def paper_row(repeats: int) -> dict:
     """The 4-cylinder fixed-geometry problem of tests/test_convex_paper.py: SDP vs IPOPT."""
     from mountopt.nlp import solve_layout
 
-    data = tomllib.loads((REPO / "problems" / "paper-4cyl.toml").read_text(encoding="utf-8"))
-    data["optimize"] = {
-        "starts": 1, "tolerance": 1e-10,
-        "variables": [
-            {"mount": "1", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
-            {"mount": "2", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
-            {"mount": "3 (torque rod)", "stiffness_N_per_mm": {"lower": [20, 0, 0],
-                                                               "upper": [400, 0, 0]}},
-        ],
-        "constraints": [{"kind": "tra_residual", "max": 0.3},
-                        {"kind": "frequency_band", "min_hz": 3.5, "max_hz": 20.0},
-                        {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 5.0]}],
-        "objectives": [{"kind": "baseline_distance"}],
-    }
-    problem = design_problem(parse_problem(data, "<paper-4cyl>"))
+    problem = paper_4cyl_fixed_geometry(REPO / "problems" / "paper-4cyl.toml")
     runs, ipopt = [], []
     for r in range(repeats):  # interleaved, so that a busy spell of the machine hits both
         runs.append(measure_once(problem, r))

@@ -16,6 +16,7 @@ Problems are built through the ``[optimize]`` parser, exactly as from a problem 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from mountopt.design import design_problem
 from mountopt.io.problem_file import parse_problem
@@ -98,3 +99,34 @@ def plane_problem(variables, constraints, objectives, stiffness=None, normalize=
     if chassis:
         data["chassis"] = _chassis()
     return design_problem(parse_problem(data, "<plane>"))
+
+
+PAPER_4CYL_CONSTRAINTS = (
+    {"kind": "tra_residual", "max": 0.3},
+    {"kind": "frequency_band", "min_hz": 3.5, "max_hz": 20.0},
+    {"kind": "static_deflection", "load": "weight", "max_mm": [math.inf, math.inf, 5.0]},
+)
+"""Each kind active at the optimum: TRA bound (cone), lowest mode (LMI), sag (compliance LMI)."""
+
+
+def paper_4cyl_fixed_geometry(path, objective: str = "baseline_distance",
+                              constraints=PAPER_4CYL_CONSTRAINTS):
+    """The 4-cylinder at the paper's geometry (``problems/paper-4cyl.toml``), seven stiffnesses
+    free within engineering bounds: the fixed-geometry problem where SDP and IPOPT must agree
+    (``tests/test_convex_paper.py``, ``benchmarks/bench_convex.py``)."""
+    import tomllib
+
+    data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    data.pop("optimize", None)
+    data["optimize"] = {
+        "starts": 1, "tolerance": 1e-10,
+        "variables": [
+            {"mount": "1", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
+            {"mount": "2", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
+            {"mount": "3 (torque rod)", "stiffness_N_per_mm": {"lower": [20, 0, 0],
+                                                               "upper": [400, 0, 0]}},
+        ],
+        "constraints": [dict(c) for c in constraints],
+        "objectives": [{"kind": objective}],
+    }
+    return design_problem(parse_problem(data, str(path)))

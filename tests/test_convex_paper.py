@@ -12,39 +12,21 @@ poses the frequencies through eigenvalues) and Clarabel (the SDP).
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 
 import numpy as np
 import pytest
 
 from mountopt.convex import solve_stiffness
-from mountopt.design import TRAResidualLimit, design_problem
-from mountopt.io.problem_file import parse_problem
+from mountopt.design import TRAResidualLimit
+from convex_layouts import PAPER_4CYL_CONSTRAINTS, paper_4cyl_fixed_geometry
 
 INF = float("inf")
 REL = 1e-6  # the requirement; both solvers resolve to ~1e-9 here
-CONSTRAINTS = [
-    {"kind": "tra_residual", "max": 0.3},
-    {"kind": "frequency_band", "min_hz": 3.5, "max_hz": 20.0},
-    {"kind": "static_deflection", "load": "weight", "max_mm": [INF, INF, 5.0]},
-]
+CONSTRAINTS = list(PAPER_4CYL_CONSTRAINTS)
 
 
 def _paper_problem(paper_problem_path, objective):
-    data = tomllib.loads(paper_problem_path("4cyl").read_text(encoding="utf-8"))
-    data.pop("optimize", None)
-    data["optimize"] = {
-        "starts": 1, "tolerance": 1e-10,
-        "variables": [
-            {"mount": "1", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
-            {"mount": "2", "stiffness_N_per_mm": {"lower": [50, 50, 20], "upper": [400, 300, 200]}},
-            {"mount": "3 (torque rod)", "stiffness_N_per_mm": {"lower": [20, 0, 0],
-                                                               "upper": [400, 0, 0]}},
-        ],
-        "constraints": CONSTRAINTS,
-        "objectives": [{"kind": objective}],
-    }
-    return design_problem(parse_problem(data, str(paper_problem_path("4cyl"))))
+    return paper_4cyl_fixed_geometry(paper_problem_path("4cyl"), objective)
 
 
 @pytest.mark.parametrize("objective", ["baseline_distance", "total_stiffness"])
