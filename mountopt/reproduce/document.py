@@ -292,8 +292,9 @@ def reproduction_markdown(result, document) -> str:
         "",
         f"![Figure 7]({f['figure7']})",
         "",
-        "Below about 15 Hz the in-vehicle response differs strongly from the grounded one: the "
-        "coupling with the chassis is high where ρ(D) is large (section 4.2).",
+        "Below about 15 Hz, where ρ(D) is large, the in-vehicle response departs from the "
+        "grounded one: resonance peaks move and change height (section 4.2); above it the two "
+        "curves merge.",
         "",
         "## Figures 8 and 9: coupling orders of the decoupled 4-cylinder, 20–30 Hz",
         "",
