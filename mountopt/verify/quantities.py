@@ -106,11 +106,19 @@ def coupling_order(vehicle, matrices, frequency_hz, torque_N_m, tolerance=0.01, 
         ``{"powerplant": N or None, "chassis": N or None}``; None when no N ≤ ``max_order``
         reaches the tolerance (the Neumann series may diverge where ‖D‖ ≥ 1).
     """
-    exact = idle_response(vehicle, matrices, frequency_hz, torque_N_m)
+    model = coupling_model(vehicle)
+    omega = rad_s_from_hz(frequency_hz)
+    force = idle_force(vehicle, torque_N_m)
+    exact = naive.exact_response_loop(model, [omega], force)[0]
+    # The partial sums of eq. (24), one term more per order: D and q0 are built once.
+    D = naive.coupling_matrix_at(model, omega)
+    term = naive.blocked_response_loop(model, [omega], force)[0]
+    approx = term.copy()
     found = {"powerplant": None, "chassis": None}
     masses = {"powerplant": matrices.M_e, "chassis": matrices.M_c}
     for order in range(1, max_order + 1):
-        approx = neumann_response(vehicle, matrices, frequency_hz, torque_N_m, order)
+        term = D @ term
+        approx = approx + term
         for body, part in (("powerplant", slice(0, 6)), ("chassis", slice(6, 12))):
             if found[body] is None:
                 M = masses[body]
