@@ -57,6 +57,16 @@ class Analysis:
                  "coupled": self.coupled}
         return {name: result for name, result in found.items() if result is not None}
 
+    @property
+    def decoupling(self):
+        """eTRA, TRA–eTRA misalignment, elastic centre, coincident modes
+        (:class:`~mountopt.analysis.decoupling.DecouplingResult`)."""
+        from .analysis.decoupling import decoupling_analysis
+
+        m = self.matrices
+        return decoupling_analysis(m.K_e, m.M_e, self.vehicle.powerplant.cg,
+                                   self.vehicle.conventions.torque_axis, self.tra, self.grounded)
+
     def to_dict(self) -> dict:
         """The stable JSON document of ``docs/json-output.md``."""
         from .report.json_document import analysis_document
@@ -78,7 +88,7 @@ def analyze(problem: Problem | Vehicle) -> Analysis:
     """
     vehicle = problem.vehicle if isinstance(problem, Problem) else problem
     matrices = vehicle_matrices(vehicle)
-    names = vehicle.conventions.mode_names
+    names = vehicle.conventions
     grounded = modal_analysis(matrices.system("grounded"), names)
     blocked = coupled = None
     if vehicle.has_chassis:

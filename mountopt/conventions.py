@@ -12,7 +12,8 @@ model, and prints it in reports:
   the tensor's off-diagonal entries themselves.
 * **Torque axis**: the crankshaft direction in R, Y by default (a transverse engine).
 * **Mode names**: the name of each rigid-body dof, used to label modes by dominant kinetic energy.
-  The defaults are the paper's names for a transverse engine, where roll is about Y.
+  The powerplant's defaults are the paper's names for a transverse engine, where roll is about
+  Y; the chassis has its own, in vehicle language (bounce, pitch about Y, roll about X).
 """
 
 from __future__ import annotations
@@ -45,3 +46,16 @@ DEFAULT_MODE_NAMES = MappingProxyType(
     }
 )
 """The paper's mode names for a transverse engine (crankshaft along Y, so roll is about Y)."""
+
+DEFAULT_CHASSIS_MODE_NAMES = MappingProxyType(
+    {
+        "x": "fore-aft",
+        "y": "lateral",
+        "z": "bounce",
+        "rx": "roll",
+        "ry": "pitch",
+        "rz": "yaw",
+    }
+)
+"""The chassis' mode names, in vehicle language (X forward, so the body rolls about X and
+pitches about Y): labels ``"chassis bounce"``, ``"chassis pitch"``, ``"chassis roll"``."""

@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mountopt.api import analyze
-from mountopt.conventions import DEFAULT_MODE_NAMES, DOF_KEYS
+from mountopt.conventions import DEFAULT_CHASSIS_MODE_NAMES, DEFAULT_MODE_NAMES, DOF_KEYS
 from mountopt.model.bodies import Chassis, Mount, RigidBody, Suspension, Vehicle
 from mountopt.model.kinematics import euler_rotation
 from mountopt.model.systems import vehicle_matrices
@@ -104,9 +104,11 @@ def test_energy_columns_sum_to_100_and_match_mass_normalised_shapes(data, random
         assert np.all(np.diff(modal.frequencies_hz) >= 0.0)
         # Labels name the dof holding the largest energy share.
         dominant = np.argmax(modal.energy_percent, axis=0)
-        names = [DEFAULT_MODE_NAMES[k] for k in DOF_KEYS]
-        if n == 12:
-            names = [f"powerplant {s}" for s in names] + [f"chassis {s}" for s in names]
+        powerplant = [DEFAULT_MODE_NAMES[k] for k in DOF_KEYS]
+        chassis = [DEFAULT_CHASSIS_MODE_NAMES[k] for k in DOF_KEYS]
+        names = {"grounded": powerplant, "blocked_chassis": chassis,
+                 "coupled": [f"powerplant {s}" for s in powerplant]
+                 + [f"chassis {s}" for s in chassis]}[name]
         assert list(modal.labels) == [names[i] for i in dominant]
         np.testing.assert_array_equal(modal.dominant_energy_percent,
                                       modal.energy_percent[dominant, np.arange(n)])

@@ -153,7 +153,7 @@ def _key_paths(value, prefix="") -> set:
             name = "<system>" if prefix == "systems" else key
             path = f"{prefix}.{name}" if prefix else name
             paths.add(path)
-            if path != "conventions.mode_names":  # its keys are the dof keys, listed in docs
+            if path not in ("conventions.mode_names", "conventions.chassis_mode_names"):  # dof keys
                 paths |= _key_paths(item, path)
     return paths
 

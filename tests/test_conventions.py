@@ -11,6 +11,8 @@ from scipy.spatial.transform import Rotation
 
 from mountopt import analyze, load_problem
 from mountopt.analysis.tra import tra_direction
+from mountopt.conventions import DEFAULT_CHASSIS_MODE_NAMES, DEFAULT_MODE_NAMES
+from mountopt.errors import ProblemFileError
 from mountopt.model.kinematics import euler_rotation
 from mountopt.model.systems import vehicle_matrices
 from mountopt.report.text import format_analysis
@@ -139,7 +141,9 @@ def test_custom_mode_names_appear_in_labels_and_reports(six, write_problem):
     assert result.grounded.labels[0] == "fore-aft"  # mode 1 of the 6-cyl is 82 % u_x
     assert result.grounded.index_of("side") == 1
     coupled = set(result.coupled.labels)
-    allowed = {f"{body} {n}" for body in ("powerplant", "chassis") for n in names.values()}
+    # The chassis keeps its own names (vehicle language) unless chassis_mode_names is given.
+    allowed = ({f"powerplant {n}" for n in names.values()}
+               | {f"chassis {n}" for n in DEFAULT_CHASSIS_MODE_NAMES.values()})
     assert coupled <= allowed
     assert any(label.startswith("chassis ") for label in coupled)
     assert "heave" in format_analysis(result)
@@ -147,6 +151,31 @@ def test_custom_mode_names_appear_in_labels_and_reports(six, write_problem):
     assert result.to_dict()["conventions"]["mode_names"] == names
     with pytest.raises(KeyError, match="no mode labelled 'bounce'"):
         result.grounded.index_of("bounce")
+
+
+def test_chassis_mode_names_are_separate_from_the_powerplant_names(six, write_problem):
+    data = copy.deepcopy(six)
+    data["chassis"] = CHASSIS
+    result = analyze(_load(write_problem, data))
+    # Defaults: the blocked chassis in vehicle language, the powerplant in the paper's names.
+    assert set(result.blocked_chassis.labels) <= set(DEFAULT_CHASSIS_MODE_NAMES.values())
+    assert {"bounce", "pitch", "roll"} <= set(DEFAULT_CHASSIS_MODE_NAMES.values())
+    assert set(result.grounded.labels) <= set(DEFAULT_MODE_NAMES.values())
+    body = {"x": "body fore-aft", "y": "body lateral", "z": "body bounce", "rx": "body roll",
+            "ry": "body pitch", "rz": "body yaw"}
+    data["conventions"]["chassis_mode_names"] = {"z": "body bounce", "rx": "body roll",
+                                                 "ry": "body pitch", "x": "body fore-aft",
+                                                 "y": "body lateral", "rz": "body yaw"}
+    custom = analyze(_load(write_problem, data))
+    assert set(custom.blocked_chassis.labels) <= set(body.values())
+    assert custom.grounded.labels == result.grounded.labels
+    chassis_labels = [x for x in custom.coupled.labels if x.startswith("chassis ")]
+    assert chassis_labels and all(x[len("chassis "):] in body.values() for x in chassis_labels)
+    assert custom.to_dict()["conventions"]["chassis_mode_names"] == body
+    # Same checks as mode_names: a name must name one dof.
+    data["conventions"]["chassis_mode_names"] = {"z": "roll"}  # the default name of rx
+    with pytest.raises(ProblemFileError, match=r"conventions\.chassis_mode_names\.z.*must differ"):
+        _load(write_problem, data)
 
 
 def test_partial_mode_names_keep_the_paper_defaults(six, write_problem):

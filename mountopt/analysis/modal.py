@@ -17,7 +17,8 @@ from ..conventions import DOF_KEYS
 from ..model.systems import MechanicalSystem
 from ..units import hz_from_rad_s
 
-__all__ = ["ModalResult", "modal_analysis", "energy_distribution", "mode_labels"]
+__all__ = ["ModalResult", "modal_analysis", "energy_distribution", "mode_labels",
+           "system_mode_labels"]
 
 
 @dataclass(frozen=True)
@@ -70,27 +71,57 @@ def energy_distribution(M: np.ndarray, shapes: np.ndarray) -> np.ndarray:
     return 100.0 * per_dof / per_dof.sum(axis=0, keepdims=True)
 
 
-def mode_labels(energy_percent: np.ndarray, mode_names: dict) -> tuple:
+def system_mode_labels(conventions, system: str) -> list:
+    """The label of each dof of a system: the one vocabulary of mode labels.
+
+    ``grounded`` (and the coupling analysis' ``blocked_powerplant``) use the powerplant's
+    ``mode_names``, ``blocked_chassis`` the chassis' ``chassis_mode_names``; the 12-dof
+    ``coupled`` system prefixes each with its body: ``"powerplant roll about Y"``,
+    ``"chassis bounce"``.
+
+    Parameters
+    ----------
+    conventions : Conventions
+    system : str
+
+    Returns
+    -------
+    list of str
+    """
+    powerplant = [conventions.mode_names[k] for k in DOF_KEYS]
+    chassis = [conventions.chassis_mode_names[k] for k in DOF_KEYS]
+    if system == "coupled":
+        return [f"powerplant {s}" for s in powerplant] + [f"chassis {s}" for s in chassis]
+    return chassis if system == "blocked_chassis" else powerplant
+
+
+def mode_labels(energy_percent: np.ndarray, names) -> tuple:
     """Label each mode by the dof holding the largest share of its kinetic energy.
 
-    For a 12-dof system the label is prefixed with the body, e.g. ``"chassis bounce"``.
+    Parameters
+    ----------
+    energy_percent : (n, n) array [%]
+    names : sequence of str or dict
+        One label per dof (:func:`system_mode_labels`), or a dict of dof key → name used for
+        every body (a 12-dof system then gets the ``powerplant `` / ``chassis `` prefixes).
     """
-    n = energy_percent.shape[0]
-    names = [mode_names[k] for k in DOF_KEYS]
-    if n == 12:
-        names = [f"powerplant {s}" for s in names] + [f"chassis {s}" for s in names]
+    if isinstance(names, dict) or hasattr(names, "keys"):
+        names = [names[k] for k in DOF_KEYS]
+        if energy_percent.shape[0] == 12:
+            names = [f"powerplant {s}" for s in names] + [f"chassis {s}" for s in names]
     dominant = np.argmax(energy_percent, axis=0)
     return tuple(names[i] for i in dominant)
 
 
-def modal_analysis(system: MechanicalSystem, mode_names: dict) -> ModalResult:
+def modal_analysis(system: MechanicalSystem, mode_names) -> ModalResult:
     """Undamped modal analysis of one system.
 
     Parameters
     ----------
     system : MechanicalSystem
-    mode_names : dict
-        Name of each dof key (``Conventions.mode_names``).
+    mode_names : Conventions, dict or sequence of str
+        The vehicle's conventions (labels from :func:`system_mode_labels` for ``system.name``),
+        or what :func:`mode_labels` accepts.
 
     Returns
     -------
@@ -108,7 +139,8 @@ def modal_analysis(system: MechanicalSystem, mode_names: dict) -> ModalResult:
         frequencies_hz=hz_from_rad_s(omegas),
         shapes=shapes,
         energy_percent=energy,
-        labels=mode_labels(energy, mode_names),
+        labels=mode_labels(energy, system_mode_labels(mode_names, system.name)
+                           if hasattr(mode_names, "chassis_mode_names") else mode_names),
         dof_labels=system.dof_labels,
     )
 

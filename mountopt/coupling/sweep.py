@@ -180,7 +180,7 @@ def _concatenate(batches: list) -> dict:
 
 
 def _modes(model: CouplingModel) -> dict:
-    names = model.vehicle.conventions.mode_names
+    names = model.vehicle.conventions
     return {
         "blocked_powerplant": modal_analysis(model.powerplant, names),
         "blocked_chassis": modal_analysis(model.chassis, names),

@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 
-from ..conventions import DOF_KEYS
 from ..errors import ProblemFileError
 from ..io.problem_file import Problem
 from ..io.validate import MISSING, FileReader
@@ -278,10 +277,9 @@ def _mode(reader, problem, entry, key, required: bool):
 
 
 def _possible_labels(problem, system):
-    names = [problem.vehicle.conventions.mode_names[k] for k in DOF_KEYS]
-    if system == "coupled":
-        return [f"powerplant {n}" for n in names] + [f"chassis {n}" for n in names]
-    return names
+    from ..analysis.modal import system_mode_labels
+
+    return system_mode_labels(problem.vehicle.conventions, system)
 
 
 def _limits(reader, entry, key, names_units, zero_allowed: bool = True):

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..conventions import (
+    DEFAULT_CHASSIS_MODE_NAMES,
     DEFAULT_MODE_NAMES,
     DOF_KEYS,
     EULER_SEQUENCES,
@@ -157,7 +158,8 @@ def _read_meta(reader: FileReader, value) -> dict:
 
 
 def _read_conventions(reader: FileReader, value) -> Conventions:
-    allowed = ("euler_sequence", "product_of_inertia", "torque_axis", "mode_names")
+    allowed = ("euler_sequence", "product_of_inertia", "torque_axis", "mode_names",
+               "chassis_mode_names")
     reader.table(value, "conventions", allowed)
     kwargs = {}
     if "euler_sequence" in value:
@@ -175,18 +177,24 @@ def _read_conventions(reader: FileReader, value) -> Conventions:
             raise reader.error("conventions.torque_axis", value["torque_axis"],
                                "expected a non-zero direction vector")
         kwargs["torque_axis"] = axis
-    names = dict(DEFAULT_MODE_NAMES)
-    if "mode_names" in value:
-        table = reader.table(value["mode_names"], "conventions.mode_names", DOF_KEYS)
+    for key, defaults in (("mode_names", DEFAULT_MODE_NAMES),
+                          ("chassis_mode_names", DEFAULT_CHASSIS_MODE_NAMES)):
+        kwargs[key] = _read_mode_names(reader, value, key, defaults)
+    return Conventions(**kwargs)
+
+
+def _read_mode_names(reader: FileReader, value, key: str, defaults) -> dict:
+    names = dict(defaults)
+    if key in value:
+        table = reader.table(value[key], f"conventions.{key}", DOF_KEYS)
         for dof, name in table.items():
-            names[dof] = reader.string(name, f"conventions.mode_names.{dof}")
+            names[dof] = reader.string(name, f"conventions.{key}.{dof}")
         for dof, name in table.items():
             if list(names.values()).count(name) > 1:
-                raise reader.error(f"conventions.mode_names.{dof}", name,
+                raise reader.error(f"conventions.{key}.{dof}", name,
                                    "mode names must differ (a label must name one dof); "
                                    f"names are {names}")
-    kwargs["mode_names"] = names
-    return Conventions(**kwargs)
+    return names
 
 
 def _read_inertia(reader: FileReader, value, key: str, conventions: Conventions) -> np.ndarray:

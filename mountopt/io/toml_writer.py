@@ -124,6 +124,7 @@ def problem_document(vehicle: Vehicle, sections: Mapping | None = None) -> dict:
         "product_of_inertia": conv.product_of_inertia,
         "torque_axis": _round(conv.torque_axis),
         "mode_names": dict(conv.mode_names),
+        "chassis_mode_names": dict(conv.chassis_mode_names),
     }
     document["powerplant"] = _body_table(vehicle.powerplant, conv.product_of_inertia)
     mounts = []

@@ -28,6 +28,8 @@ __all__ = [
     "sqrt",
     "dot",
     "quadratic_form",
+    "cross",
+    "solve",
 ]
 
 
@@ -138,3 +140,21 @@ def dot(u, v):
 def quadratic_form(u, W):
     """``uᵀ W u`` for a vector ``u`` and a matrix ``W``."""
     return dot(u, matmul(W, u))
+
+
+def cross(u, v):
+    """Cross product ``u × v`` of two 3-vectors."""
+    if is_symbolic(u, v):
+        ca = _casadi()
+        return ca.cross(ca.DM(u) if isinstance(u, np.ndarray) else u,
+                        ca.DM(v) if isinstance(v, np.ndarray) else v)
+    return np.cross(u, v)
+
+
+def solve(A, b):
+    """``A⁻¹ b`` for a square matrix ``A`` and a vector ``b`` (no explicit inverse)."""
+    if is_symbolic(A, b):
+        ca = _casadi()
+        return ca.solve(A, ca.DM(b) if isinstance(b, np.ndarray) else b)
+    return np.linalg.solve(np.asarray(A), np.asarray(b))
+

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..conventions import (
+    DEFAULT_CHASSIS_MODE_NAMES,
     DEFAULT_EULER_SEQUENCE,
     DEFAULT_MODE_NAMES,
     DEFAULT_PRODUCT_OF_INERTIA,
@@ -91,13 +92,16 @@ class Conventions:
     torque_axis : (3,) array
         Unit vector of the crankshaft (torque) axis in R.
     mode_names : dict
-        Name of each dof key (``x, y, z, rx, ry, rz``) used for mode labels.
+        Name of each dof key (``x, y, z, rx, ry, rz``) used for the powerplant's mode labels.
+    chassis_mode_names : dict
+        The same for the chassis (default: vehicle language, ``conventions.DEFAULT_CHASSIS_MODE_NAMES``).
     """
 
     euler_sequence: str = DEFAULT_EULER_SEQUENCE
     product_of_inertia: str = DEFAULT_PRODUCT_OF_INERTIA
     torque_axis: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_TORQUE_AXIS))
     mode_names: dict = field(default_factory=lambda: dict(DEFAULT_MODE_NAMES))
+    chassis_mode_names: dict = field(default_factory=lambda: dict(DEFAULT_CHASSIS_MODE_NAMES))
 
     def __post_init__(self):
         axis = _frozen_array(self.torque_axis, (3,), "torque_axis")
@@ -105,9 +109,10 @@ class Conventions:
         if norm == 0.0:
             raise ModelError("torque_axis must be a non-zero vector.")
         object.__setattr__(self, "torque_axis", _frozen_array(axis / norm, (3,), "torque_axis"))
-        missing = [k for k in DOF_KEYS if k not in self.mode_names]
-        if missing:
-            raise ModelError(f"mode_names lacks names for {missing}.")
+        for attr in ("mode_names", "chassis_mode_names"):
+            missing = [k for k in DOF_KEYS if k not in getattr(self, attr)]
+            if missing:
+                raise ModelError(f"{attr} lacks names for {missing}.")
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..conventions import DOF_KEYS
 from ..model.assembly import coupled_matrix
 from .builder import NLPBuilder, StartContext
 
@@ -53,10 +52,9 @@ def system_stiffness(symbolic, system: str):
 
 def system_label_dofs(vehicle, system: str) -> list:
     """Mode label → dof index for a system (``"bounce"`` → 2; coupled: ``"chassis bounce"`` → 8)."""
-    names = [vehicle.conventions.mode_names[k] for k in DOF_KEYS]
-    if system == "coupled":
-        names = [f"powerplant {n}" for n in names] + [f"chassis {n}" for n in names]
-    return names
+    from ..analysis.modal import system_mode_labels
+
+    return system_mode_labels(vehicle.conventions, system)
 
 
 @dataclass

@@ -21,12 +21,15 @@ def _list(array, digits: int = 10):
 
 
 def _modal(result) -> dict:
+    from ..analysis.decoupling import coincident_modes
+
     return {
         "frequencies_hz": _list(result.frequencies_hz),
         "labels": list(result.labels),
         "dofs": list(result.dof_labels),
         "energy_percent": [_list(row, 8) for row in result.energy_percent],
         "dominant_energy_percent": _list(result.dominant_energy_percent, 8),
+        "coincident_modes": [[i + 1 for i in g.indices] for g in coincident_modes(result)],
     }
 
 
@@ -46,6 +49,7 @@ def analysis_document(analysis) -> dict:
             "product_of_inertia": conv.product_of_inertia,
             "torque_axis": _list(conv.torque_axis),
             "mode_names": dict(conv.mode_names),
+            "chassis_mode_names": dict(conv.chassis_mode_names),
         },
         "systems": {name: _modal(result) for name, result in analysis.systems.items()},
         "tra": {
@@ -57,6 +61,7 @@ def analysis_document(analysis) -> dict:
             "mode_frequency_hz": float(tra.mode_frequency_hz),
             "energy_fraction_percent": 100.0 * float(tra.energy_fraction),
         },
+        "decoupling": analysis.decoupling.to_dict(),
     }
 
 
