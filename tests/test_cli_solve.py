@@ -15,7 +15,11 @@ from nlp_cases import crossing_problem, k_for
 pytest.importorskip("casadi")
 
 FILES = {"crossing.toml", "report.json", "summary.md", "frequencies.png", "frf.png",
-         ".mountopt-results"}  # the marker that lets the next run replace the folder
+         ".mountopt-results",  # the marker that lets the next run replace the folder
+         # the engineer's tables and figures (docs/figures.md); 6 grounded modes
+         "variables.csv", "constraints.csv", "objective.csv", "modes-grounded.csv",
+         "modes-bands.png", "mode-map.png", "frf-split.png", "transmitted.png",
+         *(f"mode-shape-{i}.png" for i in range(1, 7))}
 
 
 def test_feasible_solve_writes_every_output_and_exits_0(write_problem, tmp_path, capsys):

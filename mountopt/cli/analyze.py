@@ -36,6 +36,14 @@ def add_arguments(parser) -> None:
         help="also write the machine-readable document to PATH ('-' for stdout, which then "
              "holds only the JSON)",
     )
+    parser.add_argument(
+        "--report", metavar="DIR",
+        help="also write DIR/ (replaced whole): every table as CSV, the mode map and a mode-shape "
+             "PNG per grounded mode (docs/figures.md)")
+    parser.add_argument(
+        "--html", metavar="PATH",
+        help="also write a self-contained HTML report (interactive FRFs, animated 3-D modes; "
+             "needs the 'report' extra: pip install 'mountopt[report]')")
     group = parser.add_argument_group(
         "coupling analysis (docs/coupling.md; values override [analysis] and [excitation])")
     group.add_argument("--coupling", action="store_true",
@@ -113,6 +121,16 @@ def run(args) -> int:
 
     overrides = _coupling_overrides(args)
     problem = load_problem(args.file)
+    if args.report:
+        from ..io.atomic import check_replaceable_folder
+        from ..report.settings import read_report_settings
+
+        check_replaceable_folder(args.report)  # before any work: never lose a run to a bad DIR
+        read_report_settings(problem)
+    if args.html:
+        from ..report.html import require_plotly
+
+        require_plotly()
     if args.coupling:
         # Validate everything the coupling run needs before printing anything.
         from ..coupling import coupling_model, read_excitation, read_settings
@@ -132,6 +150,23 @@ def run(args) -> int:
         if args.json:
             write_text_atomic(args.json, document)
             print(f"wrote {args.json}")
+    if args.report:
+        _write_report(problem, analysis, args.report, report)
+    if args.html:
+        from ..report.html import analysis_html
+
+        write_text_atomic(args.html, analysis_html(problem, analysis))
+        report.write(f"wrote {args.html}\n")
     if args.coupling:
         _write_coupling(problem, overrides, args.out, report)
     return 0
+
+
+def _write_report(problem, analysis, folder, report) -> None:
+    from ..io.atomic import write_folder_atomic
+    from ..report.engineer_outputs import analysis_files
+
+    files = analysis_files(problem, analysis)
+    write_folder_atomic(folder, files)
+    report.write(f"wrote {len(files)} files to {folder}/: tables as CSV, mode-map.png, "
+                 f"mode-shape-1..{analysis.grounded.frequencies_hz.size}.png\n")

@@ -25,6 +25,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--stage", choices=("layout", "stiffness", "alternate"),
                         help="optimisation stage (overrides [optimize] stage)")
     parser.add_argument("--quiet", action="store_true", help="no per-start progress on stderr")
+    parser.add_argument("--html", action="store_true",
+                        help="also write report.html, a self-contained interactive report "
+                             "(needs the 'report' extra: pip install 'mountopt[report]')")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -99,13 +102,19 @@ def run(args) -> int:
     x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
     out = Path(args.out) if args.out else Path("results") / design.name
     check_replaceable_folder(out)  # before the solve: never lose a run to a bad --out
+    if args.html:
+        from ..report.html import require_plotly
+
+        require_plotly()
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result)
+    write_solve_results(out, problem, design, result, html=args.html)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
         for c in result.verification.violated:
             print(f"  {c.name}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
-    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png)")
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png, "
+          "the tables as CSV, mode-map.png, modes-bands.png, frf-split.png, transmitted.png, "
+          f"mode-shape-*.png{', report.html' if args.html else ''})")
     return 0 if result.status == "optimal" else 1

@@ -125,6 +125,25 @@ def _frf(sweep, body: str) -> Figure:
     return fig
 
 
+def _explain_blanks(ax, sweep) -> None:
+    """Shade where a curve is blank and say why: the Neumann series diverges (ρ(D) ≥ 1, eq. 18)
+    or converges too slowly for any N ≤ max_order to reach the tolerance."""
+    f = sweep.frequencies_hz
+    missing = (np.asarray(sweep.order.powerplant) < 0) | (np.asarray(sweep.order.chassis) < 0)
+    diverges = np.asarray(sweep.spectrum.spectral_radius) >= 1.0
+    for mask, colour, text in (
+            (missing & diverges, "tab:red", "blank: ρ(D) ≥ 1, the series (eq. 24) diverges: no "
+                                            "order N exists"),
+            (missing & ~diverges, "tab:purple", f"blank: no N ≤ {sweep.settings.max_order} "
+                                                "reaches the tolerance (slow convergence)")):
+        if not mask.any():
+            continue
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+        for k, (start, stop) in enumerate(zip(edges[::2], edges[1::2] - 1)):
+            ax.axvspan(f[start], f[stop], color=colour, alpha=0.12,
+                       label=text if k == 0 else None)
+
+
 def _order(sweep) -> Figure:
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.add_subplot()
@@ -137,7 +156,9 @@ def _order(sweep) -> Figure:
     ax.step(f, masked(sweep.order.powerplant), where="mid", color="tab:blue", label="powerplant")
     ax.step(f, masked(sweep.order.chassis), where="mid", color="tab:orange", label="chassis")
     ax.step(f, masked(sweep.bound_order), where="mid", color="grey", linestyle=":",
-            label=f"bound ‖D‖^(N+1)/(1−‖D‖) ≤ tol ({sweep.settings.norm})")
+            label=f"bound ‖D‖^(N+1)/(1−‖D‖) ≤ tol ({sweep.settings.norm}; "
+                  "blank where ‖D‖ ≥ 1 or N > max_order)")
+    _explain_blanks(ax, sweep)
     _mark_excitation(ax, sweep)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("coupling order N [-]")

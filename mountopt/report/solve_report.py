@@ -324,7 +324,7 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result) -> Path:
+def write_solve_results(out_dir, problem, design, result, html: bool = False) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
 
     Returns
@@ -341,4 +341,11 @@ def write_solve_results(out_dir, problem, design, result) -> Path:
         "frequencies.png": frequencies_png(design, result),
         "frf.png": frf_png(result),
     }
+    from .engineer_outputs import solve_files
+
+    files.update(solve_files(problem, design, result, document))
+    if html:
+        from .html import solve_html
+
+        files["report.html"] = solve_html(problem, design, result, document).encode("utf-8")
     return write_folder_atomic(out_dir, files)
