@@ -23,6 +23,7 @@ __all__ = [
     "suspension_block",
     "mass_matrix",
     "coupled_matrix",
+    "block_diagonal",
 ]
 
 
@@ -114,3 +115,9 @@ def mass_matrix(mass, inertia):
 def coupled_matrix(K_e, K_ec, K_c):
     """The 12×12 matrix of eq. (10) from its blocks (also used for damping)."""
     return bk.block([[K_e, -K_ec], [-bk.transpose(K_ec), K_c]])
+
+
+def block_diagonal(M_e, M_c):
+    """``blockdiag(M(e), M(c))``: the 12×12 mass matrix of eq. (13)."""
+    zero = bk.zeros(6, 6, like=M_e)
+    return bk.block([[M_e, zero], [zero, M_c]])

@@ -13,11 +13,19 @@ field                                     size  meaning
 ``mounts[NAME].euler``                    3     Euler angles in the mount's sequence [rad]
 ``mounts[NAME].stiffness``                3     local (k_u, k_v, k_w) [N/m]
 ``suspensions[NAME].position``            3     contact point in R [m]
-``suspensions[NAME].stiffness``           3     diagonal of the stiffness in R [N/m]
+``suspensions[NAME].stiffness``           3     diagonal of the stiffness in R [N/m]; a
+                                                full (non-diagonal) matrix keeps its
+                                                off-diagonal entries fixed
 ========================================  ====  ==========================================
 
+Every other quantity of the model is fixed data, never a field: mount damping and loss factors,
+suspension damping and loss factors, and the direction cosines of a mount given without Euler
+angles (``mounts[NAME].euler`` is refused for such a mount). :func:`parse_field` names them
+when they are asked for.
+
 This module is pure NumPy: it reads fields from a vehicle and writes numbers back into a new
-vehicle. :mod:`mountopt.symbolic` turns fields into CasADi symbols.
+vehicle. The assembly (:mod:`mountopt.model.blocks`) reads every field through a source that
+gives numbers or, in :mod:`mountopt.symbolic`, CasADi symbols.
 """
 
 from __future__ import annotations
@@ -30,10 +38,20 @@ import numpy as np
 from .bodies import Chassis, RigidBody, Vehicle
 from .kinematics import euler_rotation
 
-__all__ = ["FIELD_SIZES", "parse_field", "field_value", "with_field_values", "inertia_tensor",
-           "inertia_entries"]
+__all__ = ["FIELD_SIZES", "FieldError", "parse_field", "field_value", "with_field_values",
+           "inertia_tensor", "inertia_entries"]
 
 FIELD_SIZES = {"mass": 1, "cg": 3, "inertia": 6, "position": 3, "euler": 3, "stiffness": 3}
+
+# Quantities the model holds that are fixed data, not fields (see the module docstring).
+FIXED_QUANTITIES = {"damping", "loss_factor", "rotation", "direction_cosines"}
+
+
+class FieldError(ValueError):
+    """A field name, value or override the vehicle cannot take; the message names the field."""
+
+
+_ITEM = re.compile(r"^(powerplant|chassis|mounts\[.+\]|suspensions\[.+\])\.(\w+)$")
 
 _PATTERN = re.compile(r"^(powerplant|chassis)\.(mass|cg|inertia)$|"
                       r"^(mounts|suspensions)\[(.+)\]\.(position|euler|stiffness)$")
@@ -44,12 +62,19 @@ def parse_field(field: str) -> tuple[str, str | None, str]:
 
     Raises
     ------
-    ValueError
-        For an unknown field, listing the valid forms.
+    FieldError
+        For an unknown field, listing the valid forms, or a fixed quantity, naming it.
     """
     match = _PATTERN.match(field)
+    item = _ITEM.match(field)
+    if not match and item and item.group(2) in FIXED_QUANTITIES:
+        raise FieldError(
+            f"Bad field {field!r}: {item.group(2)} is fixed data of the model, not a field that "
+            "can be a design or identification variable (damping, loss factors and direction "
+            "cosines are never free; orient a mount by Euler angles to free its orientation)."
+        )
     if not match:
-        raise ValueError(
+        raise FieldError(
             f"Bad field {field!r}. Valid forms are 'powerplant.mass|cg|inertia', "
             "'chassis.mass|cg|inertia', 'mounts[NAME].position|euler|stiffness', "
             "'suspensions[NAME].position|stiffness'."
@@ -58,7 +83,7 @@ def parse_field(field: str) -> tuple[str, str | None, str]:
         return match.group(1), None, match.group(2)
     owner, name, attr = match.group(3), match.group(4), match.group(5)
     if owner == "suspensions" and attr == "euler":
-        raise ValueError(f"Bad field {field!r}: suspensions have no Euler angles.")
+        raise FieldError(f"Bad field {field!r}: suspensions have no Euler angles.")
     return owner, name, attr
 
 
@@ -81,14 +106,14 @@ def _item(vehicle: Vehicle, owner: str, name: str):
     for item in items:
         if item.name == name:
             return item
-    raise ValueError(f"no {owner[:-1]} named {name!r}; names are {[i.name for i in items]}")
+    raise FieldError(f"no {owner[:-1]} named {name!r}; names are {[i.name for i in items]}")
 
 
 def _body(vehicle: Vehicle, owner: str) -> RigidBody:
     if owner == "powerplant":
         return vehicle.powerplant
     if vehicle.chassis is None:
-        raise ValueError("the vehicle has no chassis")
+        raise FieldError("the vehicle has no chassis")
     return vehicle.chassis.body
 
 
@@ -108,7 +133,7 @@ def field_value(vehicle: Vehicle, field: str) -> np.ndarray:
     if attr == "stiffness":
         return np.diag(item.stiffness).copy() if owner == "suspensions" else item.stiffness.copy()
     if item.euler_angles is None:
-        raise ValueError(f"mount {name!r} is oriented by direction cosines; it has no Euler angles")
+        raise FieldError(f"mount {name!r} is oriented by direction cosines; it has no Euler angles")
     return item.euler_angles.copy()
 
 
@@ -128,7 +153,7 @@ def with_field_values(vehicle: Vehicle, values: dict) -> Vehicle:
         owner, name, attr = parse_field(field)
         value = np.asarray(value, dtype=float).ravel()
         if value.size != FIELD_SIZES[attr]:
-            raise ValueError(f"field {field!r} needs {FIELD_SIZES[attr]} values, got {value.size}")
+            raise FieldError(f"field {field!r} needs {FIELD_SIZES[attr]} values, got {value.size}")
         if name is None:
             body = bodies.get(owner, _body(vehicle, owner))
             change = {"mass": value[0]} if attr == "mass" else (
@@ -137,6 +162,9 @@ def with_field_values(vehicle: Vehicle, values: dict) -> Vehicle:
         elif owner == "mounts":
             m = mounts[_item(vehicle, owner, name).name]
             if attr == "euler":
+                if m.euler_angles is None:
+                    raise FieldError(f"field {field!r}: mount {name!r} is oriented by direction "
+                                     "cosines; it has no Euler angles")
                 m = dataclasses.replace(m, euler_angles=value,
                                         rotation=euler_rotation(m.euler_sequence, value))
             else:
@@ -144,8 +172,11 @@ def with_field_values(vehicle: Vehicle, values: dict) -> Vehicle:
             mounts[name] = m
         else:
             s = suspensions[_item(vehicle, owner, name).name]
-            suspensions[name] = dataclasses.replace(
-                s, **({"position": value} if attr == "position" else {"stiffness": np.diag(value)}))
+            if attr == "position":
+                suspensions[name] = dataclasses.replace(s, position=value)
+            else:  # the field is the diagonal: off-diagonal entries stay (model/blocks.py)
+                off_diagonal = s.stiffness - np.diag(np.diag(s.stiffness))
+                suspensions[name] = dataclasses.replace(s, stiffness=off_diagonal + np.diag(value))
     chassis = vehicle.chassis
     if chassis is not None:
         chassis = Chassis(body=bodies.get("chassis", chassis.body),

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import coupled_matrix, mass_matrix, mount_blocks, mount_global_matrix, suspension_block
+from .assembly import block_diagonal, coupled_matrix
+from .blocks import assemble_blocks
 from .bodies import Vehicle
 
 __all__ = ["MechanicalSystem", "VehicleMatrices", "vehicle_matrices"]
@@ -98,10 +99,9 @@ class VehicleMatrices:
         if name == "blocked_chassis":
             return MechanicalSystem(name, self.M_c, self.K_c, self.C_c, self.H_c, ch)
         if name == "coupled":
-            zero = np.zeros((6, 6))
             return MechanicalSystem(
                 name,
-                np.block([[self.M_e, zero], [zero, self.M_c]]),
+                block_diagonal(self.M_e, self.M_c),
                 coupled_matrix(self.K_e, self.K_ec, self.K_c),
                 coupled_matrix(self.C_e, self.C_ec, self.C_c),
                 coupled_matrix(self.H_e, self.H_ec, self.H_c),
@@ -114,7 +114,10 @@ class VehicleMatrices:
 
 
 def vehicle_matrices(vehicle: Vehicle) -> VehicleMatrices:
-    """Assemble every block of eqs. (10)–(13) for a vehicle.
+    """Assemble every block of eqs. (10)–(13) for a vehicle, in numbers.
+
+    The walk is :func:`mountopt.model.blocks.assemble_blocks`, the same one that builds the
+    CasADi expressions of :func:`mountopt.symbolic.symbolic_matrices`.
 
     Parameters
     ----------
@@ -124,31 +127,6 @@ def vehicle_matrices(vehicle: Vehicle) -> VehicleMatrices:
     -------
     VehicleMatrices
     """
-    pp = vehicle.powerplant
-    chassis_cg = vehicle.chassis.body.cg if vehicle.chassis is not None else None
-    positions = [m.position for m in vehicle.mounts]
-
-    def blocks(local_of):
-        globals_ = [mount_global_matrix(m.rotation, local_of(m)) for m in vehicle.mounts]
-        return mount_blocks(pp.cg, chassis_cg, positions, globals_)
-
-    K_e, K_ec, K_c = blocks(lambda m: m.stiffness)
-    C_e, C_ec, C_c = blocks(lambda m: m.damping)
-    H_e, H_ec, H_c = blocks(lambda m: m.loss_factor * m.stiffness)
-    M_e = mass_matrix(pp.mass, pp.inertia)
-    if vehicle.chassis is None:
-        return VehicleMatrices(M_e=M_e, K_e=K_e, C_e=C_e, H_e=H_e)
-
-    chassis = vehicle.chassis
-    if chassis.suspensions:
-        s_pos = [s.position for s in chassis.suspensions]
-        K_c = K_c + suspension_block(chassis_cg, s_pos, [s.stiffness for s in chassis.suspensions])
-        C_c = C_c + suspension_block(chassis_cg, s_pos, [s.damping for s in chassis.suspensions])
-        H_c = H_c + suspension_block(
-            chassis_cg, s_pos, [s.loss_factor * s.stiffness for s in chassis.suspensions]
-        )
-    return VehicleMatrices(
-        M_e=M_e, K_e=K_e, C_e=C_e, H_e=H_e,
-        M_c=mass_matrix(chassis.body.mass, chassis.body.inertia),
-        K_c=K_c, C_c=C_c, H_c=H_c, K_ec=K_ec, C_ec=C_ec, H_ec=H_ec,
-    )
+    b = assemble_blocks(vehicle)
+    return VehicleMatrices(M_e=b.M_e, K_e=b.K_e, C_e=b.C_e, H_e=b.H_e, M_c=b.M_c, K_c=b.K_c,
+                           C_c=b.C_c, H_c=b.H_c, K_ec=b.K_ec, C_ec=b.C_ec, H_ec=b.H_ec)

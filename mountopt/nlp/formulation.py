@@ -33,7 +33,7 @@ from ..design.spec import (
     TRAFrequencyBand,
     TRAResidualLimit,
 )
-from ..model.kinematics import euler_rotation, transfer_matrix
+from ..model.kinematics import transfer_matrix
 from ..symbolic import symbolic_matrices
 from ..units import DEG, MM
 from ..verify import CHASSIS_COUPLING_UNITS, chassis_coupling_name, objective_scales
@@ -164,17 +164,11 @@ class _Formulation:
 
     # --- shared pieces ----------------------------------------------------------------------
     def mount_field(self, m, attr):
-        key = f"mounts[{m.name}].{attr}"
-        if key in self.fields:
-            return self.fields[key]
-        value = {"position": m.position, "stiffness": m.stiffness}.get(attr)
-        return ca.DM(value)
+        """A mount's position, stiffness or Π (``"rotation"``) as the shared assembly built it."""
+        return getattr(self.sym.mount(m.name), attr)
 
     def rotation(self, m):
-        key = f"mounts[{m.name}].euler"
-        if key in self.fields:
-            return euler_rotation(m.euler_sequence, self.fields[key])
-        return ca.DM(m.rotation)
+        return self.mount_field(m, "rotation")
 
     def modal(self, system: str) -> md.ModalBlock:
         if system not in self._modal:
@@ -373,7 +367,7 @@ class _Formulation:
                                  (-limit / scale, limit / scale), unit)
         elif isinstance(c, MountDeflectionLimit):
             d = self.static(c.load, c.torque_N_m)
-            G = ca.DM(self.vehicle.powerplant.cg)
+            G = self.sym.cg_e
             names = c.mounts or tuple(m.name for m in self.vehicle.mounts)
             for name in names:
                 m = self.vehicle.mount(name)

@@ -1,8 +1,8 @@
 """CasADi expressions of the system matrices, with chosen fields as symbols.
 
-The same assembly code as the analysis (:mod:`mountopt.model.assembly`) runs here on CasADi
-types: only the inputs differ. A field (see :mod:`mountopt.model.fields`) given in ``symbols``
-enters as a CasADi expression; every other field keeps its numeric value from the vehicle.
+The walk is the analysis's own (:func:`mountopt.model.blocks.assemble_blocks`); only the source
+of the fields differs: a field (see :mod:`mountopt.model.fields`) given in ``symbols`` enters as
+a CasADi expression, every other value as a CasADi constant of the vehicle's number.
 """
 
 from __future__ import annotations
@@ -10,13 +10,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import casadi as ca
+import numpy as np
 
-from ..model.assembly import coupled_matrix, mass_matrix, mount_blocks, mount_global_matrix, suspension_block
+from ..model.assembly import block_diagonal, coupled_matrix
 from ..model.bodies import Vehicle
-from ..model.fields import FIELD_SIZES, field_value, inertia_tensor, parse_field
-from ..model.kinematics import euler_rotation
+from ..model.blocks import FieldSource, MountTerms, assemble_blocks
+from ..model.fields import FIELD_SIZES, FieldError, parse_field
 
-__all__ = ["SymbolicMatrices", "symbolic_matrices"]
+__all__ = ["SymbolicMatrices", "SymbolicSource", "symbolic_matrices"]
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,9 @@ class SymbolicMatrices:
     ``K_ec``, ``K_c``, ``M_c`` are None without a chassis. ``K`` and ``M`` are the 12×12 (or the
     6×6 grounded ones without a chassis). ``C_*`` (viscous) and ``H_*`` (hysteretic, ``Σ η K_i``)
     are the damping blocks of eq. (11), assembled the same way (None where K's block is None).
+    ``cg_e``, ``cg_c`` [m] and ``mounts`` (:class:`~mountopt.model.blocks.MountTerms`: position,
+    Π, local stiffness and damping of each mount) are the terms the blocks were built from, for
+    the quantities of the NLP that need them (mount deflections and forces).
     """
 
     M_e: ca.MX
@@ -39,6 +43,9 @@ class SymbolicMatrices:
     H_e: ca.MX | None = None
     H_ec: ca.MX | None = None
     H_c: ca.MX | None = None
+    cg_e: ca.MX | None = None
+    cg_c: ca.MX | None = None
+    mounts: tuple = ()
 
     @property
     def K(self):
@@ -52,21 +59,33 @@ class SymbolicMatrices:
         """The coupled mass matrix (eq. 13), or M(e) without a chassis."""
         if self.M_c is None:
             return self.M_e
-        return ca.diagcat(self.M_e, self.M_c)
+        return block_diagonal(self.M_e, self.M_c)
+
+    def mount(self, name: str) -> MountTerms:
+        """The terms of the mount called ``name``."""
+        for terms in self.mounts:
+            if terms.name == name:
+                return terms
+        raise KeyError(f"no mount named {name!r}; mounts are {[t.name for t in self.mounts]}")
 
 
-def _value(vehicle: Vehicle, symbols: dict, field: str):
-    if field in symbols:
-        expr = symbols[field]
+class SymbolicSource(FieldSource):
+    """Fields from CasADi expressions; every fixed value as a CasADi constant."""
+
+    def constant(self, value):
+        return ca.DM(np.asarray(value, dtype=float))
+
+    def free_value(self, field: str, value):
         size = FIELD_SIZES[parse_field(field)[2]]
-        if expr.numel() != size:
-            raise ValueError(f"symbol for {field!r} must have {size} entries, got {expr.numel()}")
-        return ca.reshape(expr, size, 1)
-    return ca.DM(field_value(vehicle, field))
+        if not hasattr(value, "numel"):
+            value = ca.DM(np.asarray(value, dtype=float).ravel())
+        if value.numel() != size:
+            raise FieldError(f"symbol for {field!r} must have {size} entries, got {value.numel()}")
+        return ca.reshape(value, size, 1)
 
 
 def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
-    """Assemble the stiffness and mass blocks with some fields symbolic.
+    """Assemble every block with some fields symbolic.
 
     Parameters
     ----------
@@ -78,49 +97,13 @@ def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
     Returns
     -------
     SymbolicMatrices
+
+    Raises
+    ------
+    FieldError
+        For a field the vehicle cannot take as a symbol, named in the message.
     """
-    for field in symbols:
-        parse_field(field)
-
-    def body(owner):
-        mass = _value(vehicle, symbols, f"{owner}.mass")
-        cg = _value(vehicle, symbols, f"{owner}.cg")
-        inertia = inertia_tensor(_value(vehicle, symbols, f"{owner}.inertia"))
-        return mass, cg, inertia
-
-    m_e, cg_e, J_e = body("powerplant")
-    cg_c = None
-    if vehicle.chassis is not None:
-        m_c, cg_c, J_c = body("chassis")
-    positions, stiffness_matrices, viscous, hysteretic = [], [], [], []
-    for m in vehicle.mounts:
-        positions.append(_value(vehicle, symbols, f"mounts[{m.name}].position"))
-        if m.euler_angles is not None:
-            rotation = euler_rotation(m.euler_sequence,
-                                      _value(vehicle, symbols, f"mounts[{m.name}].euler"))
-        else:
-            if f"mounts[{m.name}].euler" in symbols:
-                raise ValueError(f"mount {m.name!r} has direction cosines, not Euler angles")
-            rotation = ca.DM(m.rotation)
-        k = _value(vehicle, symbols, f"mounts[{m.name}].stiffness")
-        stiffness_matrices.append(mount_global_matrix(rotation, k))
-        viscous.append(mount_global_matrix(rotation, ca.DM(m.damping)))
-        hysteretic.append(mount_global_matrix(rotation, m.loss_factor * k))
-    K_e, K_ec, K_c = mount_blocks(cg_e, cg_c, positions, stiffness_matrices)
-    C_e, C_ec, C_c = mount_blocks(cg_e, cg_c, positions, viscous)
-    H_e, H_ec, H_c = mount_blocks(cg_e, cg_c, positions, hysteretic)
-    M_e = mass_matrix(m_e, J_e)
-    if vehicle.chassis is None:
-        return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=None, K_c=None, K_ec=None,
-                                C_e=C_e, H_e=H_e)
-    suspensions = vehicle.chassis.suspensions
-    if suspensions:
-        s_pos = [_value(vehicle, symbols, f"suspensions[{s.name}].position") for s in suspensions]
-        s_k = [ca.diag(_value(vehicle, symbols, f"suspensions[{s.name}].stiffness"))
-               for s in suspensions]
-        K_c = K_c + suspension_block(cg_c, s_pos, s_k)
-        C_c = C_c + suspension_block(cg_c, s_pos, [ca.DM(s.damping) for s in suspensions])
-        H_c = H_c + suspension_block(cg_c, s_pos,
-                                     [s.loss_factor * k for s, k in zip(suspensions, s_k)])
-    return SymbolicMatrices(M_e=M_e, K_e=K_e, M_c=mass_matrix(m_c, J_c), K_c=K_c, K_ec=K_ec,
-                            C_e=C_e, C_ec=C_ec, C_c=C_c, H_e=H_e, H_ec=H_ec, H_c=H_c)
+    b = assemble_blocks(vehicle, SymbolicSource(symbols))
+    return SymbolicMatrices(M_e=b.M_e, K_e=b.K_e, M_c=b.M_c, K_c=b.K_c, K_ec=b.K_ec,
+                            C_e=b.C_e, C_ec=b.C_ec, C_c=b.C_c, H_e=b.H_e, H_ec=b.H_ec,
+                            H_c=b.H_c, cg_e=b.cg_e, cg_c=b.cg_c, mounts=b.mounts)
