@@ -102,10 +102,12 @@ def block(blocks):
 
 
 def zeros(n: int, m: int, like=None):
-    """An ``n × m`` zero matrix, symbolic if ``like`` is symbolic."""
+    """An ``n × m`` zero matrix of ``like``'s type (SX, MX, a CasADi DM constant, or NumPy)."""
     if like is not None and is_symbolic(like):
         ca = _casadi()
-        return ca.SX.zeros(n, m) if isinstance(like, ca.SX) else ca.MX.zeros(n, m)
+        if isinstance(like, ca.SX):
+            return ca.SX.zeros(n, m)
+        return ca.MX.zeros(n, m) if isinstance(like, ca.MX) else ca.DM.zeros(n, m)
     return np.zeros((n, m))
 
 
