@@ -14,8 +14,7 @@ from .errors import MountoptError, ProblemFileError
 from .io.problem_file import Problem, load_problem, parse_problem
 from .model.bodies import Chassis, Conventions, Mount, RigidBody, Suspension, Vehicle
 from .solve_api import design_problem, solve
-
-__version__ = "0.1.0"
+from ._version import __version__
 
 __all__ = [
     "Analysis",

@@ -105,7 +105,7 @@ def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
 
 def run(args) -> int:
     """Run the analysis and print or write its report."""
-    from ..api import analyze
+    from ..analysis.run import analyze
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json

@@ -82,7 +82,7 @@ def _curves(sweep) -> dict:
 
 def sweep_document(sweep) -> dict:
     """Build the JSON-ready dict of a :class:`~mountopt.coupling.sweep.CouplingSweep`."""
-    from .. import __version__
+    from .._version import __version__
 
     modes = sweep.modes
     document = {

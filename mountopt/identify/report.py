@@ -85,7 +85,7 @@ def _summary(result: IdentificationResult) -> dict:
 
 def identify_document(result: IdentificationResult) -> dict:
     """The JSON-ready document of an identification (schema ``mountopt.identify/1``)."""
-    from .. import __version__
+    from .._version import __version__
 
     st = result.settings
     ident = result.identifiability

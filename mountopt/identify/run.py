@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..api import analyze
+from ..analysis.run import analyze
 from ..errors import ModelError, SolverError
 from ..io.problem_file import Problem
 from ..model.bodies import Vehicle

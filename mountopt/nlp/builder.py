@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..api import Analysis, analyze
+from ..analysis.run import Analysis, analyze
 
 __all__ = ["StartContext", "Row", "NLPBuilder"]
 

@@ -117,7 +117,7 @@ def _design_summary(verification) -> dict:
 
 def solve_document(problem, design, result) -> dict:
     """The JSON document of a solve (schema :data:`SCHEMA`, see ``docs/optimize.md``)."""
-    from .. import __version__
+    from .._version import __version__
 
     s = design.settings
     return {
@@ -308,7 +308,7 @@ def optimised_problem_text(problem, design, result) -> str:
     """The optimised problem file (TOML), re-analysable by ``mountopt analyze``."""
     import dataclasses
 
-    from .. import __version__
+    from .._version import __version__
 
     provenance = {"tool": f"mountopt {__version__} solve", "source_file": str(problem.source),
                   "stage": result.stage, "status": result.status,

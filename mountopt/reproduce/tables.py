@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..api import analyze
+from ..analysis.run import analyze
 from .paper_data import TABLE3_CHASSIS_HZ, TABLE3_POWERPLANT_HZ, TABLE4_COUPLED_HZ
 
 __all__ = ["FrequencyComparison", "frequency_tables"]

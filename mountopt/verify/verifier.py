@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..api import Analysis, analyze
+from ..analysis.run import Analysis, analyze
 from ..conventions import DOF_KEYS
 from ..design.spec import (
     ChassisCouplingLimit,
