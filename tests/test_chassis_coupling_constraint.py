@@ -171,9 +171,15 @@ def test_chassis_excitation_is_the_powerplant_restoring_force_moved_to_the_chass
     q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
     f = chassis_excitation(vehicle, matrices)
     magnitude = chassis_excitation_magnitude(vehicle, matrices)
+    # Round-off floor: f is summed over products R diag(k) Rᵀ whose entries can cancel to ~0 (a
+    # component zero by symmetry comes out as ~1e-14 beside a magnitude of ~1e-14), so the error
+    # of every component is some ulps of the problem's largest term, not of its own magnitude:
+    # 1e-12 × the largest magnitude (the verifier's EXCITATION_FLOOR idea, verify/quantities.py;
+    # the floor mixes N/rad with N·m/rad, i.e. uses 1 m as the lever: mount levers are 0.1–1 m).
+    floor = 1e-12 * magnitude.max()
     # The same sums in another order: round-off relative to the magnitudes.
-    np.testing.assert_allclose(f, P.T @ matrices.K_e @ q, rtol=0, atol=1e-12 * magnitude.max())
-    assert np.all(np.abs(f) <= magnitude * (1 + 1e-12))
+    np.testing.assert_allclose(f, P.T @ matrices.K_e @ q, rtol=0, atol=floor)
+    assert np.all(np.abs(f) <= magnitude * (1 + 1e-12) + floor)
 
 
 # --- IPOPT and the SDP: the closed-form optimum -----------------------------------------------
