@@ -192,7 +192,7 @@ def test_bad_files_exit_2_with_one_line(kind, capsys, bad_file, tmp_path):
     assert status == 2 and out == ""
     line = _one_error_line(err)
     assert line.startswith(f"mountopt analyze: error: {path}: key ")
-    expected = {"invalid": "'powerplant.mass_kg': got -1.0; expected a number > 0.0",
+    expected = {"invalid": "'powerplant.mass_kg': got -1.0; expected a number ≥ 0.001",
                 "missing": "'<file>'", "syntax": "a valid TOML file"}[kind]
     assert expected in line
 
@@ -203,7 +203,7 @@ def test_bad_file_in_a_real_process_has_no_traceback(bad_file, repo_root):
     assert run.returncode == 2 and run.stdout == ""
     line = _one_error_line(run.stderr)
     assert line == (f"mountopt analyze: error: {bad_file}: key 'powerplant.mass_kg': "
-                    "got -1.0; expected a number > 0.0")
+                    "got -1.0; expected a number ≥ 0.001")
 
 
 def test_usage_errors_exit_2_with_one_line(capsys):

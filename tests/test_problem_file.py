@@ -199,9 +199,9 @@ CASES = {
         "nan", "expected a finite number"),
     # mass ≤ 0
     "zero mass": (
-        _set("powerplant", "mass_kg", 0), "powerplant.mass_kg", "0", "expected a number > 0.0"),
+        _set("powerplant", "mass_kg", 0), "powerplant.mass_kg", "0", "expected a number ≥ 0.001"),
     "negative chassis mass": (
-        _set("chassis", "mass_kg", -5.0), "chassis.mass_kg", "-5.0", "expected a number > 0.0"),
+        _set("chassis", "mass_kg", -5.0), "chassis.mass_kg", "-5.0", "expected a number ≥ 0.001"),
     # inertia tensor: positive definite, triangle inequality
     "inertia not positive definite": (
         _set("powerplant", "inertia_kg_m2", {"xx": 1.0, "yy": 1.0, "zz": 1.0, "xy": 2.0}),
@@ -318,3 +318,121 @@ def test_errors_are_value_errors(base):
     """Callers may catch ValueError without importing mountopt (errors.py)."""
     with pytest.raises(ValueError):
         parse_problem(_mutated(base, _set("powerplant", "mass_kg", 0)))
+
+
+# --- physical ranges, numbers too large for a float (issue 10, section 5) ----------------------
+
+BIG = 10**400  # an integer too large for a float: float(BIG) raises OverflowError
+
+
+def _shipped(repo_root, name):
+    import tomllib
+
+    return tomllib.loads((repo_root / "problems" / name).read_text(encoding="utf-8"))
+
+
+def _refused(data, key, allowed):
+    """parse_problem + the stage readers of every extension section: one clean message."""
+    from mountopt.design import design_problem
+    from mountopt.identify.settings import read_settings
+
+    with pytest.raises(ProblemFileError) as info:
+        problem = parse_problem(data, source="f.toml")
+        if "optimize" in problem.sections:
+            design_problem(problem)
+        if "identify" in problem.sections:
+            read_settings(problem.sections["identify"], problem.vehicle, problem.reader())
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"f.toml: key '{key}': got "), message
+    assert allowed in message, message
+    return message
+
+
+@pytest.mark.parametrize("where", [
+    ("powerplant", "mass_kg"),
+    ("powerplant", "cg_mm", 1),
+    ("powerplant", "inertia_kg_m2", "xy"),
+    ("mounts", 0, "position_mm", 0),
+    ("mounts", 0, "stiffness_N_per_mm", 2),
+    ("mounts", 0, "euler_deg", 1),
+    ("chassis", "suspensions", 0, "stiffness_N_per_mm", 0),
+    ("optimize", "variables", 0, "position_mm", "delta", 0),
+])
+def test_an_integer_too_large_for_a_float_is_refused_in_every_section(repo_root, where):
+    data = _shipped(repo_root, "all-constraints.toml")
+    _set(*where, BIG)(data)
+    # The key of the message is that of the number, or of the array holding it.
+    named = where[:-1] if isinstance(where[-1], int) else where
+    key = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in named).lstrip(".")
+    _refused(data, key, "|value| ≤ ")
+
+
+@pytest.mark.parametrize("key, bounds", [
+    ("identify.parameters[0].bounds_kg", [700, BIG]),
+    ("identify.parameters[9].bounds_N_per_mm[0]", [BIG, 2]),
+])
+def test_identify_bounds_too_large_for_a_float_are_refused(repo_root, key, bounds):
+    data = _shipped(repo_root, "identify/paper-6cyl-chassis.toml")
+    index = int(key.split("[")[1].split("]")[0])
+    entry = data["identify"]["parameters"][index]
+    name = next(k for k in entry if k.startswith("bounds_"))
+    if key.endswith("]"):
+        entry[name][0] = bounds
+    else:
+        entry[name] = bounds
+    _refused(data, key, "|value| ≤ ")
+
+
+def test_a_huge_finite_position_is_refused_at_load(base):
+    data = _mutated(base, _set("mounts", 1, "position_mm", [1e300, 0.0, 0.0]))
+    message = _refused(data, "mounts[1].position_mm",
+                       "expected a list of 3 numbers with |value| ≤ 100000 mm (a length or "
+                       "position), see docs/problem-format.md (Ranges)")
+    assert "got [1e+300, 0.0, 0.0]" in message
+
+
+def test_a_huge_stiffness_is_a_problem_file_error_in_file_units_without_warnings(base):
+    import warnings
+
+    data = _mutated(base, _set("mounts", 0, "stiffness_N_per_mm", [1e306, 70.0, 70.0]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy overflow warning either
+        message = _refused(data, "mounts[0].stiffness_N_per_mm",
+                           "|value| ≤ 1e+06 N/mm (a stiffness)")
+    assert "got [1e+306, 70.0, 70.0]" in message
+
+
+def test_a_huge_torque_axis_is_refused_and_a_tiny_one_is_normalised(base):
+    _refused(_mutated(base, _set("conventions", "torque_axis", [1e306, 0.0, 0.0])),
+             "conventions.torque_axis", "|value| ≤ 1e+06 (a direction component)")
+    # 1e-200 squared underflows to 0: the axis is scaled before it is normalised.
+    problem = parse_problem(_mutated(base, _set("conventions", "torque_axis",
+                                                [1e-200, 0.0, 0.0])))
+    assert problem.vehicle.conventions.torque_axis.tolist() == [1.0, 0.0, 0.0]
+
+
+def test_a_body_lighter_than_a_gram_or_with_a_tiny_principal_moment_is_refused(base):
+    _refused(_mutated(base, _set("powerplant", "mass_kg", 1e-300)), "powerplant.mass_kg",
+             "expected a number ≥ 0.001")
+    _refused(_mutated(base, _set("powerplant", "inertia_kg_m2",
+                                 {"xx": 1e-300, "yy": 1e-300, "zz": 1e-300})),
+             "powerplant.inertia_kg_m2", "expected principal moments ≥ 1e-06 kg·m²")
+
+
+def test_every_range_is_documented(repo_root):
+    from mountopt.io.ranges import FALLBACK, RANGES
+
+    text = (repo_root / "docs" / "problem-format.md").read_text(encoding="utf-8")
+    for pattern, found in RANGES + (("(any other)", FALLBACK),):
+        assert f"| `{pattern}` | {found.what} | {found.limit:g} |" in text, pattern
+
+
+def test_two_variable_entries_for_one_mount_field_are_one_line(repo_root):
+    data = _shipped(repo_root, "all-constraints.toml")
+    first = data["optimize"]["variables"][0]
+    data["optimize"]["variables"].append(copy.deepcopy(first))
+    n = len(data["optimize"]["variables"]) - 1
+    field = next(k for k in first if k != "mount")
+    _refused(data, f"optimize.variables[{n}].{field}",
+             f"mount '{first['mount']}' {field} is already given by optimize.variables[0]")

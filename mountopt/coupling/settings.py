@@ -284,10 +284,9 @@ def _read_idle(reader, vehicle, table, overrides) -> Excitation:
         rpm = r.number(value, label, exclusive_minimum=0.0)
     axis = None
     if "axis" in table:
-        axis = reader.vector(table["axis"], "excitation.idle_torque.axis")
-        if np.linalg.norm(axis) == 0.0:
-            raise reader.error("excitation.idle_torque.axis", table["axis"],
-                               "expected a non-zero direction vector")
+        from ..io.problem_file import read_direction
+
+        axis = read_direction(reader, table["axis"], "excitation.idle_torque.axis")
     return idle_torque(vehicle, torque, cylinders, rpm, strokes, axis)
 
 

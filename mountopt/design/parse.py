@@ -150,12 +150,19 @@ def _mount_name(reader, problem, value, key) -> str:
 def _space(reader, problem, section):
     builder = DesignSpaceBuilder(problem.vehicle)
     entries = reader.table_list(section["variables"], "optimize.variables", minimum=1)
+    given = {}  # (mount, file key) → index of the entry that frees it
     for i, entry in enumerate(entries):
         key = f"optimize.variables[{i}]"
         reader.table(entry, key, ("mount",) + tuple(_VARIABLE_FIELDS), required=("mount",))
         name = _mount_name(reader, problem, entry["mount"], f"{key}.mount")
         for file_key, (attr, unit) in _VARIABLE_FIELDS.items():
             if file_key in entry:
+                if (name, file_key) in given:
+                    raise reader.error(f"{key}.{file_key}", entry[file_key],
+                                       f"mount '{name}' {file_key} is already given by "
+                                       f"optimize.variables[{given[name, file_key]}]; give "
+                                       "each mount field in one entry")
+                given[name, file_key] = i
                 _free_components(reader, builder, problem, entry[file_key], f"{key}.{file_key}",
                                  f"mounts[{name}].{attr}", unit)
     for i, entry in enumerate(reader.table_list(section.get("links", []), "optimize.links")):

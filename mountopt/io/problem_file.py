@@ -170,11 +170,8 @@ def _read_conventions(reader: FileReader, value) -> Conventions:
             PRODUCT_OF_INERTIA_CONVENTIONS,
         )
     if "torque_axis" in value:
-        axis = reader.vector(value["torque_axis"], "conventions.torque_axis")
-        if np.linalg.norm(axis) == 0.0:
-            raise reader.error("conventions.torque_axis", value["torque_axis"],
-                               "expected a non-zero direction vector")
-        kwargs["torque_axis"] = axis
+        kwargs["torque_axis"] = read_direction(reader, value["torque_axis"],
+                                               "conventions.torque_axis")
     names = dict(DEFAULT_MODE_NAMES)
     if "mode_names" in value:
         table = reader.table(value["mode_names"], "conventions.mode_names", DOF_KEYS)
@@ -187,6 +184,25 @@ def _read_conventions(reader: FileReader, value) -> Conventions:
                                    f"names are {names}")
     kwargs["mode_names"] = names
     return Conventions(**kwargs)
+
+
+SMALLEST_MASS_KG = 1e-3
+"""Smallest body mass accepted [kg] (a gram): with the largest stiffness and lever arm of
+:mod:`.ranges`, ω² = k/m stays far inside the float range."""
+
+SMALLEST_PRINCIPAL_INERTIA = 1e-6
+"""Smallest principal moment of inertia accepted [kg·m²], for the same reason as
+:data:`SMALLEST_MASS_KG` (rotational stiffness k·r² over I)."""
+
+
+def read_direction(reader: FileReader, value, key: str) -> np.ndarray:
+    """A non-zero direction vector, scaled to a largest component of 1 (so that normalising it
+    later can neither overflow nor underflow)."""
+    axis = reader.vector(value, key)
+    largest = float(np.max(np.abs(axis)))
+    if largest == 0.0:
+        raise reader.error(key, value, "expected a non-zero direction vector")
+    return axis / largest
 
 
 def _read_inertia(reader: FileReader, value, key: str, conventions: Conventions) -> np.ndarray:
@@ -203,13 +219,17 @@ def _read_inertia(reader: FileReader, value, key: str, conventions: Conventions)
     problem = inertia_problem(tensor)
     if problem:
         raise reader.error(key, dict(value), problem)
+    smallest = float(np.linalg.eigvalsh(tensor)[0])
+    if smallest < SMALLEST_PRINCIPAL_INERTIA:
+        raise reader.error(key, dict(value), f"expected principal moments ≥ "
+                           f"{SMALLEST_PRINCIPAL_INERTIA:g} kg·m² (the smallest is {smallest:.3g})")
     return tensor
 
 
 def _read_body(reader, value, key, conventions, extra_keys) -> RigidBody:
     reader.table(value, key, ("mass_kg", "cg_mm", "inertia_kg_m2") + tuple(extra_keys),
                  required=("mass_kg", "cg_mm", "inertia_kg_m2"))
-    mass = reader.number(value["mass_kg"], f"{key}.mass_kg", exclusive_minimum=0.0)
+    mass = reader.number(value["mass_kg"], f"{key}.mass_kg", minimum=SMALLEST_MASS_KG)
     cg = reader.vector(value["cg_mm"], f"{key}.cg_mm") * MM
     inertia = _read_inertia(reader, value["inertia_kg_m2"], f"{key}.inertia_kg_m2", conventions)
     return RigidBody(mass=mass, cg=cg, inertia=inertia)

@@ -14,8 +14,9 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from ..errors import ProblemFileError
+from .ranges import INTEGER_MAXIMUM, range_of
 
-__all__ = ["FileReader", "MISSING"]
+__all__ = ["FileReader", "MISSING", "as_float"]
 
 
 class _Missing:
@@ -28,6 +29,20 @@ MISSING = _Missing()
 
 def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def as_float(value) -> float | None:
+    """``float(value)`` for a TOML number, None when it is no number or too large for a float.
+
+    This is the one conversion of a file's number to a float: an integer beyond the float range
+    (``1`` followed by 400 zeros) gives None here instead of an ``OverflowError``.
+    """
+    if not _is_number(value):
+        return None
+    try:
+        return float(value)
+    except OverflowError:
+        return None
 
 
 class FileReader:
@@ -82,10 +97,12 @@ class FileReader:
 
     # --- scalars --------------------------------------------------------------------------
     def number(self, value, key: str, minimum=None, exclusive_minimum=None, maximum=None) -> float:
-        """A finite float, optionally bounded."""
-        if not _is_number(value):
-            raise self.error(key, value, "expected a number")
-        number = float(value)
+        """A finite float within the physical range of its quantity (:mod:`.ranges`), optionally
+        bounded further."""
+        number = as_float(value)
+        if number is None:
+            raise self.error(key, value, "expected a number" if not _is_number(value) else
+                             f"expected a number with {range_of(key).describe()}")
         if not math.isfinite(number):
             raise self.error(key, value, "expected a finite number (not NaN or inf)")
         if minimum is not None and number < minimum:
@@ -94,12 +111,24 @@ class FileReader:
             raise self.error(key, value, f"expected a number > {exclusive_minimum}")
         if maximum is not None and number > maximum:
             raise self.error(key, value, f"expected a number ≤ {maximum}")
+        self._check_range(number, value, key)
         return number
 
+    def _check_range(self, numbers, value, key: str, what: str = "a number") -> None:
+        """Raise unless every finite entry of ``numbers`` is within the range of ``key``."""
+        found = range_of(key)
+        finite = np.asarray(numbers, dtype=float)
+        finite = finite[np.isfinite(finite)]
+        if finite.size and np.max(np.abs(finite)) > found.limit:
+            raise self.error(key, value, f"expected {what} with {found.describe()}, "
+                                         "see docs/problem-format.md (Ranges)")
+
     def integer(self, value, key: str, minimum=None, maximum=None) -> int:
-        """An integer, optionally bounded."""
+        """An integer, optionally bounded; never above :data:`~.ranges.INTEGER_MAXIMUM`."""
         if not isinstance(value, int) or isinstance(value, bool):
             raise self.error(key, value, "expected an integer")
+        if maximum is None or maximum > INTEGER_MAXIMUM:
+            maximum = INTEGER_MAXIMUM
         if minimum is not None and value < minimum:
             raise self.error(key, value, f"expected an integer ≥ {minimum}")
         if maximum is not None and value > maximum:
@@ -141,13 +170,17 @@ class FileReader:
             raise self.error(key, value, f"expected {what}") from None
         if array.shape != tuple(shape) or not all(_is_number(v) for v in array.flat):
             raise self.error(key, value, f"expected {what}")
-        array = array.astype(float)
+        floats = [as_float(v) for v in array.flat]
+        if any(v is None for v in floats):
+            raise self.error(key, value, f"expected {what}, each with {range_of(key).describe()}")
+        array = np.array(floats, dtype=float).reshape(shape)
         bad = np.isnan(array) | (np.isinf(array) & ~(allow_inf & (array > 0)))
         if np.any(bad):
             allowed = "finite or +inf" if allow_inf else "finite (not NaN or inf)"
             raise self.error(key, value, f"expected {what}, all {allowed}")
         if minimum is not None and np.any(array < minimum):
             raise self.error(key, value, f"expected {what}, each ≥ {minimum}")
+        self._check_range(array, value, key, what)
         return array
 
     def vector(self, value, key: str, length: int = 3, minimum=None, allow_inf: bool = False):
