@@ -9,11 +9,33 @@ The public API, in the order of a design loop:
 The model objects (:class:`Vehicle`, :class:`Mount`, …) are immutable and SI throughout.
 """
 
-from .api import Analysis, analyze
-from .errors import MountoptError, ProblemFileError
-from .io.problem_file import Problem, load_problem, parse_problem
-from .model.bodies import Chassis, Conventions, Mount, RigidBody, Suspension, Vehicle
-from .solve_api import design_problem, solve
+from importlib import import_module as _import_module
+
+# The public names are imported on first use (PEP 562), so that ``import mountopt.cli`` costs
+# almost nothing: the command line handles SIGINT from its first line on (no traceback from an
+# interrupted ``import numpy``), and ``mountopt --help`` stays fast.
+_EXPORTS = {
+    "Analysis": ".api", "analyze": ".api",
+    "MountoptError": ".errors", "ProblemFileError": ".errors",
+    "Problem": ".io.problem_file", "load_problem": ".io.problem_file",
+    "parse_problem": ".io.problem_file",
+    "Chassis": ".model.bodies", "Conventions": ".model.bodies", "Mount": ".model.bodies",
+    "RigidBody": ".model.bodies", "Suspension": ".model.bodies", "Vehicle": ".model.bodies",
+    "design_problem": ".solve_api", "solve": ".solve_api",
+}
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(_import_module(_EXPORTS[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __version__ = "0.1.0"
 

@@ -25,7 +25,8 @@ def test_coupling_writes_json_and_plots(demo, tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert status == 0
     folder = tmp_path / "results" / "demo-4cyl-chassis"
-    assert sorted(p.name for p in folder.iterdir()) == sorted(("coupling.json",) + PLOT_FILES)
+    assert sorted(p.name for p in folder.iterdir()) == sorted(("coupling.json", ".mountopt-results")
+                                                              + PLOT_FILES)
     for name in PLOT_FILES:
         assert (folder / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Coupled powerplant + chassis (12 dof)" in out  # the modal report is still there

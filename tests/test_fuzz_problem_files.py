@@ -166,7 +166,10 @@ def check_document(document, source: str = "<fuzz>"):
     from mountopt.io.problem_file import parse_problem
 
     try:
+        from mountopt.io.plausibility import plausibility_warnings
+
         problem = parse_problem(document, source=source)
+        plausibility_warnings(problem)
         analysis = analyze(problem)
         result = analysis.to_dict()
         sections = problem.sections

@@ -48,10 +48,40 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``mountopt`` console script; returns the exit status."""
+    """Entry point of the ``mountopt`` console script; returns the exit status.
+
+    Nothing escapes as a traceback: SIGINT (also during start-up) is one line and status 130, a
+    stdout whose reader has gone ends the run quietly (status 141), see :mod:`.console`.
+    """
+    from .console import (
+        BROKEN_PIPE_STATUS,
+        INTERRUPTED_STATUS,
+        install_signal_handlers,
+        protect_streams,
+        silence_stdout,
+    )
+
+    name = "mountopt"
+    try:
+        install_signal_handlers()
+        protect_streams()
+        argv = list(sys.argv[1:] if argv is None else argv)
+        if argv and argv[0] in COMMANDS:
+            name = f"mountopt {argv[0]}"
+        status = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, inside the try, not at interpreter exit
+        return status
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        return INTERRUPTED_STATUS
+    except BrokenPipeError:
+        silence_stdout()
+        return BROKEN_PIPE_STATUS
+
+
+def _main(argv: list[str]) -> int:
     from ..errors import MountoptError
 
-    argv = list(sys.argv[1:] if argv is None else argv)
     top = _parser()
     if not argv or argv[0] not in COMMANDS:
         args = top.parse_args(argv)  # prints help / version / usage error and exits
@@ -62,19 +92,20 @@ def main(argv: list[str] | None = None) -> int:
     module = importlib.import_module(module_name)
     parser = _OneLineParser(prog=f"mountopt {name}", description=module.HELP)
     module.add_arguments(parser)
+    parser.add_argument("--strict", action="store_true",
+                        help="plausibility warnings (docs/problem-format.md) are errors")
     args = parser.parse_args(argv[1:])
     try:
         return int(module.run(args) or 0)
     except MountoptError as exc:
         print(f"mountopt {name}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise  # stdout's reader has gone: quiet, see main()
     except OSError as exc:  # a result that cannot be written (read errors are ProblemFileError)
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"mountopt {name}: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"mountopt {name}: interrupted", file=sys.stderr)
-        return 130
 
 
 def _one_line(exc: Exception) -> str:

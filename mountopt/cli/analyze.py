@@ -86,18 +86,17 @@ class _Progress:
         self.stream.flush()
 
 
-def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
-    from pathlib import Path
-
+def _write_coupling(problem, overrides: dict, folder, report, warnings: list) -> None:
     from ..coupling import analyze_coupling
     from ..coupling.document import dumps_document, format_summary
-    from ..io.atomic import write_text_atomic
+    from ..io.atomic import mark_folder, write_text_atomic
     from ..report.coupling_plots import write_coupling_plots
 
     sweep = analyze_coupling(problem, overrides, progress=_Progress())
-    folder = Path(out_dir) if out_dir is not None else Path("results") / problem.name
-    written = [write_text_atomic(folder / "coupling.json", dumps_document(sweep.to_dict()))]
+    document = dict(sweep.to_dict(), **({"warnings": warnings} if warnings else {}))
+    written = [write_text_atomic(folder / "coupling.json", dumps_document(document))]
     written += write_coupling_plots(sweep, folder)
+    mark_folder(folder)  # the next run may write here again, as solve's folders
     report.write("\n" + format_summary(sweep))
     report.write(f"wrote {len(written)} files to {folder}/: "
                  f"{', '.join(p.name for p in written)}\n")
@@ -105,14 +104,19 @@ def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
 
 def run(args) -> int:
     """Run the analysis and print or write its report."""
+    from pathlib import Path
+
     from ..api import analyze
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json
     from ..report.text import format_analysis
+    from .checks import output_file, output_folder, plausibility
 
     overrides = _coupling_overrides(args)
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "analyze")
+    folder = None
     if args.coupling:
         # Validate everything the coupling run needs before printing anything.
         from ..coupling import coupling_model, read_excitation, read_settings
@@ -121,8 +125,12 @@ def run(args) -> int:
         read_settings(problem, {k: overrides.get(k) for k in
                                 ("fmin_hz", "fmax_hz", "points", "tolerance")})
         read_excitation(problem, {k: overrides.get(k) for k in ("rpm", "cylinders", "torque_N_m")})
+        folder = output_folder(Path(args.out) if args.out is not None
+                               else Path("results") / problem.name)
+    output_file(args.json)
     analysis = analyze(problem)
-    document = dumps_json(analysis.to_dict()) if args.json else None
+    data = dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {}))
+    document = dumps_json(data) if args.json else None
     # With the JSON on stdout, every other line goes to stderr.
     report = sys.stderr if args.json == "-" else sys.stdout
     if args.json == "-":
@@ -133,5 +141,5 @@ def run(args) -> int:
             write_text_atomic(args.json, document)
             print(f"wrote {args.json}")
     if args.coupling:
-        _write_coupling(problem, overrides, args.out, report)
+        _write_coupling(problem, overrides, folder, report, warnings)
     return 0

@@ -42,23 +42,32 @@ def run(args) -> int:
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json
+    from .checks import output_file, plausibility
 
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "identify")
     for name in ("starts", "seed"):
         value = getattr(args, name)
         if value is not None and value < (1 if name == "starts" else 0):
             raise ProblemFileError(args.file, f"--{name}", value,
                                    f"expected an integer ≥ {1 if name == 'starts' else 0}")
+    out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
+    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt")):
+        output_file(path or None)  # before the identification, not after it
     result = identify(problem, starts=args.starts, seed=args.seed, progress=_progress)
     text = format_identification(result)
+    if warnings:
+        text += "".join(f"warning: {w['text']}\n" for w in warnings)
     sys.stdout.write(text)
     if args.report:
-        write_text_atomic(args.report, dumps_json(identify_document(result)))
+        document = identify_document(result)
+        if warnings:
+            document["warnings"] = warnings
+        write_text_atomic(args.report, dumps_json(document))
         write_text_atomic(Path(args.report).with_suffix(".txt"), text)
         print(f"wrote {args.report} and {Path(args.report).with_suffix('.txt')}")
     if not result.success:
         raise IdentificationFailed(result)
-    out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
     write_text_atomic(out, identified_problem_text(result, _command(args)))
     print(f"wrote {out}")
     return 0

@@ -18,8 +18,17 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Compute the reproduction and write its folder."""
-    from ..reproduce.run import reproduce
+    from pathlib import Path
 
+    from ..io.problem_file import load_problem
+    from ..reproduce.run import VEHICLES, reproduce
+    from .checks import output_folder, plausibility
+
+    output_folder(args.out)  # before the hour of work, not after it
+    for name in [f"paper-{v}.toml" for v in VEHICLES] + ["paper-4cyl-tra.toml"]:
+        path = Path(args.problems) / name
+        if path.is_file():  # a missing file is reported by reproduce itself
+            plausibility(load_problem(path), args, "reproduce")
     folder = reproduce(args.out, args.problems, progress=not args.quiet)
     print(f"wrote {folder}/REPRODUCTION.md")
     return 0

@@ -74,18 +74,31 @@ def warm_start_point(path, design):
                    f"the same mounts as the problem being solved ({exc})") from None
 
 
+def _refuse_what_the_stages_cannot_take(design) -> None:
+    """Before any solve: the convex stage's own refusal (the ``stiffness`` and ``alternate``
+    stages), so that ``alternate`` does not run the whole IPOPT multi-start first."""
+    if design.settings.stage == "layout":
+        return
+    try:
+        from ..convex.stage import StiffnessStage
+    except ImportError:
+        return  # solve_design names the missing convex stage, also before solving
+    StiffnessStage(design)  # raises ConvexityError naming every entry the SDP cannot take
+
+
 def run(args) -> int:
     """Solve, verify, write the results; return 0 (optimal), 1 (infeasible/failed)."""
     import dataclasses
 
     from ..design import design_problem
     from ..errors import MountoptError
-    from ..io.atomic import check_replaceable_folder
     from ..io.problem_file import load_problem
     from ..nlp import solve_design
     from ..report.solve_report import write_solve_results
+    from .checks import output_folder, plausibility
 
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "solve")
     design = design_problem(problem)
     changes = {k: v for k, v in (("starts", args.starts), ("seed", args.seed),
                                  ("stage", args.stage)) if v is not None}
@@ -98,9 +111,10 @@ def run(args) -> int:
                                                                           **changes))
     x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
     out = Path(args.out) if args.out else Path("results") / design.name
-    check_replaceable_folder(out)  # before the solve: never lose a run to a bad --out
+    output_folder(out)  # before the solve: never lose a run to a bad --out
+    _refuse_what_the_stages_cannot_take(design)
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result)
+    write_solve_results(out, problem, design, result, warnings)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")

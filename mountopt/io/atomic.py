@@ -7,11 +7,14 @@ import tempfile
 from pathlib import Path
 
 __all__ = ["write_text_atomic", "write_bytes_atomic", "write_folder_atomic",
-           "check_replaceable_folder", "RESULTS_MARKER"]
+           "check_replaceable_folder", "check_writable", "mark_folder", "RESULTS_MARKER"]
 
 RESULTS_MARKER = ".mountopt-results"
 """File that :func:`write_folder_atomic` puts in every folder it writes. Only an empty folder or
 one holding this marker is ever replaced, so that ``--out`` never deletes a user's own files."""
+
+MARKER_TEXT = b"Written by mountopt: this folder is replaced whole by the next run that writes it.\n"
+"""Content of :data:`RESULTS_MARKER`."""
 
 
 def write_bytes_atomic(path, data: bytes) -> Path:
@@ -83,6 +86,55 @@ def check_replaceable_folder(folder) -> Path:
     return folder
 
 
+def mark_folder(folder) -> Path:
+    """Put :data:`RESULTS_MARKER` in ``folder`` (created), for a command that writes files into
+    it one by one (``mountopt analyze --coupling``) rather than replacing it whole."""
+    return write_bytes_atomic(Path(folder) / RESULTS_MARKER, MARKER_TEXT)
+
+
+def check_writable(path, folder: bool = False) -> Path:
+    """Raise now, before any long computation, if ``path`` could not be written later.
+
+    The nearest existing ancestor must be a folder in which a file can be created (tried, with
+    a temporary file that is removed: permission bits alone do not tell, e.g. for root or on a
+    read-only file system); ``path`` itself must not be a folder (for a file) or a file (for a
+    ``folder``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (or, with ``folder=True``, the folder) to be written.
+    folder : bool
+        Whether ``path`` is a folder.
+
+    Raises
+    ------
+    OSError
+        Its ``filename`` is ``path``.
+    """
+    import errno
+
+    path = Path(path)
+    if folder and path.exists() and not path.is_dir():
+        raise FileExistsError(errno.EEXIST, "exists and is not a folder; choose another output",
+                              str(path))
+    if not folder and path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+    ancestor = path if folder and path.is_dir() else path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    try:
+        if not ancestor.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), str(ancestor))
+        handle, probe = tempfile.mkstemp(prefix=".mountopt-probe.", dir=ancestor)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot be written ({exc.strerror} in {ancestor})",
+                      str(path)) from None
+    return path
+
+
 def write_folder_atomic(folder, files: dict) -> Path:
     """Replace ``folder`` whole by the given files: build it beside, then swap it in.
 
@@ -105,19 +157,18 @@ def write_folder_atomic(folder, files: dict) -> Path:
     import shutil
 
     folder = check_replaceable_folder(folder)
-    files = {**files, RESULTS_MARKER: b"Written by mountopt: this folder is replaced whole by "
-                                      b"the next run that writes it.\n"}
+    files = {**files, RESULTS_MARKER: MARKER_TEXT}
     parent = folder.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=parent))
-        umask = os.umask(0)
-        os.umask(umask)
-        staging.chmod(0o777 & ~umask)  # mkdtemp makes it 0700; results are for everyone
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror, str(folder)) from exc
     old = None
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        staging.chmod(0o777 & ~umask)  # mkdtemp makes it 0700; results are for everyone
         for name, data in files.items():
             target = staging / name
             target.parent.mkdir(parents=True, exist_ok=True)
@@ -129,11 +180,13 @@ def write_folder_atomic(folder, files: dict) -> Path:
             old = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=parent))
             os.replace(folder, old / "previous")
         os.replace(staging, folder)
-    except OSError as exc:
+    except BaseException as exc:  # also KeyboardInterrupt and SystemExit (SIGTERM): no debris
         if old is not None and not folder.exists():
             os.replace(old / "previous", folder)
         shutil.rmtree(staging, ignore_errors=True)
-        raise OSError(exc.errno, exc.strerror, str(folder)) from exc
+        if isinstance(exc, OSError):
+            raise OSError(exc.errno, exc.strerror, str(folder)) from exc
+        raise
     finally:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)

@@ -324,8 +324,15 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result) -> Path:
+def write_solve_results(out_dir, problem, design, result, warnings=()) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
+
+    Parameters
+    ----------
+    warnings : sequence of dict, optional
+        Plausibility warnings of the problem file
+        (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`): recorded as
+        ``warnings`` in report.json and a "Warnings" section of summary.md, when there are any.
 
     Returns
     -------
@@ -334,10 +341,14 @@ def write_solve_results(out_dir, problem, design, result) -> Path:
     """
     out_dir = Path(out_dir)
     document = solve_document(problem, design, result)
+    summary = summary_markdown(problem, design, result, document)
+    if warnings:
+        document["warnings"] = list(warnings)
+        summary += "\n## Warnings\n\n" + "".join(f"- warning: {w['text']}\n" for w in warnings)
     files = {
         f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
         "report.json": dumps_json(document).encode("utf-8"),
-        "summary.md": summary_markdown(problem, design, result, document).encode("utf-8"),
+        "summary.md": summary.encode("utf-8"),
         "frequencies.png": frequencies_png(design, result),
         "frf.png": frf_png(result),
     }

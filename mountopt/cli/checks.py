@@ -1,0 +1,47 @@
+"""Checks every subcommand makes before it computes anything.
+
+* :func:`plausibility`: the plausibility warnings of a loaded problem (one ``warning:`` line each
+  on stderr; errors with ``--strict``), returned for the reports;
+* :func:`output_folder` / :func:`output_file`: an output that could not be written, or a folder
+  mountopt did not write, is refused now, not after a long solve.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+__all__ = ["plausibility", "output_folder", "output_file"]
+
+
+def plausibility(problem, args, command: str) -> list[dict]:
+    """Print the warnings of ``problem``; raise the first with ``args.strict``.
+
+    Returns
+    -------
+    list of dict
+        The warnings, JSON-ready (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`).
+    """
+    from ..io.plausibility import check_plausibility
+
+    found = check_plausibility(problem, strict=bool(getattr(args, "strict", False)))
+    for warning in found:
+        print(f"mountopt {command}: warning: {warning}", file=sys.stderr)
+    return [w.to_dict() for w in found]
+
+
+def output_folder(folder) -> Path:
+    """Refuse ``folder`` unless mountopt may write it (absent, empty or marked) and can."""
+    from ..io.atomic import check_replaceable_folder, check_writable
+
+    check_replaceable_folder(folder)
+    return check_writable(folder, folder=True)
+
+
+def output_file(path) -> Path | None:
+    """Refuse a file output that could not be written (``None`` and ``"-"`` pass)."""
+    from ..io.atomic import check_writable
+
+    if path is None or str(path) == "-":
+        return None
+    return check_writable(path)
