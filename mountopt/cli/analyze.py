@@ -8,7 +8,6 @@ With ``--coupling`` it also runs the coupling analysis (paper sections 2.3–4.2
 from __future__ import annotations
 
 import sys
-import time
 
 HELP = ("Modal analysis (grounded, blocked chassis, coupled), energy distribution and TRA; "
         "with --coupling, the coupling matrix, coupling order and forced response.")
@@ -75,37 +74,19 @@ def _coupling_overrides(args) -> dict:
     return {_COUPLING_FLAGS[flag]: value for flag, value in given.items()}
 
 
-class _Progress:
-    """``progress(done, total)`` that prints to stderr once a sweep takes more than a moment."""
-
-    def __init__(self, stream=None):
-        self.stream = sys.stderr if stream is None else stream
-        self.start = time.perf_counter()
-        self.shown = False
-
-    def __call__(self, done: int, total: int) -> None:
-        if done < total and time.perf_counter() - self.start < PROGRESS_AFTER_S:
-            return
-        if not self.shown and done == total:
-            return
-        self.shown = True
-        end = "\n" if done == total else ("\r" if self.stream.isatty() else "\n")
-        self.stream.write(f"coupling sweep: {done}/{total} frequencies{end}")
-        self.stream.flush()
-
-
-def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
-    from pathlib import Path
-
+def _write_coupling(problem, overrides: dict, folder, report, warnings: list) -> None:
     from ..coupling import analyze_coupling
+    from ..report.progress import Progress
     from ..coupling.document import dumps_document, format_summary
-    from ..io.atomic import write_text_atomic
+    from ..io.atomic import mark_folder, write_text_atomic
     from ..report.coupling_plots import write_coupling_plots
 
-    sweep = analyze_coupling(problem, overrides, progress=_Progress())
-    folder = Path(out_dir) if out_dir is not None else Path("results") / problem.name
-    written = [write_text_atomic(folder / "coupling.json", dumps_document(sweep.to_dict()))]
+    sweep = analyze_coupling(problem, overrides, progress=Progress(
+        "coupling sweep", delay_s=PROGRESS_AFTER_S, unit="frequencies"))
+    document = dict(sweep.to_dict(), **({"warnings": warnings} if warnings else {}))
+    written = [write_text_atomic(folder / "coupling.json", dumps_document(document))]
     written += write_coupling_plots(sweep, folder)
+    mark_folder(folder)  # the next run may write here again, as solve's folders
     report.write("\n" + format_summary(sweep))
     report.write(f"wrote {len(written)} files to {folder}/: "
                  f"{', '.join(p.name for p in written)}\n")
@@ -113,14 +94,19 @@ def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
 
 def run(args) -> int:
     """Run the analysis and print or write its report."""
-    from ..api import analyze
+    from pathlib import Path
+
+    from ..analysis.run import analyze
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json
     from ..report.text import format_analysis
+    from .checks import output_file, output_folder, plausibility
 
     overrides = _coupling_overrides(args)
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "analyze")
+    folder = None
     if args.report:
         from ..io.atomic import check_replaceable_folder
         from ..report.settings import read_report_settings
@@ -139,8 +125,13 @@ def run(args) -> int:
         read_settings(problem, {k: overrides.get(k) for k in
                                 ("fmin_hz", "fmax_hz", "points", "tolerance")})
         read_excitation(problem, {k: overrides.get(k) for k in ("rpm", "cylinders", "torque_N_m")})
+        folder = output_folder(Path(args.out) if args.out is not None
+                               else Path("results") / problem.name)
+    output_file(args.json)
+    output_file(args.html)
     analysis = analyze(problem)
-    document = dumps_json(analysis.to_dict()) if args.json else None
+    data = dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {}))
+    document = dumps_json(data) if args.json else None
     # With the JSON on stdout, every other line goes to stderr.
     report = sys.stderr if args.json == "-" else sys.stdout
     if args.json == "-":
@@ -158,7 +149,7 @@ def run(args) -> int:
         write_text_atomic(args.html, analysis_html(problem, analysis))
         report.write(f"wrote {args.html}\n")
     if args.coupling:
-        _write_coupling(problem, overrides, args.out, report)
+        _write_coupling(problem, overrides, folder, report, warnings)
     return 0
 
 

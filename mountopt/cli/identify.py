@@ -26,11 +26,20 @@ def add_arguments(parser) -> None:
                              "it (.txt)")
 
 
-def _progress(check, total) -> None:
-    s = check.start
-    print(f"start {s.index + 1}/{total}: IPOPT {s.return_status} ({s.iterations} it), "
-          f"largest error {check.max_error_percent:.3g} %"
-          f"{', accepted' if check.accepted else ''}", file=sys.stderr, flush=True)
+class _Progress:
+    """One line per start (a bar above them on a terminal: :mod:`mountopt.report.progress`)."""
+
+    def __init__(self):
+        from ..report.progress import Progress
+
+        self.report = Progress("identification", unit="starts")
+
+    def __call__(self, check, total) -> None:
+        s = check.start
+        self.report(s.index + 1, total,
+                    f"start {s.index + 1}/{total}: IPOPT {s.return_status} ({s.iterations} it), "
+                    f"largest error {check.max_error_percent:.3g} %"
+                    f"{', accepted' if check.accepted else ''}")
 
 
 def run(args) -> int:
@@ -42,23 +51,32 @@ def run(args) -> int:
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json
+    from .checks import output_file, plausibility
 
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "identify")
     for name in ("starts", "seed"):
         value = getattr(args, name)
         if value is not None and value < (1 if name == "starts" else 0):
             raise ProblemFileError(args.file, f"--{name}", value,
                                    f"expected an integer ≥ {1 if name == 'starts' else 0}")
-    result = identify(problem, starts=args.starts, seed=args.seed, progress=_progress)
+    out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
+    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt")):
+        output_file(path or None)  # before the identification, not after it
+    result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress())
     text = format_identification(result)
+    if warnings:
+        text += "".join(f"warning: {w['text']}\n" for w in warnings)
     sys.stdout.write(text)
     if args.report:
-        write_text_atomic(args.report, dumps_json(identify_document(result)))
+        document = identify_document(result)
+        if warnings:
+            document["warnings"] = warnings
+        write_text_atomic(args.report, dumps_json(document))
         write_text_atomic(Path(args.report).with_suffix(".txt"), text)
         print(f"wrote {args.report} and {Path(args.report).with_suffix('.txt')}")
     if not result.success:
         raise IdentificationFailed(result)
-    out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
     write_text_atomic(out, identified_problem_text(result, _command(args)))
     print(f"wrote {out}")
     return 0

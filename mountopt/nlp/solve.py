@@ -9,7 +9,6 @@ that, the least-violating point found, reported with status ``"infeasible"`` or 
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -149,11 +148,6 @@ def start_points(problem: DesignProblem, count: int, seed: int, x0=None) -> list
     return points
 
 
-def _progress(enabled: bool, text: str) -> None:
-    if enabled:
-        print(text, file=sys.stderr, flush=True)
-
-
 def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers):
     w0, p = nlp.start(x0)
     warm = bool(multipliers) and len(multipliers["lam_x"]) == len(w0) \
@@ -221,16 +215,20 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     baseline = verify(problem, problem.space.baseline, scales)
     records, checks, lams = [], [], []
     points = start_points(problem, starts, seed, x0)
+    from ..report.progress import Progress
+
+    report = Progress("multi-start", unit="starts") if progress else None
     for i, (origin, point) in enumerate(points, start=1):
         record, check, lam = _run_start(nlp, i, origin, point, settings, scales,
                                         multipliers if origin == "warm" else {})
         records.append(record)
         checks.append(check)
         lams.append(lam)
-        _progress(progress, f"start {i}/{len(points)} ({origin}): IPOPT {record.return_status} "
-                            f"in {record.iterations} it, {record.seconds:.2f} s; verified "
-                            f"objective {record.objective:.6g}; feasible "
-                            f"{'yes' if record.feasible else 'no'}")
+        if report is not None:
+            report(i, len(points), f"start {i}/{len(points)} ({origin}): IPOPT "
+                   f"{record.return_status} in {record.iterations} it, {record.seconds:.2f} s; "
+                   f"verified objective {record.objective:.6g}; feasible "
+                   f"{'yes' if record.feasible else 'no'}")
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
         lowest = min(records[i].objective for i in good)

@@ -117,7 +117,7 @@ def _design_summary(verification) -> dict:
 
 def solve_document(problem, design, result) -> dict:
     """The JSON document of a solve (schema :data:`SCHEMA`, see ``docs/optimize.md``)."""
-    from .. import __version__
+    from .._version import __version__
 
     s = design.settings
     return {
@@ -308,7 +308,7 @@ def optimised_problem_text(problem, design, result) -> str:
     """The optimised problem file (TOML), re-analysable by ``mountopt analyze``."""
     import dataclasses
 
-    from .. import __version__
+    from .._version import __version__
 
     provenance = {"tool": f"mountopt {__version__} solve", "source_file": str(problem.source),
                   "stage": result.stage, "status": result.status,
@@ -324,8 +324,18 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result, html: bool = False) -> Path:
+def write_solve_results(out_dir, problem, design, result, warnings=(),
+                        html: bool = False) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
+
+    Parameters
+    ----------
+    warnings : sequence of dict, optional
+        Plausibility warnings of the problem file
+        (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`): recorded as
+        ``warnings`` in report.json and a "Warnings" section of summary.md, when there are any.
+    html : bool
+        Also write ``report.html`` (:func:`mountopt.report.html.solve_html`; needs plotly).
 
     Returns
     -------
@@ -334,10 +344,14 @@ def write_solve_results(out_dir, problem, design, result, html: bool = False) ->
     """
     out_dir = Path(out_dir)
     document = solve_document(problem, design, result)
+    summary = summary_markdown(problem, design, result, document)
+    if warnings:
+        document["warnings"] = list(warnings)
+        summary += "\n## Warnings\n\n" + "".join(f"- warning: {w['text']}\n" for w in warnings)
     files = {
         f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
         "report.json": dumps_json(document).encode("utf-8"),
-        "summary.md": summary_markdown(problem, design, result, document).encode("utf-8"),
+        "summary.md": summary.encode("utf-8"),
         "frequencies.png": frequencies_png(design, result),
         "frf.png": frf_png(result),
     }

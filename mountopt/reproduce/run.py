@@ -59,9 +59,9 @@ def _figure7(problem) -> dict:
             "in_vehicle": sweep.exact[:, :6]}
 
 
-def _step(progress: bool, index: int, total: int, text: str) -> None:
-    if progress:
-        print(f"[{index}/{total}] {text}", file=sys.stderr, flush=True)
+def _step(steps, index: int, total: int, text: str) -> None:
+    if steps is not None:  # a bar on a terminal, plain lines otherwise (report/progress.py)
+        steps(index - 1, total, f"[{index}/{total}] {text}")
 
 
 def compute_reproduction(problems_dir="problems", progress: bool = False) -> Reproduction:
@@ -76,17 +76,22 @@ def compute_reproduction(problems_dir="problems", progress: bool = False) -> Rep
         One line per step on stderr.
     """
     began = time.perf_counter()
+    from ..report.progress import Progress
+
+    steps = Progress("reproduce", unit="steps") if progress else None
     folder = Path(problems_dir)
     problems = {v: load_problem(folder / f"paper-{v}.toml") for v in VEHICLES}
-    _step(progress, 1, 4, "Tables 3-4: modal analysis of the paper vehicles")
+    _step(steps, 1, 4, "Tables 3-4: modal analysis of the paper vehicles")
     tables = frequency_tables(problems)
-    _step(progress, 2, 4, "Figures 4-5: coupling matrix of the three vehicles, 0.5-60 Hz")
+    _step(steps, 2, 4, "Figures 4-5: coupling matrix of the three vehicles, 0.5-60 Hz")
     claims = {v: coupling_claims(v, p) for v, p in problems.items()}
-    _step(progress, 3, 4, "Figure 7: 3-cylinder powerplant at idle, grounded and in the vehicle")
+    _step(steps, 3, 4, "Figure 7: 3-cylinder powerplant at idle, grounded and in the vehicle")
     figure7 = _figure7(problems["3cyl"])
-    _step(progress, 4, 4, "Section 4.3, Figures 6, 8, 9: solving paper-4cyl-tra (IPOPT + SDP)")
+    _step(steps, 4, 4, "Section 4.3, Figures 6, 8, 9: solving paper-4cyl-tra (IPOPT + SDP)")
     decoupled = decoupled_study(load_problem(folder / "paper-4cyl-tra.toml"), problems["4cyl"],
                                 progress=progress)
+    if steps is not None:
+        steps(4, 4)
     return Reproduction(tables, claims, figure7, decoupled, time.perf_counter() - began)
 
 
