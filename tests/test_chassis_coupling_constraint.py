@@ -288,10 +288,10 @@ def test_only_the_rows_a_variable_moves_are_posed():
     assert rows == [("rz", 1, -0.0, 0.0, "N·m/rad"), ("ry", 1, -1e4, 1e4, "N·m/rad")]
     formulation = StiffnessStage(problem).formulate(problem.space.baseline)
     pieces = {(p.group, p.cone): p for p in formulation.pieces if p.label.startswith("chassis")}
-    assert set(pieces) == {("optimize.constraints[0]", "zero"),
-                           ("optimize.constraints[1]", "nonneg")}
-    zero, bounded = pieces[("optimize.constraints[0]", "zero")], \
-        pieces[("optimize.constraints[1]", "nonneg")]
+    assert set(pieces) == {("constraint #1", "zero"),
+                           ("constraint #2", "nonneg")}
+    zero, bounded = pieces[("constraint #1", "zero")], \
+        pieces[("constraint #2", "nonneg")]
     assert zero.A.shape[0] == 1 and bounded.A.shape[0] == 2
     s0 = problem.space.baseline / formulation.k_ref
     f_ry = _sums(np.array(K0) * 1e3)[1]
@@ -318,9 +318,9 @@ def test_sdp_names_the_chassis_coupling_group_in_a_conflict():
     problem = _problem([{"kind": "tra_frequency", "min_hz": 9.0},
                         _coupling(max_nm=(INF, 0.95 * ceiling, INF))], cg_c=(1.2, 0.1, 0.0))
     result = solve_stiffness(problem, problem.space.baseline)
-    assert result.conflicts == ("optimize.constraints[0]", "optimize.constraints[1]")
+    assert result.conflicts == ("constraint #1", "constraint #2")
     label = f"chassis_coupling: |f_ry| ≤ {0.95 * ceiling:g} N·m/rad (f = K(ce) q_TRA, eq. 36)"
-    assert f"optimize.constraints[1] ({label})" in result.message
+    assert f"constraint #2 ({label})" in result.message
     assert "relaxing any one of them alone makes the whole problem feasible" in result.message
 
 
@@ -343,7 +343,7 @@ def test_an_equality_no_stiffness_moves_is_proven_infeasible_by_itself():
     assert c.value == pytest.approx(9000.0, rel=1e-12)  # round-off only
     sdp = solve_stiffness(problem, problem.space.baseline)
     assert (sdp.status, sdp.solver_status) == ("infeasible", "PrimalInfeasible"), sdp.message
-    assert sdp.conflicts == ("optimize.constraints[0]",)
+    assert sdp.conflicts == ("constraint #1",)
     assert "chassis_coupling: f_x = 0, f_y = 0" in sdp.message
     assert "cannot hold by itself" in sdp.message
     ipopt = solve_layout(problem, progress=False)
@@ -421,7 +421,7 @@ def test_nlp_rows_match_the_verifier_with_positions_and_angles_free(seed):
      "optimize.constraints[0].max_N_per_mm", "[1.0, 1.0, 1.0]", "did you mean 'max_N_per_rad'?"),
     ({"kind": "chassis_coupling", "max_N_per_rad": [1.0, 1.0, 1.0], "load": "weight"}, True,
      "optimize.constraints[0].load", "'weight'",
-     "allowed keys here are ['kind', 'max_N_m_per_rad', 'max_N_per_rad']"),
+     "allowed keys here are ['kind', 'max_N_m_per_rad', 'max_N_per_rad', 'name']"),
 ])
 def test_parser_errors_name_the_key_the_value_and_what_is_allowed(entry, chassis, key, received,
                                                                   allowed):

@@ -31,7 +31,7 @@ def test_a_frequency_ceiling_and_a_static_limit_that_cannot_both_hold_are_named(
     result = solve_stiffness(problem, problem.space.baseline)
     assert result.status == "infeasible"
     assert result.solver_status == "PrimalInfeasible"
-    assert result.conflicts == ("optimize.constraints[0]", "optimize.constraints[1]")
+    assert result.conflicts == ("constraint #1", "constraint #2")
     assert "every grounded mode ≤ 8 Hz" in result.message
     assert "|z| ≤ 3 mm under weight" in result.message
     assert "stiffness bounds" not in result.message  # the bounds play no part
@@ -55,5 +55,5 @@ def test_a_constraint_against_the_bounds_names_the_bounds():
     assert 50.0 * omega2(20.0) / 1e3 > 300.0
     result = solve_stiffness(problem, problem.space.baseline)
     assert result.status == "infeasible"
-    assert result.conflicts == ("stiffness bounds", "optimize.constraints[0]")
+    assert result.conflicts == ("stiffness bounds", "constraint #1")
     assert "every grounded mode ≥ 20 Hz" in result.message

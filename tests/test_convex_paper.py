@@ -59,6 +59,6 @@ def test_exact_decoupling_at_the_paper_geometry_is_diagnosed(paper_problem_path)
                                 + problem.constraints[1:])
     result = solve_stiffness(exact, exact.space.baseline)
     assert result.status == "infeasible" and result.solver_status == "PrimalInfeasible"
-    assert result.conflicts == ("optimize.constraints[0]", "optimize.constraints[2]")
-    assert "relaxing optimize.constraints[0] alone makes the whole problem feasible" in (
+    assert result.conflicts == ("constraint #1", "constraint #3")
+    assert "relaxing constraint #1 alone makes the whole problem feasible" in (
         result.message)

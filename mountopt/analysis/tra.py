@@ -26,7 +26,8 @@ from ..model import backend as bk
 from ..units import hz_from_rad_s
 from .modal import ModalResult
 
-__all__ = ["TRAResult", "tra_direction", "tra_residual", "tra_rayleigh_omega", "tra_analysis"]
+__all__ = ["TRAResult", "tra_direction", "tra_parts", "tra_residual", "tra_rayleigh_omega",
+           "tra_analysis"]
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,22 @@ def tra_rayleigh_omega(K_e, M_e: np.ndarray, q: np.ndarray):
     return bk.sqrt(bk.quadratic_form(q, K_e) / float(q @ M_e @ q))
 
 
+def tra_parts(K_e, M_e: np.ndarray, q: np.ndarray) -> tuple:
+    """The parts of eq. (27): ``(K q, λ, r)`` with ``λ = qᵀKq / qᵀMq`` and ``r = K q − λ M q``.
+
+    The one definition of eq. (27): :func:`tra_residual` (the analysis and the verifier), the
+    NLP's rows and the SDP's affine pieces are built on it. NumPy or CasADi ``K_e`` (M and q
+    numeric); ``r = 0`` exactly when ``q`` is a mode of ``(K_e, M_e)``, with ``ω_TRA² = λ``.
+
+    Returns
+    -------
+    (Kq, lam, r) : arrays or casadi expressions [N/rad, rad²/s², N/rad]
+    """
+    Kq = bk.matmul(K_e, q)
+    lam = bk.dot(q, Kq) / float(q @ M_e @ q)
+    return Kq, lam, Kq - lam * (M_e @ q)
+
+
 def tra_residual(K_e, M_e: np.ndarray, q: np.ndarray):
     """Normalised residual of eq. (27); 0 when ``q`` is a mode of ``(K_e, M_e)``.
 
@@ -98,9 +115,7 @@ def tra_residual(K_e, M_e: np.ndarray, q: np.ndarray):
     float or casadi scalar [-]
     """
     W = np.linalg.inv(M_e)
-    Kq = bk.matmul(K_e, q)
-    lam = bk.dot(q, Kq) / float(q @ M_e @ q)
-    r = Kq - lam * (M_e @ q)
+    Kq, _, r = tra_parts(K_e, M_e, q)
     return bk.sqrt(bk.quadratic_form(r, W) / bk.quadratic_form(Kq, W))
 
 

@@ -41,25 +41,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.tra import tra_direction
-from ..conventions import DOF_KEYS
-from ..design.spec import (
-    ChassisCouplingLimit,
-    DesignProblem,
-    FrequencyBand,
-    StaticDeflectionLimit,
-    TRAFrequencyBand,
-    TRAResidualLimit,
-)
+from ..analysis.tra import tra_direction, tra_parts
+from ..design.kinds import Cone, constraint_title, kind_of, objective_kind
+from ..design.spec import DesignProblem
 from ..model.systems import vehicle_matrices
-from ..units import DEG, MM, rad_s_from_hz
-from ..verify import CHASSIS_COUPLING_UNITS
-from ..verify.quantities import chassis_excitation_scale, static_load
+from ..verify.quantities import chassis_excitation_scale
 from .basis import StiffnessBasis
-from .convexity import SYSTEM_SIZES, band_sides, loaded_dof
 from .scaling import Scaling, reference_stiffness, system_scaling
 
-__all__ = ["Piece", "Formulation", "formulate", "PHYSICAL", "BOUNDS"]
+__all__ = ["Piece", "Formulation", "ConvexContext", "formulate", "PHYSICAL", "BOUNDS"]
 
 PHYSICAL = "physical (k ≥ 0)"
 """Group of the non-negativity of every local stiffness: never relaxed by the diagnosis."""
@@ -76,8 +66,9 @@ class Piece:
     Attributes
     ----------
     group : str
-        Constraint group (``"optimize.constraints[i]"``, :data:`BOUNDS` or :data:`PHYSICAL`);
-        the infeasibility diagnosis relaxes whole groups.
+        Constraint group: the constraint's title (its ``name``, else ``"constraint #i"``,
+        1-based), :data:`BOUNDS` or :data:`PHYSICAL`; the infeasibility diagnosis relaxes whole
+        groups.
     label : str
         What the group means, for messages.
     cone : {"zero", "nonneg", "soc", "psd"}
@@ -187,8 +178,8 @@ class Formulation:
 
 # --- pieces -------------------------------------------------------------------------------
 
-def _matrix_piece(group, label, K, shift, sign, extra=None):
-    """PSD piece of ``sign (K̃(s) + shift I)`` (optionally bordered by ``extra = (F̂, ĉ)``)."""
+def _matrix_cone(K, shift, sign, extra=None) -> Cone:
+    """PSD cone of ``sign (K̃(s) + shift I)`` (optionally bordered by ``extra = (F̂, ĉ)``)."""
     n = K.constant.shape[0]
     const = sign * (K.constant + shift * np.eye(n))
     coeffs = sign * K.coefficients
@@ -203,11 +194,16 @@ def _matrix_piece(group, label, K, shift, sign, extra=None):
         coeffs = grown
     side = const.shape[0]
     A = coeffs.reshape(coeffs.shape[0], side * side).T  # symmetric, so column-major = row-major
-    return Piece(group, label, "psd", A, const.reshape(-1), side)
+    return Cone("psd", A, const.reshape(-1), side)
+
+
+def _linear_cone(cone, A, b) -> Cone:
+    return Cone(cone, np.atleast_2d(A), np.atleast_1d(b).astype(float))
 
 
 def _linear(group, label, cone, A, b):
-    return Piece(group, label, cone, np.atleast_2d(A), np.atleast_1d(b).astype(float))
+    c = _linear_cone(cone, A, b)
+    return Piece(group, label, c.cone, c.A, c.b)
 
 
 @dataclass(frozen=True)
@@ -220,195 +216,103 @@ class _TRA:
 
 
 def _tra(basis: StiffnessBasis, grounded: Scaling) -> _TRA:
+    """Eq. (27) in the whitened coordinates of the grounded system, affine in s.
+
+    With ``K̃ = L⁻¹ K L⁻ᵀ`` (``M̃ = I``) and ``q̂ = Lᵀ q_TRA / ‖Lᵀ q_TRA‖``, the parts of eq. (27)
+    (:func:`mountopt.analysis.tra.tra_parts`) are linear in K̃: ``λ̃ = q̂ᵀ K̃ q̂`` and the residual,
+    whose components in an orthonormal basis N of ``q̂⊥`` are ``r = Nᵀ (K̃ q̂ − λ̃ q̂)``.
+    """
     q = tra_direction(basis.M_e, basis.torque_axis)
     qh = grounded.L.T @ q
     qh /= np.linalg.norm(qh)
     N = np.linalg.svd(qh[None, :])[2][1:].T  # 6 × 5: orthonormal basis of q̂⊥
     K = grounded.K
-    lam_a = np.array([qh @ G @ qh for G in K.coefficients])
-    res_A = np.array([N.T @ G @ qh for G in K.coefficients]).T  # 5 × n_s
-    return _TRA(lam_a, float(qh @ K.constant @ qh), res_A, N.T @ K.constant @ qh,
-                grounded.lam_ref)
+    eye = np.eye(qh.size)
+    parts = [tra_parts(G, eye, qh) for G in K.coefficients]
+    constant = tra_parts(K.constant, eye, qh)
+    lam_a = np.array([lam for _, lam, _ in parts])
+    res_A = np.array([N.T @ r for _, _, r in parts]).T  # 5 × n_s
+    return _TRA(lam_a, float(constant[1]), res_A, N.T @ constant[2], grounded.lam_ref)
 
 
-def _fmt_hz(value):
-    return f"{value:g} Hz"
+class _Objective:
+    """The convex objective as the kinds add to it: ``‖Q s + q‖² + c·s + c0`` or a ratio."""
+
+    def __init__(self, size: int):
+        self.rows_A, self.rows_b = [], []
+        self.c = np.zeros(size)
+        self.c0 = 0.0
+        self.ratio = None
+        self.ratio_weight = 0.0
+
+    def squares(self, A, b) -> None:
+        """Add ``‖A s + b‖²``."""
+        self.rows_A.append(A)
+        self.rows_b.append(b)
 
 
-def _band_label(c: FrequencyBand, lower: bool, upper: bool) -> str:
-    which = f"every {c.system} mode" if c.mode is None else str(c.mode)
-    parts = []
-    if lower:
-        parts.append(f"≥ {_fmt_hz(c.min_hz)}")
-    if upper:
-        parts.append(f"≤ {_fmt_hz(c.max_hz)}")
-    return f"frequency_band: {which} {' and '.join(parts)}"
+class ConvexContext:
+    """What a kind's convex form is built from (NumPy only; :mod:`.model` makes it cvxpy).
 
-
-def _static_label(c: StaticDeflectionLimit, dof: int) -> str:
-    limit = c.limits[dof]
-    shown = f"{limit / MM:g} mm" if dof < 3 else f"{limit / DEG:g} deg"
-    return f"static_deflection: |{DOF_KEYS[dof]}| ≤ {shown} under {c.load}"
-
-
-@dataclass(frozen=True)
-class _Excitation:
-    """``f(s) = f0 + F s = K(ce) q_TRA`` [N/rad, N·m/rad] over the scaled variables s."""
-
-    f0: np.ndarray
-    F: np.ndarray  # 6 × n_s, per unit of s
-
-    def reach(self, lower, upper) -> np.ndarray:
-        """Largest ``|f_r|`` over the box ``lower ≤ s ≤ upper`` (exact: f is affine)."""
-        centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
-        return np.abs(self.f0 + self.F @ centre) + np.abs(self.F) @ half
-
-
-def _excitation(basis: StiffnessBasis, k_ref: float) -> _Excitation:
-    q = tra_direction(basis.M_e, basis.torque_axis)
-    # (K(ce) q)_i = Σ_j K(ec)_ji q_j for the constant and for each coefficient matrix.
-    return _Excitation(basis.K_ec.constant.T @ q,
-                       k_ref * np.einsum("sji,j->is", basis.K_ec.coefficients, q))
-
-
-def _coupling_label(c: ChassisCouplingLimit) -> str:
-    parts = []
-    for r, limit in enumerate(c.limits):
-        if math.isfinite(limit):
-            name = f"f_{DOF_KEYS[r]}"
-            parts.append(f"{name} = 0" if limit == 0.0
-                         else f"|{name}| ≤ {limit:g} {CHASSIS_COUPLING_UNITS[r]}")
-    return f"chassis_coupling: {', '.join(parts)} (f = K(ce) q_TRA, eq. 36)"
-
-
-def _coupling_pieces(group, c, excitation, lower, upper, scale, tol) -> list:
-    """``|f_r| ≤ L_r`` (two rows ``1 ∓ f_r/L_r ≥ 0``) and ``f_r / R_r = 0`` for ``L_r = 0``.
-
-    For ``L_r = 0``, with ``ε_r = tol × scale_r`` the verifier's slack: a component that moves by
-    at most ε_r over the box is not posed as an equality (on its round-off it would be an
-    arbitrary hyperplane). It is left out when it holds everywhere (``R_r ≤ ε_r``: a component
-    that the layout makes 0, up to the round-off of the rotations), and otherwise posed as the
-    verifier's own test ``|f_r| ≤ ε_r``, which then fails with a clean certificate (a constant
-    equality that cannot hold is only "almost" infeasible for Clarabel).
+    Attributes
+    ----------
+    problem : DesignProblem
+    basis : StiffnessBasis
+    scalings : dict
+        System name → :class:`~mountopt.convex.scaling.Scaling` (whitened affine K̃(s)).
+    tra : _TRA
+        Eq. (27)'s affine parts in s (:func:`_tra`).
+    k_ref : float [N/m]
+    lower, upper : (n_s,) arrays
+        Bounds of the scaled variables s.
+    x : (n,) array
+        The full design vector (its geometry).
+    tolerance : float
+        The verifier's relative feasibility tolerance.
+    objective : _Objective
     """
-    label = _coupling_label(c)
-    reach = excitation.reach(lower, upper)
-    moves = np.abs(excitation.F) @ (upper - lower)
-    f0, F = excitation.f0, excitation.F
-    slack = tol * scale
-    rows_A, rows_b = [], []
-    for r, limit in enumerate(c.limits):
-        if limit > 0.0 and math.isfinite(limit):
-            rows_A += [-F[r] / limit, F[r] / limit]
-            rows_b += [1.0 - f0[r] / limit, 1.0 + f0[r] / limit]
-        elif limit == 0.0 and moves[r] <= slack[r] < reach[r]:
-            rows_A += [-F[r] / reach[r], F[r] / reach[r]]
-            rows_b += [(slack[r] - f0[r]) / reach[r], (slack[r] + f0[r]) / reach[r]]
-    pieces = [_linear(group, label, "nonneg", np.array(rows_A), np.array(rows_b))] \
-        if rows_A else []
-    zero = [r for r, v in enumerate(c.limits) if v == 0.0 and moves[r] > slack[r]]
-    if zero:
-        pieces.append(_linear(group, label, "zero", F[zero] / reach[zero, None],
-                              f0[zero] / reach[zero]))
-    return pieces
+
+    def __init__(self, problem, basis, scalings, tra, k_ref, lower, upper, x):
+        self.problem, self.basis, self.scalings, self.tra = problem, basis, scalings, tra
+        self.k_ref, self.lower, self.upper, self.x = k_ref, lower, upper, x
+        self.tolerance = problem.settings.feasibility_tolerance
+        self.objective = _Objective(basis.size)
+
+    matrix_cone = staticmethod(_matrix_cone)
+    linear_cone = staticmethod(_linear_cone)
+
+    def tra_direction(self) -> np.ndarray:
+        return tra_direction(self.basis.M_e, self.basis.torque_axis)
+
+    def excitation_scale(self) -> np.ndarray:
+        """The verifier's scales of ``f = K(ce) q_TRA`` at this geometry."""
+        vehicle = self.problem.space.vehicle(self.x)
+        return chassis_excitation_scale(vehicle, vehicle_matrices(vehicle))
 
 
-def _constraint_pieces(problem, basis, scalings, tra, box) -> list:
-    """Every constraint's pieces; ``box = (k_ref, lower, upper, x)`` of the formulation."""
-    k_ref, s_lower, s_upper, x = box
+def _constraint_pieces(problem, ctx: ConvexContext) -> list:
+    """Every constraint's pieces, by its registered kind; one group per constraint."""
     pieces = []
     for i, c in enumerate(problem.constraints):
-        group = f"optimize.constraints[{i}]"
-        if isinstance(c, FrequencyBand):
-            lower, upper, _ = band_sides(c, SYSTEM_SIZES[c.system])
-            sc = scalings[c.system]
-            label = _band_label(c, lower, upper)
-            if lower:
-                w2 = rad_s_from_hz(c.min_hz) ** 2 / sc.lam_ref
-                pieces.append(_matrix_piece(group, label, sc.K, -w2, 1.0))
-            if upper:
-                w2 = rad_s_from_hz(c.max_hz) ** 2 / sc.lam_ref
-                pieces.append(_matrix_piece(group, label, sc.K, -w2, -1.0))
-        elif isinstance(c, TRAResidualLimit):
-            if c.max_residual == 0.0:
-                pieces.append(_linear(group, "tra_residual: eq. (27) exactly (TRA decoupled)",
-                                      "zero", tra.res_A, tra.res_b))
-            elif c.max_residual < 1.0:
-                t = math.tan(math.asin(c.max_residual))
-                pieces.append(_linear(group, f"tra_residual: ρ ≤ {c.max_residual:g} (eq. 27)",
-                                      "soc", np.vstack([t * tra.lam_a, tra.res_A]),
-                                      np.concatenate([[t * tra.lam_b], tra.res_b])))
-            # ρ ≤ 1 always holds: no piece.
-        elif isinstance(c, TRAFrequencyBand):
-            label = f"tra_frequency: {c.min_hz:g} ≤ f_TRA ≤ {c.max_hz:g} Hz"
-            if c.min_hz > 0.0:
-                w2 = rad_s_from_hz(c.min_hz) ** 2 / tra.lam_ref
-                pieces.append(_linear(group, label, "nonneg", tra.lam_a, tra.lam_b - w2))
-            if math.isfinite(c.max_hz):
-                w2 = rad_s_from_hz(c.max_hz) ** 2 / tra.lam_ref
-                pieces.append(_linear(group, label, "nonneg", -tra.lam_a, w2 - tra.lam_b))
-        elif isinstance(c, StaticDeflectionLimit):
-            sc = scalings["grounded"]
-            load = static_load(problem.space.base, c.load, c.torque_N_m)
-            dof = loaded_dof(load)
-            limited = [j for j, v in enumerate(c.limits) if math.isfinite(v)]
-            if not limited:
-                continue
-            white = sc.whiten(load)
-            norm2 = float(white @ white)
-            compliance = abs(load[dof]) * c.limits[dof]  # bound on Fᵀ K⁻¹ F [J]
-            pieces.append(_matrix_piece(group, _static_label(c, dof), sc.K, 0.0, 1.0,
-                                        extra=(white / math.sqrt(norm2),
-                                               compliance * sc.lam_ref / norm2)))
-        elif isinstance(c, ChassisCouplingLimit):
-            vehicle = problem.space.vehicle(x)
-            scale = chassis_excitation_scale(vehicle, vehicle_matrices(vehicle))
-            pieces += _coupling_pieces(group, c, _excitation(basis, k_ref), s_lower, s_upper,
-                                       scale, problem.settings.feasibility_tolerance)
+        form = kind_of(c).convex_form(c, ctx)
+        if form is None:
+            continue
+        group = constraint_title(c, i)
+        pieces += [Piece(group, form.label, k.cone, k.A, k.b, k.side) for k in form.cones]
     return pieces
 
 
-def _objective(problem, basis, scalings, tra, scales, k_ref, x):
+def _objective(problem, ctx: ConvexContext, scales):
     """Rows of the sum of squares, linear term, constant (unscaled), and the ratio term."""
-    space = problem.space
-    rows_A, rows_b = [], []
-    c = np.zeros(basis.size)
-    c0 = 0.0
-    ratio = None
-    ratio_weight = 0.0
-    exact_tra = any(isinstance(k, TRAResidualLimit) and k.max_residual == 0.0
-                    for k in problem.constraints)
     for o in problem.objectives:
         if o.weight == 0.0:
             continue
-        w = o.weight / scales[o.kind]
-        if o.kind == "baseline_distance":
-            scale = space.scale()
-            x0 = space.baseline
-            stiff = list(basis.variables)
-            geometry = [j for j in range(space.size) if j not in stiff]
-            step = (np.asarray(x, dtype=float)[geometry] - x0[geometry]) / scale[geometry]
-            c0 += w * float(step @ step)
-            root = math.sqrt(w)
-            rows_A.append(np.diag(root * k_ref / scale[stiff]))
-            rows_b.append(-root * x0[stiff] / scale[stiff])
-        elif o.kind == "total_stiffness":
-            c += w * k_ref * basis.local_factors.sum(axis=0)
-            c0 += w * float(basis.local_constant.sum())
-        elif o.kind == "chassis_coupling":
-            excitation = _excitation(basis, k_ref)
-            chassis = scalings["blocked_chassis"]
-            root = math.sqrt(w / float(basis.M_c[0, 0]))
-            rows_A.append(root * chassis.whiten(excitation.F))
-            rows_b.append(root * chassis.whiten(excitation.f0))
-        elif o.kind == "tra_residual":
-            if exact_tra:
-                continue  # ρ = 0 on the whole feasible set: a constant 0 term
-            ratio = (tra.res_A, tra.res_b, tra.lam_a, tra.lam_b)
-            ratio_weight = w
-    Q = np.vstack(rows_A) if rows_A else np.zeros((0, basis.size))
-    qv = np.concatenate(rows_b) if rows_b else np.zeros(0)
-    return Q, qv, c, c0, ratio, ratio_weight
+        kind = objective_kind(o)
+        kind.convex_term(o, ctx, o.weight / scales[kind.key(o)])
+    acc = ctx.objective
+    Q = np.vstack(acc.rows_A) if acc.rows_A else np.zeros((0, ctx.basis.size))
+    qv = np.concatenate(acc.rows_b) if acc.rows_b else np.zeros(0)
+    return Q, qv, acc.c, acc.c0, acc.ratio, acc.ratio_weight
 
 
 def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) -> Formulation:
@@ -441,9 +345,10 @@ def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) ->
     moving = np.any(basis.local_factors != 0.0, axis=1)
     pieces.append(_linear(PHYSICAL, "every local stiffness ≥ 0", "nonneg",
                           basis.local_factors[moving], basis.local_constant[moving] / k_ref))
-    pieces += _constraint_pieces(problem, basis, scalings, tra, (k_ref, lower, upper, x))
+    ctx = ConvexContext(problem, basis, scalings, tra, k_ref, lower, upper, x)
+    pieces += _constraint_pieces(problem, ctx)
     s_mid = 0.5 * (lower + upper)
-    Q, q, c, c0, ratio, ratio_weight = _objective(problem, basis, scalings, tra, scales, k_ref, x)
+    Q, q, c, c0, ratio, ratio_weight = _objective(problem, ctx, scales)
     quad = Q @ s_mid + q
     reference = abs(float(quad @ quad + c @ s_mid + c0))
     J_ref = reference if reference > 1e-300 and ratio is None else 1.0

@@ -6,54 +6,30 @@ indices are 1-based (as in reports); inside mountopt they are 0-based.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from ..conventions import DOF_KEYS
 from ..errors import ProblemFileError
 from ..io.problem_file import Problem
 from ..io.validate import MISSING, FileReader
 from ..model.engine import firing_frequency_hz
 from ..units import DEG, MM, N_PER_MM
+from .kinds import CONSTRAINT_KINDS, OBJECTIVE_KINDS
+from .kinds.fields import SYSTEMS, mount_name
 from .space import DesignSpaceBuilder
-from .spec import (
-    OBJECTIVE_KINDS,
-    ChassisCouplingLimit,
-    DesignProblem,
-    EnergyDecoupling,
-    FrequencyBand,
-    IdleExcitation,
-    ModeSelector,
-    ModeSeparation,
-    MountDeflectionLimit,
-    Objective,
-    SolverSettings,
-    StaticDeflectionLimit,
-    TRAFrequencyBand,
-    TRAResidualLimit,
-)
+from .spec import DesignProblem, IdleExcitation, Objective, SolverSettings
 
 __all__ = ["design_problem", "STAGES", "SYSTEMS"]
 
 STAGES = ("layout", "stiffness", "alternate")
-SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 _VARIABLE_FIELDS = {  # file key → (field attribute, unit factor to SI)
     "position_mm": ("position", MM),
     "euler_deg": ("euler", DEG),
     "stiffness_N_per_mm": ("stiffness", N_PER_MM),
 }
 _AXES = ("u", "v", "w")
-_CONSTRAINT_KEYS = {
-    "frequency_band": ("system", "mode", "mode_index", "min_hz", "max_hz"),
-    "mode_separation": ("system", "min_hz"),
-    "energy_decoupling": ("system", "mode", "mode_index", "min_percent"),
-    "tra_residual": ("max",),
-    "tra_frequency": ("min_hz", "max_hz"),
-    "static_deflection": ("load", "torque_N_m", "max_mm", "max_deg"),
-    "mount_deflection": ("load", "torque_N_m", "mounts", "max_mm"),
-    "chassis_coupling": ("max_N_per_rad", "max_N_m_per_rad"),
-}
+_RESERVED = ("constraint #", "stiffness bounds", "physical (k ≥ 0)")
+"""Prefixes a constraint ``name`` may not have: the labels of unnamed constraints and of the
+SDP's own groups."""
 
 
 def design_problem(problem: Problem) -> DesignProblem:
@@ -75,28 +51,22 @@ def design_problem(problem: Problem) -> DesignProblem:
     )
     settings = _settings(reader, section)
     space = _space(reader, problem, section)
-    constraints = tuple(
-        _constraint(reader, problem, entry, f"optimize.constraints[{i}]")
-        for i, entry in enumerate(reader.table_list(section.get("constraints", []),
-                                                    "optimize.constraints"))
-    )
+    constraints = _constraints(reader, problem, section)
     objectives = tuple(
         _objective(reader, entry, f"optimize.objectives[{i}]")
         for i, entry in enumerate(reader.table_list(section.get("objectives", []),
                                                     "optimize.objectives"))
     )
     idle = _idle(reader, section["idle"]) if "idle" in section else None
-    needs_idle = [o.kind for o in objectives if o.kind in ("chassis_response", "transmitted_force")]
+    needs_idle = [o.kind for o in objectives if OBJECTIVE_KINDS[o.kind].needs_idle]
     if needs_idle and idle is None:
         raise reader.error("optimize.idle", MISSING,
                            f"objective '{needs_idle[0]}' needs [optimize.idle] "
                            "(cylinders and rpm, or frequency_hz, and torque_N_m)")
-    if needs_idle and not problem.vehicle.has_chassis:
-        raise reader.error("optimize.objectives", needs_idle[0],
-                           "this objective needs a [chassis] in the problem file")
-    if any(o.kind == "chassis_coupling" for o in objectives) and not problem.vehicle.has_chassis:
-        raise reader.error("optimize.objectives", "chassis_coupling",
-                           "this objective needs a [chassis] in the problem file")
+    for o in objectives:
+        if OBJECTIVE_KINDS[o.kind].needs_chassis and not problem.vehicle.has_chassis:
+            raise reader.error("optimize.objectives", o.kind,
+                               "this objective needs a [chassis] in the problem file")
     if not objectives:
         objectives = (Objective("baseline_distance"),)
     return DesignProblem(space=space, constraints=constraints, objectives=objectives, idle=idle,
@@ -139,21 +109,13 @@ def _idle(reader: FileReader, value) -> IdleExcitation:
     return IdleExcitation(firing_frequency_hz(cylinders, rpm), torque)
 
 
-def _mount_name(reader, problem, value, key) -> str:
-    name = reader.string(value, key)
-    names = [m.name for m in problem.vehicle.mounts]
-    if name not in names:
-        raise reader.error(key, value, f"expected a mount name, one of {names}")
-    return name
-
-
 def _space(reader, problem, section):
     builder = DesignSpaceBuilder(problem.vehicle)
     entries = reader.table_list(section["variables"], "optimize.variables", minimum=1)
     for i, entry in enumerate(entries):
         key = f"optimize.variables[{i}]"
         reader.table(entry, key, ("mount",) + tuple(_VARIABLE_FIELDS), required=("mount",))
-        name = _mount_name(reader, problem, entry["mount"], f"{key}.mount")
+        name = mount_name(reader, problem, entry["mount"], f"{key}.mount")
         for file_key, (attr, unit) in _VARIABLE_FIELDS.items():
             if file_key in entry:
                 _free_components(reader, builder, problem, entry[file_key], f"{key}.{file_key}",
@@ -213,7 +175,7 @@ def _link(reader, builder, problem, entry, key):
                 if name not in entry:
                     raise reader.error(f"{key}.{name}", MISSING, "a ratio link needs mount, "
                                        "axes = [numerator, denominator] and value")
-            mount = _mount_name(reader, problem, entry["mount"], f"{key}.mount")
+            mount = mount_name(reader, problem, entry["mount"], f"{key}.mount")
             axes = reader.string_list(entry["axes"], f"{key}.axes")
             if len(axes) != 2 or any(a not in _AXES for a in axes) or axes[0] == axes[1]:
                 raise reader.error(f"{key}.axes", entry["axes"],
@@ -253,132 +215,43 @@ def _mount_list(reader, problem, entry, key):
                            "expected two mounts" if entry["kind"] == "symmetric"
                            else "expected at least two mounts")
     for j, name in enumerate(names):
-        _mount_name(reader, problem, name, f"{key}.mounts[{j}]")
+        mount_name(reader, problem, name, f"{key}.mounts[{j}]")
     return names
 
 
-def _mode(reader, problem, entry, key, required: bool):
-    system = reader.choice(entry.get("system", "grounded"), f"{key}.system", SYSTEMS)
-    if system != "grounded" and not problem.vehicle.has_chassis:
-        raise reader.error(f"{key}.system", system, "this system needs a [chassis]")
-    if "mode" in entry and "mode_index" in entry:
-        raise reader.error(f"{key}.mode_index", entry["mode_index"],
-                           "give mode (a label) or mode_index (1-based), not both")
-    size = 6 if system != "coupled" else 12
-    if "mode" in entry:
-        labels = _possible_labels(problem, system)
-        label = reader.choice(entry["mode"], f"{key}.mode", labels)
-        return system, ModeSelector(system, label=label)
-    if "mode_index" in entry:
-        index = reader.integer(entry["mode_index"], f"{key}.mode_index", minimum=1, maximum=size)
-        return system, ModeSelector(system, index=index - 1)
-    if required:
-        raise reader.error(f"{key}.mode", MISSING, "give mode (a label) or mode_index (1-based)")
-    return system, None
-
-
-def _possible_labels(problem, system):
-    names = [problem.vehicle.conventions.mode_names[k] for k in DOF_KEYS]
-    if system == "coupled":
-        return [f"powerplant {n}" for n in names] + [f"chassis {n}" for n in names]
-    return names
-
-
-def _limits(reader, entry, key, names_units, zero_allowed: bool = True):
-    limits = []
-    for name, unit in names_units:
-        if name in entry:
-            values = reader.vector(entry[name], f"{key}.{name}", minimum=0.0, allow_inf=True)
-            if not zero_allowed and np.any(values == 0.0):
-                raise reader.error(f"{key}.{name}", entry[name],
-                                   "expected limits > 0: no layout deflects by exactly 0 under a "
-                                   "load (use inf, or omit the key, to leave a dof free)")
-            limits.extend(values * unit)
-        else:
-            limits.extend([np.inf] * 3)
-    return tuple(float(v) for v in limits)
-
-
-def _constraint(reader, problem, entry, key):
-    reader.table(entry, key, ("kind",) + tuple(sorted({k for ks in _CONSTRAINT_KEYS.values()
-                                                       for k in ks})), required=("kind",))
-    kind = reader.choice(entry["kind"], f"{key}.kind", tuple(_CONSTRAINT_KEYS))
-    reader.table(entry, key, ("kind",) + _CONSTRAINT_KEYS[kind])
-    lo = reader.number(entry.get("min_hz", 0.0), f"{key}.min_hz", minimum=0.0)
-    hi_raw = entry.get("max_hz", math.inf)
-    hi = math.inf if hi_raw == math.inf else reader.number(hi_raw, f"{key}.max_hz", minimum=0.0)
-    # max_hz = inf (TOML literal) means "no upper limit".
-    if kind in ("frequency_band", "tra_frequency") and lo > hi:
-        raise reader.error(f"{key}.max_hz", hi_raw, f"expected max_hz ≥ min_hz = {lo}")
-    if kind == "frequency_band":
-        system, mode = _mode(reader, problem, entry, key, required=False)
-        return FrequencyBand(mode=mode, min_hz=lo, max_hz=hi, system=system)
-    if kind == "mode_separation":
-        system = reader.choice(entry.get("system", "grounded"), f"{key}.system", SYSTEMS)
-        if system != "grounded" and not problem.vehicle.has_chassis:
-            raise reader.error(f"{key}.system", system, "this system needs a [chassis]")
-        if "min_hz" not in entry:
-            raise reader.error(f"{key}.min_hz", MISSING, "give the minimum separation in Hz")
-        return ModeSeparation(min_hz=lo, system=system)
-    if kind == "energy_decoupling":
-        _, mode = _mode(reader, problem, entry, key, required=True)
-        if "min_percent" not in entry:
-            raise reader.error(f"{key}.min_percent", MISSING, "give the minimum share in %")
-        share = reader.number(entry["min_percent"], f"{key}.min_percent", minimum=0.0,
-                              maximum=100.0)
-        return EnergyDecoupling(mode=mode, min_percent=share)
-    if kind == "tra_residual":
-        return TRAResidualLimit(reader.number(entry.get("max", 0.0), f"{key}.max", minimum=0.0,
-                                              maximum=1.0))
-    if kind == "tra_frequency":
-        return TRAFrequencyBand(min_hz=lo, max_hz=hi)
-    if kind == "chassis_coupling":
-        return _chassis_coupling(reader, problem, entry, key)
-    load = reader.choice(entry.get("load", "weight"), f"{key}.load", ("weight", "torque"))
-    torque = 0.0
-    if load == "torque":
-        if "torque_N_m" not in entry:
-            raise reader.error(f"{key}.torque_N_m", MISSING, "load = 'torque' needs torque_N_m")
-        torque = reader.number(entry["torque_N_m"], f"{key}.torque_N_m", exclusive_minimum=0.0)
-    if kind == "static_deflection":
-        limits = _limits(reader, entry, key, (("max_mm", MM), ("max_deg", DEG)),
-                         zero_allowed=False)
-        if all(math.isinf(v) for v in limits):
-            raise reader.error(f"{key}.max_mm", MISSING, "give max_mm and/or max_deg")
-        return StaticDeflectionLimit(load=load, limits=limits, torque_N_m=torque)
-    mounts = tuple(_mount_name(reader, problem, n, f"{key}.mounts[{j}]")
-                   for j, n in enumerate(reader.string_list(entry.get("mounts", []),
-                                                            f"{key}.mounts")))
-    if "max_mm" not in entry:
-        raise reader.error(f"{key}.max_mm", MISSING, "give max_mm = [u, v, w]")
-    limits = _limits(reader, entry, key, (("max_mm", MM),), zero_allowed=False)
-    return MountDeflectionLimit(load=load, mounts=mounts, limits=limits, torque_N_m=torque)
-
-
-def _chassis_coupling(reader, problem, entry, key) -> ChassisCouplingLimit:
-    if not problem.vehicle.has_chassis:
-        raise reader.error(f"{key}.kind", entry["kind"],
-                           "this constraint needs a [chassis] in the problem file")
-    # f = K(ce) q_TRA is already in SI per radian: forces [N/rad], moments [N·m/rad].
-    names = ("max_N_per_rad", "max_N_m_per_rad")
-    given = [name for name in names if name in entry]
-    if not given:
-        raise reader.error(f"{key}.max_N_per_rad", MISSING,
-                           "give max_N_per_rad = [x, y, z] and/or max_N_m_per_rad = [rx, ry, rz]")
-    limits = _limits(reader, entry, key, ((name, 1.0) for name in names))
-    if all(math.isinf(v) for v in limits):
-        raise reader.error(f"{key}.{given[-1]}", entry[given[-1]],
-                           "every limit is inf (free): give at least one finite limit")
-    return ChassisCouplingLimit(limits=limits)
+def _constraints(reader, problem, section) -> tuple:
+    """Every ``[[optimize.constraints]]`` entry, read by its registered kind."""
+    entries = reader.table_list(section.get("constraints", []), "optimize.constraints")
+    constraints, names = [], {}
+    allowed = ("kind", "name") + tuple(sorted({k for kind in CONSTRAINT_KINDS.values()
+                                               for k in kind.keys}))
+    for i, entry in enumerate(entries):
+        key = f"optimize.constraints[{i}]"
+        reader.table(entry, key, allowed, required=("kind",))
+        kind = CONSTRAINT_KINDS[reader.choice(entry["kind"], f"{key}.kind",
+                                              tuple(CONSTRAINT_KINDS))]
+        reader.table(entry, key, ("kind", "name") + tuple(kind.keys))
+        if "name" in entry:
+            name = reader.string(entry["name"], f"{key}.name")
+            if not name.strip() or name in names or name.startswith(_RESERVED):
+                raise reader.error(f"{key}.name", name,
+                                   "expected a non-empty name, unique among the constraints, not "
+                                   "starting with 'constraint #' or 'stiffness bounds'"
+                                   + (f" (optimize.constraints[{names[name]}] has it)"
+                                      if name in names else ""))
+            names[name] = i
+        constraints.append(kind.parse(reader, problem, entry, key))
+    return tuple(constraints)
 
 
 def _objective(reader, entry, key) -> Objective:
-    reader.table(entry, key, ("kind", "weight", "order"), required=("kind",))
-    kind = reader.choice(entry["kind"], f"{key}.kind", OBJECTIVE_KINDS)
+    extra = tuple(sorted({k for kind in OBJECTIVE_KINDS.values() for k in kind.keys}))
+    reader.table(entry, key, ("kind", "weight") + extra, required=("kind",))
+    kind = OBJECTIVE_KINDS[reader.choice(entry["kind"], f"{key}.kind", tuple(OBJECTIVE_KINDS))]
     weight = reader.number(entry.get("weight", 1.0), f"{key}.weight", minimum=0.0)
-    order = None
-    if "order" in entry:
-        if kind != "chassis_response":
-            raise reader.error(f"{key}.order", entry["order"], "order applies to chassis_response")
-        order = reader.integer(entry["order"], f"{key}.order", minimum=1, maximum=50)
-    return Objective(kind=kind, weight=weight, order=order)
+    for name in extra:
+        if name in entry and name not in kind.keys:
+            takes = [k.kind for k in OBJECTIVE_KINDS.values() if name in k.keys]
+            raise reader.error(f"{key}.{name}", entry[name],
+                               f"{name} applies to {' and '.join(takes)}")
+    return Objective(kind=kind.kind, weight=weight, **kind.parse(reader, entry, key))

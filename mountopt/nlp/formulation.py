@@ -7,9 +7,12 @@ Variables (all scaled to O(1)):
 * static deflections, the exact idle response and the order-N terms (:mod:`.response`).
 
 Every function is built from the analysis code on CasADi SX symbols (the shared assembly,
-:func:`mountopt.symbolic.symbolic_matrices`, :func:`mountopt.analysis.tra.tra_residual`), so
-IPOPT gets exact first and second derivatives. The constraint rows carry the verifier's names
-and units; ``LayoutNLP.quantities`` evaluates them, and the objective terms, for parity tests.
+:func:`mountopt.symbolic.symbolic_matrices`, :func:`mountopt.analysis.tra.tra_parts`), so
+IPOPT gets exact first and second derivatives. The rows are those of the registered kinds
+(:mod:`mountopt.design.kinds`), written once over an evaluation context: ``_Formulation`` is the
+symbolic one (the verifier's, :class:`mountopt.verify.context.NumericContext`, gives numbers).
+They carry the verifier's names and units; ``LayoutNLP.quantities`` evaluates them, and the
+objective terms, for parity tests.
 """
 
 from __future__ import annotations
@@ -20,23 +23,13 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..analysis.tra import tra_direction, tra_residual
-from ..conventions import DOF_KEYS
-from ..design.spec import (
-    ChassisCouplingLimit,
-    DesignProblem,
-    EnergyDecoupling,
-    FrequencyBand,
-    ModeSeparation,
-    MountDeflectionLimit,
-    StaticDeflectionLimit,
-    TRAFrequencyBand,
-    TRAResidualLimit,
-)
-from ..model.kinematics import euler_rotation, transfer_matrix
+from ..analysis.tra import tra_direction, tra_parts, tra_residual
+from ..design.kinds import kind_of, objective_kind
+from ..design.kinds.tra_residual import TRA_SMOOTHING
+from ..design.spec import DesignProblem
+from ..model.kinematics import euler_rotation
 from ..symbolic import symbolic_matrices
-from ..units import DEG, MM
-from ..verify import CHASSIS_COUPLING_UNITS, chassis_coupling_name, objective_scales
+from ..verify import objective_scales
 from ..verify.quantities import chassis_excitation_scale
 from . import modal as md
 from . import response as rs
@@ -45,13 +38,6 @@ from .builder import NLPBuilder, StartContext
 __all__ = ["LayoutNLP", "build_layout_nlp", "TRA_SMOOTHING"]
 
 _TWO_PI = 2.0 * np.pi
-
-TRA_SMOOTHING = 1e-5
-"""The ``tra_residual`` *objective* is minimised as ``√(ρ² + ε²)`` with ``ε = TRA_SMOOTHING × s``
-(``s`` its normalisation): ρ itself is not differentiable at 0, its target. The value differs
-from ρ by at most ε; the verifier reports ρ. The *constraint* ``ρ ≤ tol`` needs no smoothing
-(``ρ = 0`` is the five linear equations of eq. 27, ``ρ ≤ tol`` a quadratic inequality)."""
-
 
 @dataclass
 class LayoutNLP:
@@ -140,8 +126,53 @@ class LayoutNLP:
         return cache[key]
 
 
+class _SymbolicModes:
+    """The eigenpair slots of one system as a kind sees them (:meth:`_Formulation.modes`)."""
+
+    def __init__(self, block: md.ModalBlock):
+        self.block = block
+        self.count = block.n
+        self.eigenvalue_scale = block.lam_ref
+
+    def frequency_hz(self, i: int):
+        return self.block.frequency_hz(i)
+
+    def eigenvalue(self, i: int):
+        return self.block.lam[i]
+
+
+class _SymbolicMode:
+    """A selected mode: its λ, frequency and (on first use) its dominant dof's energy share."""
+
+    def __init__(self, formulation, selector, name: str):
+        block = formulation.modal(selector.system)
+        self._block, self._selector, self._name = block, selector, name
+        self.eigenvalue_scale = block.lam_ref
+        if selector.index is not None:
+            block.order()
+            self.eigenvalue = block.lam[selector.index]
+            self._column, self._dof = block.energy[:, selector.index], None
+        else:
+            onehot, self._dof = formulation.label(selector.system, selector.label, name)
+            self.eigenvalue = ca.dot(onehot, block.lam)
+            self._column = ca.mtimes(block.energy, onehot)
+        self.frequency_hz = ca.sqrt(self.eigenvalue) / _TWO_PI
+        self._share = None
+
+    @property
+    def dominant_share(self):
+        if self._share is None:
+            if self._dof is None:  # by index: the dof dominant at the start (docs/optimize.md)
+                onehot = md.dominant_dof_selector(self._block, self._name, self._selector.index)
+                self._share = ca.dot(onehot, self._column)
+            else:
+                self._share = self._column[self._dof]
+        return self._share
+
+
 class _Formulation:
-    """Builds a :class:`LayoutNLP` (one instance per build)."""
+    """Builds a :class:`LayoutNLP` (one instance per build); the symbolic evaluation context of
+    the kinds' rows (the verifier's is :class:`mountopt.verify.context.NumericContext`)."""
 
     def __init__(self, problem: DesignProblem, scales: dict | None):
         self.problem = problem
@@ -187,15 +218,6 @@ class _Formulation:
             self._labels[key] = md.label_selection(self.modal(system), self.vehicle, label, name)
         return self._labels[key]
 
-    def selected(self, selector, name: str):
-        """``(block, λ of the mode, energy column of the mode)`` for a ModeSelector."""
-        block = self.modal(selector.system)
-        if selector.index is not None:
-            block.order()
-            return block, block.lam[selector.index], block.energy[:, selector.index], None
-        onehot, dof = self.label(selector.system, selector.label, name)
-        return block, ca.dot(onehot, block.lam), ca.mtimes(block.energy, onehot), dof
-
     def static(self, load: str, torque: float):
         key = (load, torque)
         if key not in self._static:
@@ -208,78 +230,165 @@ class _Formulation:
             self._idle = rs.idle_response(self.b, self.sym, self.problem.idle, self.baseline)
         return self._idle
 
-    def tra_parts(self):
-        """Residual of eq. (27) in the metric M⁻¹: ``(L⁻¹ r, L⁻¹ K q, λ_TRA)``."""
-        q, M = self.q_tra, self.M_e
-        L_inv = np.linalg.inv(np.linalg.cholesky(M))
-        Kq = ca.mtimes(self.sym.K_e, ca.DM(q))
-        lam = ca.dot(ca.DM(q), Kq) / float(q @ M @ q)
-        r = Kq - lam * ca.DM(M @ q)
+    # --- the evaluation context of the kinds (mountopt.design.kinds.base) -------------------
+    def modes(self, system: str, ordered: bool = False) -> _SymbolicModes:
+        """The eigenpair slots of a system; ``ordered`` adds ``λ_r ≤ λ_{r+1}`` (once)."""
+        block = self.modal(system)
+        if ordered:
+            block.order()
+        return _SymbolicModes(block)
+
+    def mode(self, selector, name: str) -> _SymbolicMode:
+        return _SymbolicMode(self, selector, name)
+
+    def dominant_shares(self, system: str):
+        """The shares [%] of the dof dominant at each start, one per slot (a 1 × n row)."""
+        block = self.modal(system)
+        n = block.n
+
+        def dominant(context):
+            share = context.analysis.systems[system].energy_percent
+            onehot = np.zeros((n, n))
+            onehot[np.argmax(share, axis=0), np.arange(n)] = 1.0
+            return onehot.ravel(order="F")
+
+        label = "dominant dofs (energy objective)" if system == "grounded" else \
+            f"dominant dofs of {system}"
+        P = ca.reshape(self.b.parameter(label, n * n, dominant), n, n)
+        return ca.sum1(P * block.energy)
+
+    def tra_residual(self):
+        return tra_residual(self.sym.K_e, self.M_e, self.q_tra)
+
+    def tra_whitened(self):
+        """Eq. (27) in the metric M⁻¹: ``(L⁻¹ r, L⁻¹ K q, λ_TRA)`` (``L Lᵀ = M(e)``)."""
+        L_inv = np.linalg.inv(np.linalg.cholesky(self.M_e))
+        Kq, lam, r = tra_parts(self.sym.K_e, self.M_e, self.q_tra)
         return ca.mtimes(ca.DM(L_inv), r), ca.mtimes(ca.DM(L_inv), Kq), lam
 
-    def tra_equations(self, residual, size: float):
-        """Independent equations of ``L⁻¹ r = 0`` (eq. 27).
+    def tra_image_size(self) -> float:
+        """``‖L⁻¹ K q_TRA‖`` at the baseline: the scale of eq. (27)'s rows."""
+        return float(np.linalg.norm(np.linalg.solve(np.linalg.cholesky(self.M_e),
+                                                    self.baseline.matrices.K_e @ self.q_tra)))
 
-        ``(Lᵀq)ᵀ L⁻¹ r = qᵀ r ≡ 0``, so one combination is redundant. Entries that no design
-        variable can move are constants (zero when the layout allows decoupling at all, e.g.
-        the terms of eq. 34 for RHM/LHM at x(e) = 0), and are left out, as IPOPT rejects more
-        equations than it can satisfy independently. The rest is projected on an orthonormal
-        basis of the complement of the redundant direction.
+    def tra_mass_direction(self) -> np.ndarray:
+        """``Lᵀ q_TRA``: ``(Lᵀq)ᵀ L⁻¹ r = qᵀ r ≡ 0``, the combination of eq. (27) that vanishes."""
+        return np.linalg.cholesky(self.M_e).T @ self.q_tra
+
+    def tra_frequency_hz(self):
+        return ca.sqrt(self.tra_whitened()[2]) / _TWO_PI
+
+    def tra_eigenvalue_scale(self) -> float:
+        return float(self.baseline.analysis.tra.rayleigh_frequency_hz * _TWO_PI) ** 2
+
+    def tra_direction(self) -> np.ndarray:
+        return self.q_tra
+
+    def static_deflection(self, load: str, torque_N_m: float):
+        return self.static(load, torque_N_m)
+
+    def mount_names(self) -> tuple:
+        return tuple(m.name for m in self.vehicle.mounts)
+
+    def mount_rotation(self, name: str):
+        return self.rotation(self.vehicle.mount(name))
+
+    def mount_position(self, name: str):
+        return self.mount_field(self.vehicle.mount(name), "position")
+
+    def mount_stiffness(self, name: str):
+        return self.mount_field(self.vehicle.mount(name), "stiffness")
+
+    def powerplant_cg(self):
+        return ca.DM(self.vehicle.powerplant.cg)
+
+    def coupling_stiffness(self):
+        if self.sym.K_ec is None:
+            raise ValueError("chassis coupling needs a chassis; this vehicle has none")
+        return self.sym.K_ec
+
+    def excitation_scale(self) -> np.ndarray:
+        """The verifier's scales of ``f = K(ce) q_TRA`` at the baseline."""
+        return chassis_excitation_scale(self.baseline.vehicle, self.baseline.matrices)
+
+    def chassis_energy(self, f):
+        M_c = self.baseline.matrices.M_c
+        return ca.dot(f, ca.mtimes(ca.DM(np.linalg.inv(M_c)), f)) / \
+            self.vehicle.chassis.body.mass
+
+    def chassis_response(self, order):
+        idle = self.problem.idle
+        q = self.idle() if order is None else rs.neumann_response(self.b, self.sym, idle, order,
+                                                                  self.baseline)
+        return rs.chassis_acceleration(q, self.vehicle.chassis.body.mass,
+                                       self.baseline.matrices.M_c, idle.frequency_hz)
+
+    def transmitted_force(self):
+        per_mount = {m.name: {"position": self.mount_field(m, "position"),
+                              "stiffness": self.mount_field(m, "stiffness")}
+                     for m in self.vehicle.mounts}
+        rotations = {m.name: self.rotation(m) for m in self.vehicle.mounts}
+        return rs.mount_force_norm(self.idle(), self.vehicle, per_mount, rotations,
+                                   self.problem.idle.frequency_hz)
+
+    def design_step(self):
+        z0 = (self.space.baseline - self.space.lower) / (self.space.upper - self.space.lower)
+        return self.z - ca.DM(z0)
+
+    def objective_scale(self, key: str) -> float:
+        return self.scales[key]
+
+    @staticmethod
+    def mean(values):
+        return ca.sum2(values) / values.numel()
+
+    @staticmethod
+    def total(values):
+        return ca.sum1(values)
+
+    @staticmethod
+    def scalar(value):
+        return value
+
+    # --- posing equations -------------------------------------------------------------------
+    def independent_equations(self, residual, redundant, size: float):
+        """Independent equations of ``residual = 0`` given one redundant combination.
+
+        ``redundantᵀ residual ≡ 0`` (for eq. 27, ``(Lᵀq)ᵀ L⁻¹ r = qᵀ r``), so one combination is
+        redundant. Entries that no design variable can move are constants (zero when the layout
+        allows decoupling at all, e.g. the terms of eq. 34 for RHM/LHM at x(e) = 0), and are left
+        out, as IPOPT rejects more equations than it can satisfy independently. The rest is
+        projected on an orthonormal basis of the complement of the redundant direction.
         """
-        moving = [i for i in range(6) if ca.depends_on(residual[i], self.b.blocks[0].symbol)]
-        constant = [i for i in range(6) if i not in moving]
+        n = residual.numel()
+        moving = [i for i in range(n) if ca.depends_on(residual[i], self.b.blocks[0].symbol)]
+        constant = [i for i in range(n) if i not in moving]
         offsets = np.array(ca.evalf(ca.vertcat(*[residual[i] for i in constant]))).ravel() \
             if constant else np.zeros(0)
-        direction = (np.linalg.cholesky(self.M_e).T @ self.q_tra)[moving]
+        direction = redundant[moving]
         if np.linalg.norm(direction) > 1e-12 * np.linalg.norm(self.q_tra):
             basis = np.linalg.svd(direction[None, :])[2][1:]
         else:
             basis = np.eye(len(moving))
         rows = [ca.mtimes(ca.DM(basis), ca.vertcat(*[residual[i] for i in moving]))] \
             if len(moving) else []
-        # A constant non-zero entry (beyond round-off of the baseline's |L⁻¹Kq|) makes eq. (27)
-        # impossible: keep it, IPOPT reports the problem infeasible.
+        # A constant non-zero entry (beyond round-off of the baseline's size) makes the
+        # equations impossible: keep it, IPOPT reports the problem infeasible.
         rows += [ca.DM(v) for v in offsets if abs(v) > 1e-12 * size]
         return ca.vertcat(*rows)
 
-    def chassis_excitation(self):
-        """``f = K(ce) q_TRA`` from the symbolic K(ec) [N/rad, N·m/rad] (eqs. 33, 36)."""
-        if self.sym.K_ec is None:
-            raise ValueError("chassis coupling needs a chassis; this vehicle has none")
-        return ca.mtimes(self.sym.K_ec.T, ca.DM(self.q_tra))
-
-    def chassis_coupling(self, c: ChassisCouplingLimit):
-        """``|f_r| ≤ limit_r``: rows linear in the stiffnesses (bilinear once positions move).
-
-        A finite limit is the row ``f_r / limit ∈ [−1, 1]``. A limit of 0 is the equation
-        ``f_r / s_r = 0`` with ``s_r`` the verifier's scale of that equality at the baseline
-        (:func:`~mountopt.verify.quantities.chassis_excitation_scale`). An equation that holds
-        to the verifier's tolerance over the whole box (to first order from the baseline), such
-        as ``f_y`` of mounts with axes along R (0 up to the round-off of the rotations), is left
-        out, as IPOPT rejects equations it cannot move; one that cannot hold is kept (IPOPT then
-        reports the problem infeasible). So is an equation implied by those already posed
-        (:meth:`implied`).
-        """
-        f = self.chassis_excitation()
-        scale = chassis_excitation_scale(self.baseline.vehicle, self.baseline.matrices)
+    def negligible(self, row) -> bool:
+        """True if the scaled equation ``row = 0`` need not be posed: it holds to the verifier's
+        tolerance over the whole box (to first order from the baseline; IPOPT rejects equations
+        it cannot move, such as ``f_y`` of mounts with axes along R, 0 up to the round-off of the
+        rotations), or it follows from the design equations posed so far (:meth:`implied`)."""
         tol = self.problem.settings.feasibility_tolerance
         z = self.b.blocks[0].symbol
         z0 = (self.space.baseline - self.space.lower) / (self.space.upper - self.space.lower)
-        reach = ca.Function("reach", [z], [f, ca.jacobian(f, z)])
-        f0, J = (np.array(v) for v in reach(z0))
-        # Largest |f_r| over z ∈ [0, 1]ⁿ, to first order from the baseline.
-        largest = np.abs(f0.ravel()) + np.abs(J) @ np.maximum(z0, 1.0 - z0)
-        for r, limit in enumerate(c.limits):
-            if not np.isfinite(limit):
-                continue
-            name, unit = chassis_coupling_name(r), CHASSIS_COUPLING_UNITS[r]
-            if limit > 0.0:
-                self.b.inequality(name, "chassis_coupling", f[r] / limit, -1.0, 1.0, f[r],
-                                  (-limit, limit), unit)
-            elif largest[r] > tol * scale[r] and not self.implied(f[r] / scale[r], z0, tol):
-                self._design_equations.append(f[r] / scale[r])
-                self.b.inequality(name, "chassis_coupling", f[r] / scale[r], 0.0, 0.0, f[r],
-                                  (-limit, limit), unit)
+        reach = ca.Function("reach", [z], [row, ca.jacobian(row, z)])
+        r0, J = (np.array(v) for v in reach(z0))
+        largest = float(np.abs(r0).max() + (np.abs(J) @ np.maximum(z0, 1.0 - z0)).max())
+        return largest <= tol or self.implied(row, z0, tol)
 
     def implied(self, row, z0, tol: float) -> bool:
         """True if the scaled equation ``row = 0`` follows from the design equations posed so far.
@@ -305,158 +414,35 @@ class _Formulation:
         dependent = np.abs(H - G.T @ coefficients).max() <= 1e-9 * max(1.0, np.abs(H).max())
         return bool(dependent and abs(h.item() - coefficients @ g.ravel()) <= tol)
 
-    # --- constraints ------------------------------------------------------------------------
-    def band(self, name, lam, value, lo_hz, hi_hz, lam_ref, kind="frequency_band"):
-        """``lo ≤ f ≤ hi`` written on λ = (2πf)², which is smooth (f = √λ / 2π is reported)."""
-        lo = (_TWO_PI * lo_hz) ** 2 / lam_ref
-        hi = (_TWO_PI * hi_hz) ** 2 / lam_ref if np.isfinite(hi_hz) else np.inf
-        self.b.inequality(name, kind, lam / lam_ref, lo, hi, value, (lo_hz, hi_hz), "Hz")
-
+    # --- constraints and objective ----------------------------------------------------------
     def add_constraint(self, c):
-        b = self.b
-        if isinstance(c, FrequencyBand):
-            if c.mode is None:
-                block = self.modal(c.system)
-                for i in range(block.n):
-                    self.band(f"{c.system} mode #{i + 1} in band", block.lam[i],
-                              block.frequency_hz(i), c.min_hz, c.max_hz, block.lam_ref)
-            else:
-                block, lam, _, _ = self.selected(c.mode, str(c.mode))
-                self.band(f"{c.mode} in band", lam, ca.sqrt(lam) / _TWO_PI, c.min_hz, c.max_hz,
-                          block.lam_ref)
-        elif isinstance(c, ModeSeparation):
-            block = self.modal(c.system)
-            block.order()
-            for i in range(block.n - 1):
-                gap = block.frequency_hz(i + 1) - block.frequency_hz(i)
-                b.inequality(f"{c.system} modes #{i + 1}-#{i + 2} separation", "mode_separation",
-                             gap, c.min_hz, np.inf, gap, (c.min_hz, np.inf), "Hz")
-        elif isinstance(c, EnergyDecoupling):
-            name = str(c.mode)
-            block, _, column, dof = self.selected(c.mode, name)
-            if dof is None:  # by index: the dof dominant at the start (docs/optimize.md)
-                onehot = md.dominant_dof_selector(block, name, c.mode.index)
-                share = ca.dot(onehot, column)
-            else:
-                share = column[dof]
-            b.inequality(f"{name} energy share", "energy_decoupling", share / 100.0,
-                         c.min_percent / 100.0, np.inf, share, (c.min_percent, np.inf), "%")
-        elif isinstance(c, TRAResidualLimit):
-            residual, image, _ = self.tra_parts()
-            value = tra_residual(self.sym.K_e, self.M_e, self.q_tra)
-            size = float(np.linalg.norm(np.linalg.solve(np.linalg.cholesky(self.M_e),
-                                                        self.baseline.matrices.K_e @ self.q_tra)))
-            if c.max_residual == 0.0:
-                # L⁻¹r ⊥ Lᵀq identically (qᵀr = 0), so its 5 components in an orthonormal
-                # basis N of the complement are independent linear equations (eq. 27).
-                rows = self.tra_equations(residual, size) / size
-                self._design_equations.append(rows)
-                b.inequality("TRA residual (eq. 27)", "tra_residual", rows, 0.0, 0.0, value,
-                             (-np.inf, 0.0))
-            else:
-                tol = c.max_residual
-                g = (ca.dot(residual, residual) - tol**2 * ca.dot(image, image)) / size**2
-                b.inequality("TRA residual (eq. 27)", "tra_residual", g, -np.inf, 0.0, value,
-                             (-np.inf, tol))
-        elif isinstance(c, TRAFrequencyBand):
-            _, _, lam = self.tra_parts()
-            self.band("TRA frequency", lam, ca.sqrt(lam) / _TWO_PI, c.min_hz, c.max_hz,
-                      float(self.baseline.analysis.tra.rayleigh_frequency_hz * _TWO_PI) ** 2,
-                      kind="tra_frequency")
-        elif isinstance(c, StaticDeflectionLimit):
-            d = self.static(c.load, c.torque_N_m)
-            for i, (dof, limit) in enumerate(zip(DOF_KEYS, c.limits)):
-                if np.isfinite(limit):
-                    unit, scale = ("mm", MM) if i < 3 else ("deg", DEG)
-                    b.inequality(f"static {dof} under {c.load}", "static_deflection",
-                                 d[i] / limit, -1.0, 1.0, d[i] / scale,
-                                 (-limit / scale, limit / scale), unit)
-        elif isinstance(c, MountDeflectionLimit):
-            d = self.static(c.load, c.torque_N_m)
-            G = ca.DM(self.vehicle.powerplant.cg)
-            names = c.mounts or tuple(m.name for m in self.vehicle.mounts)
-            for name in names:
-                m = self.vehicle.mount(name)
-                local = ca.mtimes(self.rotation(m),
-                                  ca.mtimes(transfer_matrix(self.mount_field(m, "position") - G),
-                                            d))
-                for j, (axis, limit) in enumerate(zip("uvw", c.limits)):
-                    if np.isfinite(limit):
-                        b.inequality(f"mount {name} {axis} under {c.load}", "mount_deflection",
-                                     local[j] / limit, -1.0, 1.0, local[j] / MM,
-                                     (-limit / MM, limit / MM), "mm")
-        elif isinstance(c, ChassisCouplingLimit):
-            self.chassis_coupling(c)
-        else:  # pragma: no cover - the parser only builds the classes above
-            raise TypeError(f"unknown constraint {c!r}")
-
-    # --- objective terms --------------------------------------------------------------------
-    def term(self, objective):
-        """``(key, exact value, value minimised)`` of one objective term."""
-        kind, problem = objective.kind, self.problem
-        if kind == "chassis_response":
-            if objective.order is None:
-                q, key = self.idle(), kind
-            else:
-                q = rs.neumann_response(self.b, self.sym, problem.idle, objective.order,
-                                        self.baseline)
-                key = f"{kind}_order_{objective.order}"
-            value = rs.chassis_acceleration(q, self.vehicle.chassis.body.mass,
-                                            self.baseline.matrices.M_c, problem.idle.frequency_hz)
-            return key, value, value
-        if kind == "transmitted_force":
-            per_mount = {m.name: {"position": self.mount_field(m, "position"),
-                                  "stiffness": self.mount_field(m, "stiffness")}
-                         for m in self.vehicle.mounts}
-            rotations = {m.name: self.rotation(m) for m in self.vehicle.mounts}
-            value = rs.mount_force_norm(self.idle(), self.vehicle, per_mount, rotations,
-                                        problem.idle.frequency_hz)
-            return kind, value, value
-        if kind == "tra_residual":
-            residual, image, _ = self.tra_parts()
-            squared = ca.dot(residual, residual) / ca.dot(image, image)
-            eps = TRA_SMOOTHING * self.scales[kind]
-            return kind, tra_residual(self.sym.K_e, self.M_e, self.q_tra), ca.sqrt(squared + eps**2)
-        if kind == "energy_decoupling":
-            block = self.modal("grounded")
-            n = block.n
-
-            def dominant(context):
-                share = context.analysis.grounded.energy_percent
-                onehot = np.zeros((n, n))
-                onehot[np.argmax(share, axis=0), np.arange(n)] = 1.0
-                return onehot.ravel(order="F")
-
-            P = ca.reshape(self.b.parameter("dominant dofs (energy objective)", n * n, dominant),
-                           n, n)
-            shares = ca.sum1(P * block.energy)
-            value = ca.sum2(1.0 - shares / 100.0) / n
-            return kind, value, value
-        if kind == "baseline_distance":
-            z0 = (self.space.baseline - self.space.lower) / (self.space.upper - self.space.lower)
-            step = self.z - ca.DM(z0)
-            value = ca.dot(step, step)
-            return kind, value, value
-        if kind == "total_stiffness":
-            value = sum(ca.sum1(self.mount_field(m, "stiffness")) for m in self.vehicle.mounts)
-            return kind, value, value
-        if kind == "chassis_coupling":
-            f = self.chassis_excitation()
-            M_c = self.baseline.matrices.M_c
-            value = ca.dot(f, ca.mtimes(ca.DM(np.linalg.inv(M_c)), f)) / \
-                self.vehicle.chassis.body.mass
-            return kind, value, value
-        raise TypeError(f"unknown objective {kind!r}")  # pragma: no cover
+        """Every row of ``c``, by its registered kind, posed as the kind says."""
+        kind = kind_of(c)
+        for row in kind.rows(c, self):
+            posed = row.posed() if row.posed is not None else None
+            if posed is None:
+                self.b.inequality(row.label, kind.kind, row.value, row.lower, row.upper,
+                                  row.value, (row.lower, row.upper), row.unit)
+                continue
+            if posed.droppable and self.negligible(posed.expr):
+                continue
+            if posed.design_equation:
+                self._design_equations.append(posed.expr)
+            self.b.inequality(row.label, kind.kind, posed.expr, posed.lower, posed.upper,
+                              row.value, (row.lower, row.upper), row.unit)
 
     def build(self) -> LayoutNLP:
-        # Chassis coupling last: its equations are tested against eq. (27)'s (``implied``).
-        for c in sorted(self.problem.constraints,
-                        key=lambda c: isinstance(c, ChassisCouplingLimit)):
+        # Stable by nlp_order: e.g. the chassis coupling's equations are tested against
+        # eq. (27)'s, posed first (``implied``).
+        for c in sorted(self.problem.constraints, key=lambda c: kind_of(c).nlp_order):
             self.add_constraint(c)
         terms, objective = {}, 0
         for o in self.problem.objectives:
-            key, exact, minimised = self.term(o)
-            terms[key] = exact
+            kind = objective_kind(o)
+            key = kind.key(o)
+            terms[key] = kind.value(o, self)
+            minimised = kind.minimised(o, self)
+            minimised = terms[key] if minimised is None else minimised
             objective = objective + o.weight * minimised / self.scales[key]
         return LayoutNLP(self.problem, self.b, ca.SX(objective), terms, self.scales)
 

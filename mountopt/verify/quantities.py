@@ -16,7 +16,8 @@ from ..model.assembly import mount_global_matrix
 from ..model.kinematics import transfer_matrix
 from ..model.systems import VehicleMatrices
 from ..units import rad_s_from_hz
-from ..design.spec import GRAVITY
+from ..design.kinds.chassis_coupling import chassis_excitation as _excitation
+from ..design.kinds.fields import static_load
 
 __all__ = [
     "static_load",
@@ -33,20 +34,8 @@ __all__ = [
     "chassis_excitation_scale",
     "EXCITATION_FLOOR",
     "chassis_coupling",
+    "chassis_energy",
 ]
-
-
-def static_load(vehicle, load: str, torque_N_m: float = 0.0) -> np.ndarray:
-    """Generalized static load on the powerplant [N, N·m].
-
-    ``"weight"``: m g along −Z at G (no moment about G). ``"torque"``: ``torque_N_m`` about the
-    torque axis.
-    """
-    if load == "weight":
-        return np.array([0.0, 0.0, -vehicle.powerplant.mass * GRAVITY, 0.0, 0.0, 0.0])
-    if load == "torque":
-        return np.concatenate([np.zeros(3), torque_N_m * vehicle.conventions.torque_axis])
-    raise ValueError(f"Bad value of load: {load!r}. Valid options are 'weight', 'torque'.")
 
 
 def static_deflection(matrices: VehicleMatrices, load_vector: np.ndarray) -> np.ndarray:
@@ -177,8 +166,7 @@ def chassis_excitation(vehicle, matrices: VehicleMatrices) -> np.ndarray:
         Forces on G(c) along X, Y, Z [N/rad], moments about G(c) about X, Y, Z [N·m/rad].
     """
     _needs_chassis(vehicle)
-    q = tra_direction(matrices.M_e, vehicle.conventions.torque_axis)
-    return matrices.K_ec.T @ q
+    return _excitation(matrices.K_ec, tra_direction(matrices.M_e, vehicle.conventions.torque_axis))
 
 
 def chassis_excitation_magnitude(vehicle, matrices: VehicleMatrices) -> np.ndarray:
@@ -225,5 +213,9 @@ def chassis_excitation_scale(vehicle, matrices: VehicleMatrices) -> np.ndarray:
 
 def chassis_coupling(vehicle, matrices: VehicleMatrices) -> float:
     """``fᵀ M(c)⁻¹ f / m_c`` with ``f = K(ce) q_TRA`` [m²/s⁴ per rad²] (eqs. 32–33, 36)."""
-    f = chassis_excitation(vehicle, matrices)
+    return chassis_energy(vehicle, matrices, chassis_excitation(vehicle, matrices))
+
+
+def chassis_energy(vehicle, matrices: VehicleMatrices, f) -> float:
+    """``fᵀ M(c)⁻¹ f / m_c`` of a generalized force ``f`` on the chassis [m²/s⁴ per rad²]."""
     return float(f @ np.linalg.solve(matrices.M_c, f) / vehicle.chassis.body.mass)

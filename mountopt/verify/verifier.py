@@ -23,21 +23,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..api import Analysis, analyze
-from ..conventions import DOF_KEYS
-from ..design.spec import (
-    ChassisCouplingLimit,
-    DesignProblem,
-    EnergyDecoupling,
-    FrequencyBand,
-    ModeSelector,
-    ModeSeparation,
-    MountDeflectionLimit,
-    StaticDeflectionLimit,
-    TRAFrequencyBand,
-    TRAResidualLimit,
-)
+from ..design.kinds import kind_of, objective_kind
+from ..design.kinds.chassis_coupling import CHASSIS_COUPLING_UNITS, chassis_coupling_name
+from ..design.spec import DesignProblem
 from ..units import DEG, MM, N_PER_MM
 from . import quantities as qty
+from .context import NumericContext
 
 __all__ = ["ConstraintCheck", "Verification", "verify", "objective_terms", "objective_scales",
            "weighted_objective", "chassis_coupling_name", "CHASSIS_COUPLING_UNITS"]
@@ -163,128 +154,26 @@ def _bound_check(variable, value, tolerance) -> ConstraintCheck:
                   variable.lower / scale, variable.upper / scale, unit, tolerance)
 
 
-def _select(analysis: Analysis, selector: ModeSelector):
-    modal = analysis.systems.get(selector.system)
-    if modal is None:
-        return None, None
-    if selector.index is not None:
-        return modal, selector.index
-    if selector.label in modal.labels:
-        return modal, modal.labels.index(selector.label)
-    return modal, None
-
-
-def _constraint_checks(problem: DesignProblem, vehicle, analysis: Analysis) -> list:
+def _constraint_checks(problem: DesignProblem, context: NumericContext) -> list:
+    """Every row of every constraint, by its registered kind."""
     tol = problem.settings.feasibility_tolerance
-    checks = []
-    for c in problem.constraints:
-        if isinstance(c, FrequencyBand):
-            if c.mode is None:
-                modal = analysis.systems[c.system]
-                for i, f in enumerate(modal.frequencies_hz):
-                    checks.append(_check(f"{c.system} mode #{i + 1} in band", "frequency_band",
-                                         f, c.min_hz, c.max_hz, "Hz", tol))
-            else:
-                modal, i = _select(analysis, c.mode)
-                value = modal.frequencies_hz[i] if i is not None else math.nan
-                checks.append(_check(f"{c.mode} in band", "frequency_band", value,
-                                     c.min_hz, c.max_hz, "Hz", tol))
-        elif isinstance(c, ModeSeparation):
-            f = analysis.systems[c.system].frequencies_hz
-            for i in range(len(f) - 1):
-                checks.append(_check(f"{c.system} modes #{i + 1}-#{i + 2} separation",
-                                     "mode_separation", f[i + 1] - f[i], c.min_hz, math.inf,
-                                     "Hz", tol))
-        elif isinstance(c, EnergyDecoupling):
-            modal, i = _select(analysis, c.mode)
-            value = modal.dominant_energy_percent[i] if i is not None else math.nan
-            # No upper bound: with products of inertia a dof's share can exceed 100 % (the
-            # cross terms of other dofs are negative; see analysis/modal.py).
-            checks.append(_check(f"{c.mode} energy share", "energy_decoupling", value,
-                                 c.min_percent, math.inf, "%", tol))
-        elif isinstance(c, TRAResidualLimit):
-            checks.append(_check("TRA residual (eq. 27)", "tra_residual", analysis.tra.residual,
-                                 -math.inf, c.max_residual, "-", tol))
-        elif isinstance(c, TRAFrequencyBand):
-            checks.append(_check("TRA frequency", "tra_frequency",
-                                 analysis.tra.rayleigh_frequency_hz, c.min_hz, c.max_hz, "Hz", tol))
-        elif isinstance(c, StaticDeflectionLimit):
-            load = qty.static_load(vehicle, c.load, c.torque_N_m)
-            deflection = qty.static_deflection(analysis.matrices, load)
-            for i, (dof, limit) in enumerate(zip(DOF_KEYS, c.limits)):
-                if math.isfinite(limit):
-                    unit, scale = ("mm", MM) if i < 3 else ("deg", DEG)
-                    checks.append(_check(f"static {dof} under {c.load}", "static_deflection",
-                                         deflection[i] / scale, -limit / scale, limit / scale,
-                                         unit, tol))
-        elif isinstance(c, MountDeflectionLimit):
-            load = qty.static_load(vehicle, c.load, c.torque_N_m)
-            deflection = qty.static_deflection(analysis.matrices, load)
-            per_mount = qty.mount_deflections(vehicle, deflection)
-            for name in c.mounts or tuple(per_mount):
-                for axis, value, limit in zip("uvw", per_mount[name], c.limits):
-                    if math.isfinite(limit):
-                        checks.append(_check(f"mount {name} {axis} under {c.load}",
-                                             "mount_deflection", value / MM, -limit / MM,
-                                             limit / MM, "mm", tol))
-        elif isinstance(c, ChassisCouplingLimit):
-            checks += _chassis_coupling_checks(c, vehicle, analysis.matrices, tol)
-        else:  # pragma: no cover - the parser only builds the classes above
-            raise TypeError(f"unknown constraint {c!r}")
-    return checks
-
-
-CHASSIS_COUPLING_UNITS = ("N/rad",) * 3 + ("N·m/rad",) * 3
-"""Units of the components of ``f = K(ce) q_TRA`` (forces, then moments, per rad of TRA)."""
-
-
-def chassis_coupling_name(dof: int) -> str:
-    """The verifier's (and the NLP's) name of component ``dof`` of ``f = K(ce) q_TRA``."""
-    return f"chassis coupling {DOF_KEYS[dof]} per TRA rad (K(ce) q_TRA)"
-
-
-def _chassis_coupling_checks(c: ChassisCouplingLimit, vehicle, matrices, tol) -> list:
-    """``|f_r| ≤ limit_r`` for each finite limit (eq. 36); SI is already N/rad and N·m/rad."""
-    f = qty.chassis_excitation(vehicle, matrices)
-    scale = qty.chassis_excitation_scale(vehicle, matrices)
-    return [_check(chassis_coupling_name(r), "chassis_coupling", f[r], -limit, limit,
-                   CHASSIS_COUPLING_UNITS[r], tol, zero_scale=scale[r])
-            for r, limit in enumerate(c.limits) if math.isfinite(limit)]
+    return [_check(row.label, kind.kind, row.value, row.lower, row.upper, row.unit, tol,
+                   zero_scale=row.zero_scale)
+            for c in problem.constraints for kind in (kind_of(c),)
+            for row in kind.rows(c, context)]
 
 
 def objective_terms(problem: DesignProblem, x, analysis: Analysis | None = None) -> dict:
-    """Raw value (SI) of each objective kind used by ``problem``, at design ``x``."""
+    """Raw value (SI) of each objective term of ``problem``, at design ``x``."""
     vehicle = problem.space.vehicle(x)
     analysis = analysis or analyze(vehicle)
-    matrices = analysis.matrices
-    terms = {}
-    for objective in problem.objectives:
-        kind = objective.kind
-        if kind == "chassis_response":
-            key = kind if objective.order is None else f"{kind}_order_{objective.order}"
-            terms[key] = qty.chassis_response(vehicle, matrices, problem.idle.frequency_hz,
-                                              problem.idle.torque_N_m, objective.order)
-        elif kind == "transmitted_force":
-            terms[kind] = qty.transmitted_force(vehicle, matrices, problem.idle.frequency_hz,
-                                                problem.idle.torque_N_m)
-        elif kind == "tra_residual":
-            terms[kind] = analysis.tra.residual
-        elif kind == "energy_decoupling":
-            terms[kind] = float(np.mean(1.0 - analysis.grounded.dominant_energy_percent / 100.0))
-        elif kind == "baseline_distance":
-            step = (np.asarray(x) - problem.space.baseline) / problem.space.scale()
-            terms[kind] = float(step @ step)
-        elif kind == "total_stiffness":
-            terms[kind] = float(sum(m.stiffness.sum() for m in vehicle.mounts))
-        elif kind == "chassis_coupling":
-            terms[kind] = qty.chassis_coupling(vehicle, matrices)
-    return terms
+    context = NumericContext(problem, np.asarray(x), vehicle, analysis)
+    return {objective_kind(o).key(o): objective_kind(o).value(o, context)
+            for o in problem.objectives}
 
 
 def _term_key(objective) -> str:
-    if objective.kind == "chassis_response" and objective.order is not None:
-        return f"chassis_response_order_{objective.order}"
-    return objective.kind
+    return objective_kind(objective).key(objective)
 
 
 def objective_scales(problem: DesignProblem) -> dict:
@@ -325,7 +214,7 @@ def verify(problem: DesignProblem, x, scales: dict | None = None,
     analysis = analyze(vehicle)
     checks = [_bound_check(v, value, problem.settings.feasibility_tolerance)
               for v, value in zip(problem.space.variables, x)]
-    checks += _constraint_checks(problem, vehicle, analysis)
+    checks += _constraint_checks(problem, NumericContext(problem, x, vehicle, analysis))
     terms = objective_terms(problem, x, analysis)
     scales = scales or objective_scales(problem)
     idle = {}

@@ -1,0 +1,82 @@
+"""``mount_deflection``: each listed mount's local static deflection ``Π_i T_i(e) K(e)⁻¹ F``
+(eq. 7 with the chassis held fixed) within ±limit along u, v, w.
+
+Not convex in the stiffnesses (``e_aᵀ Π T K⁻¹ F`` is neither concave nor convex).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...io.validate import MISSING
+from ...model import backend as bk
+from ...model.kinematics import transfer_matrix
+from ...units import MM
+from . import fields
+from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+
+__all__ = ["MountDeflectionLimit", "mount_local_deflection"]
+
+
+@dataclass(frozen=True)
+class MountDeflectionLimit(NamedConstraint):
+    """Static deflection of each listed mount along its local u, v, w axes [m].
+
+    Attributes
+    ----------
+    load : {"weight", "torque"}
+    mounts : tuple of str
+        Mount names (all mounts when empty).
+    limits : tuple of 3 floats [m]
+        Largest allowed |deflection| along u, v, w.
+    torque_N_m : float [N·m]
+    """
+
+    load: str
+    mounts: tuple
+    limits: tuple
+    torque_N_m: float = 0.0
+
+
+def mount_local_deflection(rotation, position, cg, deflection):
+    """``δ_i = Π_i T_i(e) q(e)`` [m]: NumPy or CasADi (the position and rotation may be symbols)."""
+    return bk.matmul(rotation, bk.matmul(transfer_matrix(position - cg), deflection))
+
+
+@register
+class MountDeflectionKind(ConstraintKind):
+    kind = "mount_deflection"
+    spec = MountDeflectionLimit
+    keys = ("load", "torque_N_m", "mounts", "max_mm")
+    doc_keys = "`load`, `torque_N_m`, `mounts` (default all), `max_mm = [u, v, w]` (required)"
+    doc_meaning = "each mount's local deflection `Π T(e) K(e)⁻¹ F` within ±limit"
+
+    def parse(self, reader, problem, entry, key):
+        load, torque = fields.load(reader, entry, key)
+        mounts = tuple(fields.mount_name(reader, problem, n, f"{key}.mounts[{j}]")
+                       for j, n in enumerate(reader.string_list(entry.get("mounts", []),
+                                                                f"{key}.mounts")))
+        if "max_mm" not in entry:
+            raise reader.error(f"{key}.max_mm", MISSING, "give max_mm = [u, v, w]")
+        limits = fields.limits(reader, entry, key, (("max_mm", MM),), zero_allowed=False)
+        return MountDeflectionLimit(load=load, mounts=mounts, limits=limits, torque_N_m=torque,
+                                    name=entry.get("name"))
+
+    def rows(self, c, ctx):
+        d = ctx.static_deflection(c.load, c.torque_N_m)
+        rows = []
+        for name in c.mounts or ctx.mount_names():
+            local = mount_local_deflection(ctx.mount_rotation(name), ctx.mount_position(name),
+                                           ctx.powerplant_cg(), d)
+            for j, (axis, limit) in enumerate(zip("uvw", c.limits)):
+                if math.isfinite(limit):
+                    rows.append(Row(row_label(c, f"mount {name} {axis} under {c.load}"),
+                                    local[j] / MM, -limit / MM, limit / MM, "mm",
+                                    lambda j=j, limit=limit, local=local:
+                                    Posed(local[j] / limit, -1.0, 1.0)))
+        return rows
+
+    def convex_refusal(self, c, problem):
+        return ("mount_deflection: a mount's deflection e_aᵀ Π T K⁻¹ F is not convex in the "
+                "stiffnesses")
