@@ -192,7 +192,7 @@ class StiffnessStage:
         elif verification is None:
             why = "the verifier cannot evaluate the SDP's design (an invalid or singular vehicle)"
         elif not verification.feasible:
-            names = ", ".join(c.name for c in verification.violated)
+            names = ", ".join(c.title for c in verification.violated)
             why = f"the NumPy verifier rejects the SDP's design: {names}"
         if not accepted:
             return StiffnessResult(status="failed", x=candidate, objective=None,

@@ -248,7 +248,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                                                        records[i].objective))
         solved = [r for r in records if r.status != "failed" or r.iterations > 0]
         status = "infeasible" if solved else "failed"
-        violated = ", ".join(c.name for c in checks[best].violated[:4]) or "none"
+        violated = ", ".join(c.title for c in checks[best].violated[:4]) or "none"
         reason = ("no start reached a verifier-feasible point where IPOPT converged"
                   if status == "infeasible" else "IPOPT failed on every start")
         message = (f"{status}: {reason} (IPOPT: "

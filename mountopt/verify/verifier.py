@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..api import Analysis, analyze
-from ..design.kinds import kind_of, objective_kind
+from ..design.kinds import constraint_title, kind_of, objective_kind
 from ..design.kinds.chassis_coupling import CHASSIS_COUPLING_UNITS, chassis_coupling_name
 from ..design.spec import DesignProblem
 from ..units import DEG, MM, N_PER_MM
@@ -53,6 +53,9 @@ class ConstraintCheck:
     scale : float
         In ``unit``: what the tolerance and a violation are relative to (the largest finite
         non-zero bound, else the quantity's own magnitude, see the module docstring).
+    constraint : str
+        Title of the ``[[optimize.constraints]]`` entry the row belongs to: its ``name``, else
+        ``"constraint #i"`` (1-based); empty for the variable bounds.
     """
 
     name: str
@@ -64,6 +67,15 @@ class ConstraintCheck:
     margin: float
     satisfied: bool
     scale: float = 1.0
+    constraint: str = ""
+
+    @property
+    def title(self) -> str:
+        """The row as messages name it: ``"constraint #3: static z under weight"``; a named
+        constraint's rows already start with its name (``"sag: static z under weight"``)."""
+        if not self.constraint or self.name.startswith(f"{self.constraint}: "):
+            return self.name
+        return f"{self.constraint}: {self.name}"
 
 
 @dataclass(frozen=True)
@@ -133,16 +145,18 @@ def _fmt(value: float) -> str:
     return f"{value:.6g}"
 
 
-def _check(name, kind, value, lower, upper, unit, tolerance, zero_scale=1.0) -> ConstraintCheck:
+def _check(name, kind, value, lower, upper, unit, tolerance, zero_scale=1.0,
+           constraint: str = "") -> ConstraintCheck:
     """One check; ``zero_scale`` [unit] is the scale when every finite bound is 0."""
     value = float(value)
     bounds = [abs(b) for b in (lower, upper) if math.isfinite(b) and b != 0.0]
     scale = max(bounds) if bounds else float(zero_scale)
     if math.isnan(value):
-        return ConstraintCheck(name, kind, value, lower, upper, unit, math.nan, False, scale)
+        return ConstraintCheck(name, kind, value, lower, upper, unit, math.nan, False, scale,
+                               constraint)
     margin = min(value - lower, upper - value)
     return ConstraintCheck(name, kind, value, lower, upper, unit, margin,
-                           margin >= -tolerance * scale, scale)
+                           margin >= -tolerance * scale, scale, constraint)
 
 
 _DISPLAY_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM)}
@@ -158,8 +172,8 @@ def _constraint_checks(problem: DesignProblem, context: NumericContext) -> list:
     """Every row of every constraint, by its registered kind."""
     tol = problem.settings.feasibility_tolerance
     return [_check(row.label, kind.kind, row.value, row.lower, row.upper, row.unit, tol,
-                   zero_scale=row.zero_scale)
-            for c in problem.constraints for kind in (kind_of(c),)
+                   zero_scale=row.zero_scale, constraint=constraint_title(c, i))
+            for i, c in enumerate(problem.constraints) for kind in (kind_of(c),)
             for row in kind.rows(c, context)]
 
 
