@@ -74,6 +74,7 @@ def test_every_constraint_kind_has_every_facet(every_kind, name):
     instances = [c for c in every_kind.constraints if kind_of(c) is kind]
     convex = 0
     for c in instances:
+        assert isinstance(kind.plot_bands(c), list)
         rows = kind.rows(c, context)
         assert rows and all(isinstance(r, Row) and r.label and r.unit for r in rows)
         assert all(math.isfinite(float(r.value)) for r in rows)

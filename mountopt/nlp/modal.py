@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..conventions import DOF_KEYS
+from ..design.kinds.fields import label_dofs
 from ..model.assembly import coupled_matrix
 from .builder import NLPBuilder, StartContext
 
@@ -53,10 +53,7 @@ def system_stiffness(symbolic, system: str):
 
 def system_label_dofs(vehicle, system: str) -> list:
     """Mode label → dof index for a system (``"bounce"`` → 2; coupled: ``"chassis bounce"`` → 8)."""
-    names = [vehicle.conventions.mode_names[k] for k in DOF_KEYS]
-    if system == "coupled":
-        names = [f"powerplant {n}" for n in names] + [f"chassis {n}" for n in names]
-    return names
+    return label_dofs(vehicle, system)
 
 
 @dataclass

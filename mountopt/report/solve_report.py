@@ -243,7 +243,7 @@ def _png(fig) -> bytes:
 
 def frequencies_png(design, result) -> bytes:
     """Natural frequencies of each system, baseline vs optimum, over the frequency bands."""
-    from ..design.spec import FrequencyBand
+    from ..design.kinds import kind_of
 
     plt = _figure()
     systems = list(result.verification.analysis.systems)
@@ -251,10 +251,11 @@ def frequencies_png(design, result) -> bytes:
     for ax, name in zip(axes[0], systems):
         highest = max(v.analysis.systems[name].frequencies_hz.max()
                       for v in (result.baseline, result.verification))
-        for c in design.constraints:
-            if isinstance(c, FrequencyBand) and c.system == name and c.mode is None:
-                top = c.max_hz if np.isfinite(c.max_hz) else 1.2 * highest
-                ax.axhspan(c.min_hz, top, color="tab:green", alpha=0.12, label="band (all modes)")
+        bands = [band for c in design.constraints for band in kind_of(c).plot_bands(c)]
+        for system, lo, hi in bands:
+            if system == name:
+                top = hi if np.isfinite(hi) else 1.2 * highest
+                ax.axhspan(lo, top, color="tab:green", alpha=0.12, label="band (all modes)")
         for label, verification, marker in (("baseline", result.baseline, "o"),
                                             ("optimum", result.verification, "s")):
             f = verification.analysis.systems[name].frequencies_hz

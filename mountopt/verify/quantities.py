@@ -18,6 +18,7 @@ from ..model.systems import VehicleMatrices
 from ..units import rad_s_from_hz
 from ..design.kinds.chassis_coupling import chassis_excitation as _excitation
 from ..design.kinds.fields import static_load
+from ..design.kinds.mount_deflection import mount_local_deflection
 
 __all__ = [
     "static_load",
@@ -49,7 +50,7 @@ def mount_deflections(vehicle, deflection: np.ndarray) -> dict:
     ``δ_i = Π_i T_i(e) q(e)`` (eq. 7 with the chassis held fixed).
     """
     cg = vehicle.powerplant.cg
-    return {m.name: m.rotation @ (transfer_matrix(m.position - cg) @ deflection)
+    return {m.name: mount_local_deflection(m.rotation, m.position, cg, deflection)
             for m in vehicle.mounts}
 
 

@@ -16,6 +16,7 @@ A kind module (``mountopt/design/kinds/<kind>.py``) declares, for its ``kind`` k
   :meth:`ConstraintKind.convex_form`): NumPy pieces ``A s + b ∈ cone`` (:class:`Cone`) over the
   scaled stiffnesses, built from the primitives of the convex context
   (:mod:`mountopt.convex.formulation`), which only turns them into cvxpy;
+* what the reports draw of it (:meth:`ConstraintKind.plot_bands`, the frequency figure);
 * its **documentation row** (``doc_keys``, ``doc_meaning``): ``docs/optimize.md``'s tables are
   :func:`constraint_table` and :func:`objective_table` (``tests/test_kinds_registry.py``).
 
@@ -26,7 +27,6 @@ contexts supply the backend (``mountopt.model.backend`` dispatches NumPy or CasA
 
 from __future__ import annotations
 
-import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable
@@ -194,6 +194,11 @@ class ConstraintKind:
         no cones: nothing to pose, e.g. ρ ≤ 1)."""
         raise NotImplementedError
 
+    def plot_bands(self, c) -> list:
+        """``(system, min_hz, max_hz)`` bands the frequency figure of a solve draws (default
+        none)."""
+        return []
+
 
 class ObjectiveKind:
     """An objective kind (one weighted term): the analogue of :class:`ConstraintKind`.
@@ -326,8 +331,3 @@ def objective_table() -> str:
     """The objective table of ``docs/optimize.md``, from the registry."""
     return _table("| `kind` | term (SI) |\n|---|---|",
                   ((f'`"{k.kind}"`', k.doc_term) for k in OBJECTIVE_KINDS.values()))
-
-
-def finite(value) -> bool:
-    """True for a finite float."""
-    return math.isfinite(value)

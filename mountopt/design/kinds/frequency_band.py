@@ -88,6 +88,9 @@ class FrequencyBandKind(ConstraintKind):
         return [frequency_row(row_label(c, f"{c.mode} in band"), mode.frequency_hz, c.min_hz,
                               c.max_hz, lambda: (mode.eigenvalue, mode.eigenvalue_scale))]
 
+    def plot_bands(self, c):
+        return [(c.system, c.min_hz, c.max_hz)] if c.mode is None else []
+
     def convex_refusal(self, c, problem):
         why = band_sides(c, fields.SYSTEM_SIZES[c.system])[2]
         return None if why is None else f"frequency_band: {why}"
