@@ -27,7 +27,6 @@ from ..analysis.tra import tra_direction, tra_parts, tra_residual
 from ..design.kinds import kind_of, objective_kind
 from ..design.kinds.tra_residual import TRA_SMOOTHING
 from ..design.spec import DesignProblem
-from ..model.kinematics import euler_rotation
 from ..symbolic import symbolic_matrices
 from ..verify import objective_scales
 from ..verify.quantities import chassis_excitation_scale
@@ -195,17 +194,11 @@ class _Formulation:
 
     # --- shared pieces ----------------------------------------------------------------------
     def mount_field(self, m, attr):
-        key = f"mounts[{m.name}].{attr}"
-        if key in self.fields:
-            return self.fields[key]
-        value = {"position": m.position, "stiffness": m.stiffness}.get(attr)
-        return ca.DM(value)
+        """A mount's position, stiffness or Π (``"rotation"``) as the shared assembly built it."""
+        return getattr(self.sym.mount(m.name), attr)
 
     def rotation(self, m):
-        key = f"mounts[{m.name}].euler"
-        if key in self.fields:
-            return euler_rotation(m.euler_sequence, self.fields[key])
-        return ca.DM(m.rotation)
+        return self.mount_field(m, "rotation")
 
     def modal(self, system: str) -> md.ModalBlock:
         if system not in self._modal:
@@ -300,7 +293,7 @@ class _Formulation:
         return self.mount_field(self.vehicle.mount(name), "stiffness")
 
     def powerplant_cg(self):
-        return ca.DM(self.vehicle.powerplant.cg)
+        return self.sym.cg_e
 
     def coupling_stiffness(self):
         if self.sym.K_ec is None:
