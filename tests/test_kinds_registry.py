@@ -249,6 +249,49 @@ def test_the_ipopt_message_names_the_violated_constraint(repo_root):
     assert "tiny sag: static z under weight" in result.verification.table()
 
 
+def test_the_cli_prints_the_named_violated_rows(repo_root, write_problem, tmp_path, capsys):
+    pytest.importorskip("casadi")
+    from mountopt.cli import main
+
+    data = _paper_tra(repo_root, [{"kind": "static_deflection", "name": "tiny sag",
+                                   "load": "weight", "max_mm": [math.inf, math.inf, 0.1]}])
+    assert main(["solve", str(write_problem(data)), "--out", str(tmp_path / "out"),
+                 "--quiet"]) == 1
+    out = capsys.readouterr().out
+    message = out.splitlines()[0]
+    assert message.startswith("infeasible:") and "tiny sag: static z under weight" in message
+    assert "\n  tiny sag: static z under weight: " in out  # the list of violated rows
+    report = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
+    assert "| tiny sag: static z under weight |" in report
+
+
+class _UnposedKind(TotalVerticalRateKind):
+    """The toy kind without a ``posed`` form: IPOPT gets the value within the bounds."""
+
+    kind = "total_vertical_rate_unposed"
+
+    def rows(self, c, ctx):
+        (row,) = super().rows(c, ctx)
+        return [dataclasses.replace(row, posed=None)]
+
+
+def test_a_row_without_a_posed_form_is_its_value_within_its_bounds(repo_root):
+    pytest.importorskip("casadi")
+    from mountopt.nlp import build_layout_nlp
+
+    with registered(_UnposedKind):
+        data = _paper_tra(repo_root, [{"kind": "total_vertical_rate_unposed",
+                                       "min_N_per_mm": 100.0}])
+        design = design_problem(parse_problem(data, "p.toml"))
+        nlp = build_layout_nlp(design)
+        (row,) = [r for r in nlp.builder.rows if r.kind == "total_vertical_rate_unposed"]
+        lbg, ubg = nlp.builder.bounds_g()
+        assert (lbg[row.start], ubg[row.start]) == (100.0, math.inf) == (row.lower, row.upper)
+        x = design.space.baseline
+        g = np.array(nlp.constraints(*nlp.start(x))).ravel()[row.start]
+        assert g == pytest.approx(_vertical_rate(design, x), rel=PARITY)
+
+
 def test_the_sdp_diagnosis_names_the_constraints():
     pytest.importorskip("cvxpy")
     from convex_layouts import INF, shared_box

@@ -119,7 +119,7 @@ def run(args) -> int:
     if not result.verification.feasible:
         print("violated at the best point found:")
         for c in result.verification.violated:
-            print(f"  {c.name}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
+            print(f"  {c.title}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
     print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png)")
     return 0 if result.status == "optimal" else 1
