@@ -3,7 +3,10 @@
 It takes a design vector, builds the numeric vehicle, runs the ordinary analysis
 (:func:`mountopt.analyze`: ``scipy.linalg.eigh``) and direct solves, and checks every constraint
 of the :class:`~mountopt.design.spec.DesignProblem` with its margin. It imports neither CasADi
-nor cvxpy, so it shares no formulation with the NLP or the SDP.
+nor cvxpy. What each row is (its quantity, bounds, label and unit) is the kind's one definition
+(:mod:`mountopt.design.kinds`), shared with the NLP so that their rows match by name; its number
+comes from this package's own arithmetic (:mod:`.context`, :mod:`.quantities`: eigh and direct
+solves), never from a solver's formulation (eigenpair and response variables, SDP pieces).
 
 Margins are in the constraint's own (engineer's) unit, positive when satisfied:
 ``margin = min(value − lower, upper − value)``. A constraint counts as satisfied when
