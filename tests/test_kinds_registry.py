@@ -329,3 +329,28 @@ def test_objective_kinds_are_found_by_name():
     assert objective_kind(Objective("total_stiffness")) is OBJECTIVE_KINDS["total_stiffness"]
     with pytest.raises(TypeError):
         objective_kind(Objective("no_such_kind"))
+
+
+def test_no_stage_names_a_kind(repo_root):
+    """Outside mountopt/design/kinds, no module matches a kind by its string or its class:
+    ``git grep`` finds each kind's definition in one module (spec.py and the package
+    ``__init__`` only re-export the dataclasses)."""
+    import re
+
+    classes = [k.spec.__name__ for k in CONSTRAINT_KINDS.values()]
+    by_class = re.compile(r"isinstance\([^)]*\b(" + "|".join(classes) + r")\b")
+    names = "|".join(sorted({*CONSTRAINT_KINDS, *OBJECTIVE_KINDS}))
+    by_string = re.compile(r"(==|!=|\bin [(\[{]).*[\"'](" + names + r")[\"']")
+    package = repo_root / "mountopt"
+    # Known exception: io/plausibility.py warns about two kinds' raw file values (a min_percent
+    # given as a fraction, a deflection limit on a zero-stiffness axis) from the io layer, below
+    # design/ (it cannot import the registry); a `plausibility` facet of the kinds is the fix.
+    allowed = {package / "io" / "plausibility.py"}
+    offenders = []
+    for path in sorted(package.rglob("*.py")):
+        if (package / "design" / "kinds") in path.parents or path in allowed:
+            continue
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+            if by_class.search(line) or by_string.search(line):
+                offenders.append(f"{path.relative_to(repo_root)}:{number}: {line.strip()}")
+    assert offenders == []
