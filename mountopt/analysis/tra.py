@@ -79,7 +79,7 @@ def tra_direction(M_e: np.ndarray, torque_axis) -> np.ndarray:
 
 def tra_rayleigh_omega(K_e, M_e: np.ndarray, q: np.ndarray):
     """``√(qᵀ K q / qᵀ M q)`` [rad/s]: ω_TRA when eq. (27) holds. NumPy or CasADi ``K_e``."""
-    return bk.sqrt(bk.quadratic_form(q, K_e) / float(q @ M_e @ q))
+    return bk.sqrt(tra_parts(K_e, M_e, q)[1])
 
 
 def tra_parts(K_e, M_e: np.ndarray, q: np.ndarray) -> tuple:
