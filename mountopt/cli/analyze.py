@@ -106,7 +106,7 @@ def run(args) -> int:
     """Run the analysis and print or write its report."""
     from pathlib import Path
 
-    from ..api import analyze
+    from ..analysis.run import analyze
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json

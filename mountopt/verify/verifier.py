@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..api import Analysis, analyze
+from ..analysis.run import Analysis, analyze
 from ..design.kinds import constraint_title, kind_of, objective_kind
 from ..design.kinds.chassis_coupling import CHASSIS_COUPLING_UNITS, chassis_coupling_name
 from ..design.spec import DesignProblem
