@@ -33,7 +33,8 @@ class Diagnosis:
     Attributes
     ----------
     conflicts : tuple of str
-        The groups of the irreducible infeasible set, e.g. ``"optimize.constraints[0]"``.
+        The groups of the irreducible infeasible set: a constraint's ``name``, else
+        ``"constraint #i"`` (1-based), or ``"stiffness bounds"``.
     labels : tuple of str
         What each conflicting group means.
     fixes : tuple of str
