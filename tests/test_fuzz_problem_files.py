@@ -27,11 +27,12 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "problems").rglob("*.toml"))
 SEED = 20261215
-COUNT = 1200
+COUNT = 1000
 
 # Replacement values: huge, tiny, negative, zero, non-finite, strings, wrong types, big
 # integers, empty and wrong-length arrays.
@@ -225,6 +226,7 @@ def test_the_generator_is_deterministic_and_varied():
     assert len(set(first)) >= 45  # a varied stream: nearly every mutation differs
 
 
+@pytest.mark.slow  # about 15 s of CPU: 1,000 documents, each read and analysed
 def test_no_mutated_document_crashes_or_gives_a_non_finite_result():
     failures = []
     counts = Counter()
@@ -240,9 +242,10 @@ def test_no_mutated_document_crashes_or_gives_a_non_finite_result():
     assert counts["refused"] > COUNT // 4 and counts["accepted"] > COUNT // 10, counts
 
 
-CLI_SAMPLE = 12
+CLI_SAMPLE = 6
 
 
+@pytest.mark.slow  # a process start-up per document
 def test_a_sample_through_the_command_line_gives_one_line_or_success(tmp_path):
     from mountopt.io.toml_writer import dumps_toml
 

@@ -436,3 +436,95 @@ def test_two_variable_entries_for_one_mount_field_are_one_line(repo_root):
     field = next(k for k in first if k != "mount")
     _refused(data, f"optimize.variables[{n}].{field}",
              f"mount '{first['mount']}' {field} is already given by optimize.variables[0]")
+
+
+# --- plausibility warnings (issue 10, section 5) ----------------------------------------------
+
+def _warnings(data):
+    from mountopt.io.plausibility import plausibility_warnings
+
+    return [str(w) for w in plausibility_warnings(parse_problem(data, source="f.toml"))]
+
+
+def test_no_shipped_problem_draws_a_warning(repo_root):
+    from mountopt.io.plausibility import plausibility_warnings
+
+    for path in sorted((repo_root / "problems").rglob("*.toml")):
+        assert plausibility_warnings(load_problem(path)) == [], path
+
+
+def test_stiffness_in_n_per_m_is_warned(base):
+    data = copy.deepcopy(base)
+    for mount in data["mounts"]:
+        mount["stiffness_N_per_mm"] = [1000.0 * k for k in mount["stiffness_N_per_mm"]]
+    [warning] = _warnings(data)
+    # √1000 ≈ 31.6 times the paper's 4.5–12.8 Hz: 143–406 Hz.
+    assert warning.startswith("f.toml: key 'mounts[].stiffness_N_per_mm': got [")
+    assert "grounded modes of 143–406 Hz" in warning and "entered in N/m?" in warning
+
+
+def test_positions_in_metres_are_warned(base):
+    data = copy.deepcopy(base)
+    data["powerplant"]["cg_mm"] = [v / 1000.0 for v in data["powerplant"]["cg_mm"]]
+    for mount in data["mounts"]:
+        mount["position_mm"] = [v / 1000.0 for v in mount["position_mm"]]
+    [warning] = _warnings(data)
+    assert "key 'mounts[].position_mm'" in warning
+    assert "the mounts lie within 0.9" in warning and "entered in metres?" in warning
+
+
+def test_radians_under_euler_deg_are_warned_and_small_whole_degrees_are_not(base):
+    data = copy.deepcopy(base)
+    for mount in data["mounts"]:
+        mount["euler_deg"] = [math.radians(v) for v in mount["euler_deg"]]
+    [warning] = _warnings(data)
+    assert warning.startswith("f.toml: key 'mounts[0].euler_deg': got [0.0, -1.5708, -1.16937]")
+    assert "as angles in radians would be" in warning
+    for mount in data["mounts"]:  # small tilts in whole degrees: plausible degrees
+        mount["euler_deg"] = [0.0, 2.0, -5.0]
+    assert _warnings(data) == []
+
+
+def test_min_percent_as_a_fraction_is_warned(repo_root):
+    data = _shipped(repo_root, "all-constraints.toml")
+    index = next(i for i, c in enumerate(data["optimize"]["constraints"])
+                 if c["kind"] == "energy_decoupling")
+    data["optimize"]["constraints"][index]["min_percent"] = 0.85
+    [warning] = _warnings(data)
+    assert warning.startswith(f"f.toml: key 'optimize.constraints[{index}].min_percent': got 0.85;")
+    assert "for 85 % write 85" in warning
+
+
+def test_a_deflection_limit_on_an_axis_without_stiffness_is_warned(base):
+    data = copy.deepcopy(base)
+    data["mounts"][1]["stiffness_N_per_mm"] = [200.0, 70.0, 0.0]
+    data["optimize"] = {"variables": [{"mount": "1", "position_mm": {"delta": [5, 5, 5]}}],
+                        "constraints": [{"kind": "mount_deflection", "mounts": ["2"],
+                                         "max_mm": [8.0, 8.0, 8.0]}]}
+    [warning] = _warnings(data)
+    assert warning.startswith("f.toml: key 'optimize.constraints[0].max_mm': got [8.0, 8.0, 8.0];")
+    assert "the w axis of mount '2', whose stiffness there is 0" in warning
+    # inf leaves the axis free; stiffness bounds that can make it > 0 are plausible too.
+    data["optimize"]["constraints"][0]["max_mm"] = [8.0, 8.0, math.inf]
+    assert _warnings(data) == []
+    data["optimize"]["constraints"][0]["max_mm"] = [8.0, 8.0, 8.0]
+    data["optimize"]["variables"].append(
+        {"mount": "2", "stiffness_N_per_mm": {"lower": [100, 50, 0], "upper": [300, 90, 50]}})
+    assert _warnings(data) == []
+
+
+def test_strict_makes_the_first_warning_an_error_that_counts_the_others(base):
+    from mountopt.io.plausibility import PlausibilityError, check_plausibility
+
+    data = copy.deepcopy(base)
+    for mount in data["mounts"]:
+        mount["stiffness_N_per_mm"] = [1000.0 * k for k in mount["stiffness_N_per_mm"]]
+        mount["euler_deg"] = [math.radians(v) for v in mount["euler_deg"]]
+    problem = parse_problem(data, source="f.toml")
+    assert len(check_plausibility(problem)) == 2
+    with pytest.raises(PlausibilityError) as info:
+        check_plausibility(problem, strict=True)
+    assert isinstance(info.value, ProblemFileError)
+    assert str(info.value).startswith("f.toml: key 'mounts[].stiffness_N_per_mm': got [")
+    assert str(info.value).endswith("(--strict: plausibility warnings are errors) "
+                                    "(1 more warning)")

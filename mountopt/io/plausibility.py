@@ -51,8 +51,8 @@ RADIAN_LIMIT_DEG = 2.0 * math.pi
 
 FRACTION_LIMIT_PERCENT = 1.0
 """An energy-decoupling ``min_percent`` ≤ 1 suggests a fraction (0.85 for 85 %): the dominant
-share of a mode's kinetic energy is never below 100/6 ≈ 16.7 %, so such a limit constrains
-nothing."""
+share of a mode's kinetic energy is never below 100/n % (the n shares sum to 100 %: 16.7 % for
+the 6-dof systems, 8.3 % for the coupled 12), so such a limit constrains nothing."""
 
 
 @dataclass(frozen=True)
@@ -185,7 +185,7 @@ def _percent_fractions(problem):
             found.append(_warning(
                 problem, f"optimize.constraints[{i}].min_percent", share,
                 f"a share of {share:g} % constrains nothing (a mode's dominant share is at "
-                f"least 100/6 ≈ 16.7 %); min_percent is in percent: for {100 * share:g} % "
+                f"least 100/12 ≈ 8.3 %); min_percent is in percent: for {100 * share:g} % "
                 f"write {100 * share:g}"))
     return found
 
@@ -193,28 +193,42 @@ def _percent_fractions(problem):
 def _deflection_on_free_axes(problem):
     vehicle = problem.vehicle
     names = [m.name for m in vehicle.mounts]
-    freed = [v.get("mount") for v in _entries(problem, "optimize", "variables")
-             if "stiffness_N_per_mm" in v]
     found = []
     for i, c in enumerate(_entries(problem, "optimize", "constraints")):
         limits = c.get("max_mm")
         if c.get("kind") != "mount_deflection" or not isinstance(limits, list) or len(limits) != 3:
             continue
-        listed = c.get("mounts") or names
+        listed = c.get("mounts")
         if not isinstance(listed, list):
-            continue
-        for name in listed:
-            if not isinstance(name, str) or name not in names or name in freed:
+            listed = None
+        for name in listed or names:
+            if not isinstance(name, str) or name not in names:
                 continue
             stiffness = vehicle.mount(name).stiffness
+            if listed is None and np.count_nonzero(stiffness) == 1:
+                continue  # a rod (one axis) under a limit on every mount: its free axes move
             for axis, (limit, k) in enumerate(zip(limits, stiffness, strict=True)):
-                if isinstance(limit, (int, float)) and math.isfinite(limit) and k == 0.0:
+                if (isinstance(limit, (int, float)) and math.isfinite(limit) and k == 0.0
+                        and axis not in _stiffenable_axes(problem, name)):
                     found.append(_warning(
                         problem, f"optimize.constraints[{i}].max_mm", limits,
                         f"a limit on the {'uvw'[axis]} axis of mount '{name}', whose stiffness "
                         "there is 0: nothing in that mount resists the deflection it limits "
                         "(use inf to leave the axis free)"))
     return found
+
+
+def _stiffenable_axes(problem, name) -> set:
+    """Local axes of mount ``name`` whose stiffness the optimiser may make > 0."""
+    axes = set()
+    for entry in _entries(problem, "optimize", "variables"):
+        bounds = entry.get("stiffness_N_per_mm")
+        if entry.get("mount") != name or not isinstance(bounds, dict):
+            continue
+        upper = bounds.get("upper", bounds.get("delta"))
+        if isinstance(upper, list) and len(upper) == 3:
+            axes |= {a for a, v in enumerate(upper) if isinstance(v, (int, float)) and v > 0}
+    return axes
 
 
 def _entries(problem, *path) -> list:
