@@ -289,7 +289,7 @@ def test_strict_makes_warnings_errors_on_every_command(command, repo_root, tmp_p
     assert status == 2 and captured.out == ""
     err = captured.err.strip().splitlines()
     assert err[-1].startswith(f"mountopt {command[0]}: error: ")
-    assert "key 'mounts[].stiffness_N_per_mm'" in err[-1] and "entered in N/m?" in err[-1]
+    assert "stiffness_N_per_mm': got [" in err[-1] and "entered in N/m?" in err[-1]
     assert "(--strict: plausibility warnings are errors)" in err[-1]
     assert not any("warning:" in line for line in err)  # the error replaces the warning
 
@@ -307,3 +307,12 @@ def test_solve_records_warnings_in_report_and_summary(repo_root, tmp_path, capsy
     [recorded] = json.loads((out / "report.json").read_text("utf-8"))["warnings"]
     assert line.endswith(recorded["text"])
     assert f"- warning: {recorded['text']}" in (out / "summary.md").read_text("utf-8")
+
+
+@pytest.mark.parametrize("command", ["solve", "identify"])
+def test_a_huge_starts_flag_is_one_line_before_loading(command, tmp_path, capsys):
+    status = main([command, str(tmp_path / "absent.toml"), "--starts", str(10**30)])
+    assert status == 2
+    assert _one_error_line(capsys.readouterr().err) == (
+        f"mountopt {command}: error: command line: key '--starts': got {10**30}; "
+        "expected an integer ≤ 1000")

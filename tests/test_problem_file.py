@@ -459,8 +459,9 @@ def test_stiffness_in_n_per_m_is_warned(base):
         mount["stiffness_N_per_mm"] = [1000.0 * k for k in mount["stiffness_N_per_mm"]]
     [warning] = _warnings(data)
     # √1000 ≈ 31.6 times the paper's 4.5–12.8 Hz: 143–406 Hz.
-    assert warning.startswith("f.toml: key 'mounts[].stiffness_N_per_mm': got [")
-    assert "grounded modes of 143–406 Hz" in warning and "entered in N/m?" in warning
+    assert warning.startswith("f.toml: key 'mounts[2].stiffness_N_per_mm': got "
+                              "[400000.0, 135000.0, 135000.0]; the grounded modes are 143–406 Hz")
+    assert "entered in N/m?" in warning
 
 
 def test_positions_in_metres_are_warned(base):
@@ -469,7 +470,7 @@ def test_positions_in_metres_are_warned(base):
     for mount in data["mounts"]:
         mount["position_mm"] = [v / 1000.0 for v in mount["position_mm"]]
     [warning] = _warnings(data)
-    assert "key 'mounts[].position_mm'" in warning
+    assert warning.startswith("f.toml: key 'mounts[0].position_mm': got [-0.485, 0.011, 0.133];")
     assert "the mounts lie within 0.9" in warning and "entered in metres?" in warning
 
 
@@ -525,6 +526,6 @@ def test_strict_makes_the_first_warning_an_error_that_counts_the_others(base):
     with pytest.raises(PlausibilityError) as info:
         check_plausibility(problem, strict=True)
     assert isinstance(info.value, ProblemFileError)
-    assert str(info.value).startswith("f.toml: key 'mounts[].stiffness_N_per_mm': got [")
+    assert str(info.value).startswith("f.toml: key 'mounts[2].stiffness_N_per_mm': got [")
     assert str(info.value).endswith("(--strict: plausibility warnings are errors) "
                                     "(1 more warning)")

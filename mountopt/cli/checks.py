@@ -11,7 +11,21 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-__all__ = ["plausibility", "output_folder", "output_file"]
+__all__ = ["plausibility", "output_folder", "output_file", "count_flags", "MAX_STARTS"]
+
+MAX_STARTS = 1000
+"""Most starts a command accepts (``--starts``, ``starts`` of ``[optimize]`` and ``[identify]``)."""
+
+
+def count_flags(args) -> None:
+    """Check ``--starts`` (1 … :data:`MAX_STARTS`) and ``--seed`` (≥ 0) as a file's keys are."""
+    from ..io.validate import FileReader
+
+    reader = FileReader("command line")
+    if getattr(args, "starts", None) is not None:
+        reader.integer(args.starts, "--starts", minimum=1, maximum=MAX_STARTS)
+    if getattr(args, "seed", None) is not None:
+        reader.integer(args.seed, "--seed", minimum=0)
 
 
 def plausibility(problem, args, command: str) -> list[dict]:

@@ -35,22 +35,17 @@ def _progress(check, total) -> None:
 
 def run(args) -> int:
     """Identify, write the results, exit 2 with one line when nothing is accepted."""
-    from ..errors import ProblemFileError
     from ..identify import (format_identification, identified_problem_text, identify,
                             identify_document)
     from ..identify.run import IdentificationFailed
     from ..io.atomic import write_text_atomic
     from ..io.problem_file import load_problem
     from ..report.json_document import dumps_json
-    from .checks import output_file, plausibility
+    from .checks import count_flags, output_file, plausibility
 
+    count_flags(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "identify")
-    for name in ("starts", "seed"):
-        value = getattr(args, name)
-        if value is not None and value < (1 if name == "starts" else 0):
-            raise ProblemFileError(args.file, f"--{name}", value,
-                                   f"expected an integer ≥ {1 if name == 'starts' else 0}")
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
     for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt")):
         output_file(path or None)  # before the identification, not after it

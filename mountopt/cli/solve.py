@@ -91,21 +91,17 @@ def run(args) -> int:
     import dataclasses
 
     from ..design import design_problem
-    from ..errors import MountoptError
     from ..io.problem_file import load_problem
     from ..nlp import solve_design
     from ..report.solve_report import write_solve_results
-    from .checks import output_folder, plausibility
+    from .checks import count_flags, output_folder, plausibility
 
+    count_flags(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "solve")
     design = design_problem(problem)
     changes = {k: v for k, v in (("starts", args.starts), ("seed", args.seed),
                                  ("stage", args.stage)) if v is not None}
-    if "starts" in changes and changes["starts"] < 1:
-        raise MountoptError(f"--starts must be ≥ 1, got {changes['starts']}")
-    if "seed" in changes and changes["seed"] < 0:
-        raise MountoptError(f"--seed must be ≥ 0, got {changes['seed']}")
     if changes:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           **changes))

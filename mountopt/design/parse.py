@@ -107,9 +107,10 @@ def _settings(reader: FileReader, section) -> SolverSettings:
     kwargs = {}
     if "stage" in section:
         kwargs["stage"] = reader.choice(section["stage"], "optimize.stage", STAGES)
-    for key, minimum in (("starts", 1), ("max_iter", 1)):
+    for key, maximum in (("starts", 1000), ("max_iter", None)):  # starts as in [identify]
         if key in section:
-            kwargs[key] = reader.integer(section[key], f"optimize.{key}", minimum=minimum)
+            kwargs[key] = reader.integer(section[key], f"optimize.{key}", minimum=1,
+                                         maximum=maximum)
     if "seed" in section:
         kwargs["seed"] = reader.integer(section["seed"], "optimize.seed", minimum=0)
     for key in ("tolerance", "feasibility_tolerance"):

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemFileError, _short_repr
+from ..units import MM, N_PER_MM
 
 __all__ = [
     "PlausibilityWarning",
@@ -136,23 +137,26 @@ def _stiffness_units(problem):
     hz = _grounded_hz(problem.vehicle)
     if hz[-1] <= HIGHEST_PLAUSIBLE_HZ:
         return []
-    return [_warning(problem, "mounts[].stiffness_N_per_mm", [float(f"{f:.3g}") for f in hz],
-                     f"grounded modes of {hz[0]:.3g}–{hz[-1]:.3g} Hz: a mounted powerplant's "
-                     f"rigid-body modes lie below {HIGHEST_PLAUSIBLE_HZ:g} Hz; were the "
-                     "stiffnesses entered in N/m? stiffness_N_per_mm is in N/mm (1 N/mm = "
-                     "1000 N/m)")]
+    mounts = problem.vehicle.mounts
+    i = int(np.argmax([np.max(m.stiffness) for m in mounts]))  # the stiffest mount, shown
+    return [_warning(problem, f"mounts[{i}].stiffness_N_per_mm",
+                     [float(f"{k / N_PER_MM:.6g}") for k in mounts[i].stiffness],
+                     f"the grounded modes are {hz[0]:.3g}–{hz[-1]:.3g} Hz, and a mounted "
+                     f"powerplant's rigid-body modes lie below {HIGHEST_PLAUSIBLE_HZ:g} Hz; were "
+                     "the stiffnesses entered in N/m? stiffness_N_per_mm is in N/mm "
+                     "(1 N/mm = 1000 N/m)")]
 
 
 def _position_units(problem):
     mounts = problem.vehicle.mounts
     if len(mounts) < 2:
         return []
-    points = np.array([m.position for m in mounts]) * 1e3  # [mm]
+    points = np.array([m.position for m in mounts]) / MM
     span = float(max(np.linalg.norm(a - b) for a in points for b in points))
     if span >= SMALLEST_PLAUSIBLE_SPAN_MM:
         return []
     hz = _grounded_hz(problem.vehicle)
-    return [_warning(problem, "mounts[].position_mm", [float(f"{v:.6g}") for v in points[0]],
+    return [_warning(problem, "mounts[0].position_mm", [float(f"{v:.6g}") for v in points[0]],
                      f"the mounts lie within {span:.3g} mm of each other (grounded modes from "
                      f"{hz[0]:.3g} Hz); were the positions entered in metres? position_mm is "
                      "in mm")]
