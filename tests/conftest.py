@@ -31,6 +31,12 @@ PAPER_VEHICLES = ("3cyl", "4cyl", "6cyl")
 settings.register_profile(
     "mountopt", derandomize=True, database=None, deadline=None, max_examples=25, print_blob=True
 )
+# ``pytest --hypothesis-profile=thorough``: fresh random examples on every run (seed printed by
+# ``--hypothesis-seed=N`` to replay), 20× as many; the check that every property holds for every
+# example its strategy can draw, not only for the derandomized 25 (docs/testing.md).
+settings.register_profile(
+    "thorough", derandomize=False, database=None, deadline=None, max_examples=500, print_blob=True
+)
 settings.load_profile("mountopt")
 
 
@@ -85,7 +91,20 @@ def write_problem(tmp_path):
 # --- random layouts -----------------------------------------------------------------------
 
 def _floats(low: float, high: float, n: int | None = None):
-    one = st.floats(low, high, allow_nan=False, allow_infinity=False)
+    # No subnormals: a value below 2.2e-308 is no physical input, and products of such values
+    # underflow, so no relative comparison (and no floor tied to the problem's scale) holds.
+    one = st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+    return one if n is None else st.lists(one, min_size=n, max_size=n)
+
+
+def _zero_or(low: float, high: float, n: int | None = None):
+    """0 exactly, or a value in the physical range [low, high] (``n`` of them, each either).
+
+    For damping and loss factors: absent (0) is a case of its own, and a value far below the
+    physical range (1e-300 N·s/m) makes the C or H block a sum of underflowing products whose
+    scale no relative comparison survives.
+    """
+    one = st.one_of(st.just(0.0), _floats(low, high))
     return one if n is None else st.lists(one, min_size=n, max_size=n)
 
 
@@ -133,9 +152,9 @@ def random_mounts(draw, cg, n_mounts=(3, 6), jitter=0.15, stiffness=(1e4, 1e6)) 
         damping_kind = draw(st.sampled_from(("none", "viscous", "loss")))
         extra = {}
         if damping_kind == "viscous":
-            extra["damping"] = np.array(draw(_floats(0.0, 500.0, 3)))
+            extra["damping"] = np.array(draw(_zero_or(1.0, 500.0, 3)))  # [N·s/m]
         elif damping_kind == "loss":
-            extra["loss_factor"] = draw(_floats(0.0, 0.5))
+            extra["loss_factor"] = draw(_zero_or(1e-3, 0.5))
         mounts.append(Mount.from_euler(
             name=f"m{i + 1}",
             position=np.asarray(cg) + _MOUNT_SITES[i] + np.array(draw(_floats(-jitter, jitter, 3))),
@@ -158,7 +177,7 @@ def random_chassis(draw) -> Chassis:
             name=f"s{i + 1}",
             position=body.cg + corner,
             stiffness=np.array(draw(_floats(1e4, 1e5, 3))),
-            damping=np.array(draw(_floats(0.0, 2e3, 3))),
+            damping=np.array(draw(_zero_or(1.0, 2e3, 3))),  # [N·s/m]
         ))
     return Chassis(body=body, suspensions=tuple(suspensions))
 

@@ -1,4 +1,4 @@
-"""Properties of the model and its analysis, on random layouts (hypothesis, derandomized).
+"""Properties of the model and its analysis, on random layouts (hypothesis; see docs/testing.md).
 
 * K, C, H and M are symmetric, K positive semi-definite and M positive definite (eqs. 10–13);
 * every kinetic-energy column sums to 100 % and equals ``φ ∘ (M φ)`` for mass-normalised φ;
@@ -30,6 +30,14 @@ SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 EIG_RTOL = 1e-9
 # The TRA residual is a relative quantity, O(1) when coupled; round-off leaves ~1e-15.
 RESIDUAL_ZERO = 1e-12
+# The core properties get more examples than the profile's (60, still < 2 s); a profile that
+# asks for more (``--hypothesis-profile=thorough``) gets its own number.
+CORE_EXAMPLES = max(60, settings.default.max_examples)
+# Modes closer than this relative frequency gap are one cluster: within a (near-)repeated
+# eigenvalue the shapes are not unique (a round-off change of the input rotates them by
+# ~eps / gap), only the cluster's subspace is, so energies are compared summed over a cluster.
+# 1e-6 keeps that rotation below ~1e-9.
+CLUSTER_GAP = 1e-6
 
 
 def _vector(low, high):
@@ -66,13 +74,25 @@ def _assert_same_eigenvalues(a, b):
     np.testing.assert_allclose(wa, wb, rtol=0.0, atol=EIG_RTOL * wa.max())
 
 
+def _clusters(frequencies_hz: np.ndarray) -> list[np.ndarray]:
+    """Indices of the sorted modes in groups whose neighbours lie within CLUSTER_GAP."""
+    f = np.asarray(frequencies_hz)
+    breaks = np.flatnonzero(np.diff(f) > CLUSTER_GAP * f[1:]) + 1
+    return np.split(np.arange(len(f)), breaks)
+
+
+def _cluster_energy(energy_percent: np.ndarray, clusters) -> np.ndarray:
+    """Energy per dof summed over each cluster of modes [%]: (n_dof, n_clusters)."""
+    return np.stack([energy_percent[:, c].sum(axis=1) for c in clusters], axis=1)
+
+
 def _assert_symmetric(A, what):
     scale = np.abs(A).max()
     # Tᵀ K T is symmetric in exact arithmetic; float products leave ~1e-16 relative asymmetry.
     np.testing.assert_allclose(A, A.T, rtol=0.0, atol=1e-13 * max(scale, 1e-300), err_msg=what)
 
 
-@settings(max_examples=60)  # the core properties: more examples, still < 2 s
+@settings(max_examples=CORE_EXAMPLES)
 @given(data=st.data())
 def test_matrices_are_symmetric_k_psd_m_pd(data, random_layout):
     matrices = vehicle_matrices(data.draw(random_layout(chassis=True)))
@@ -112,7 +132,7 @@ def test_energy_columns_sum_to_100_and_match_mass_normalised_shapes(data, random
                                       modal.energy_percent[dominant, np.arange(n)])
 
 
-@settings(max_examples=60)  # the core properties: more examples, still < 2 s
+@settings(max_examples=CORE_EXAMPLES)
 @given(data=st.data())
 def test_rotation_and_change_of_origin_leave_the_analysis_unchanged(data, random_layout,
                                                                     random_rotation):
@@ -139,9 +159,12 @@ def test_moving_the_origin_changes_nothing(data, random_layout):
     before, after = analyze(vehicle), analyze(transform(vehicle, np.eye(3), t))
     for name in SYSTEMS:
         _assert_same_eigenvalues(before.systems[name], after.systems[name])
-        # Lever arms p − G are unchanged up to the round-off of adding t (|t| ≤ 3 m).
-        np.testing.assert_allclose(after.systems[name].energy_percent,
-                                   before.systems[name].energy_percent, atol=1e-6)
+        # Lever arms p − G are unchanged up to the round-off of adding t (|t| ≤ 3 m); energies
+        # of a cluster of (near-)repeated modes summed (CLUSTER_GAP).
+        clusters = _clusters(before.systems[name].frequencies_hz)
+        np.testing.assert_allclose(_cluster_energy(after.systems[name].energy_percent, clusters),
+                                   _cluster_energy(before.systems[name].energy_percent, clusters),
+                                   atol=1e-6)
     assert after.tra.residual == pytest.approx(before.tra.residual, abs=1e-9)
 
 
@@ -178,7 +201,7 @@ def mirrored_vehicles(draw):
     return mirrored_layout(offset, rotation, stiffness, [s[1] + s[2], s[0] + s[2], s[0] + s[1]])
 
 
-@settings(max_examples=60)  # the core properties: more examples, still < 2 s
+@settings(max_examples=CORE_EXAMPLES)
 @given(data=st.data())
 def test_mirror_symmetric_layout_is_tra_decoupled_in_any_frame(data, random_rotation):
     vehicle = data.draw(mirrored_vehicles())
@@ -243,7 +266,7 @@ def fwd_three_mount_layouts(draw):
     return Vehicle("fwd", RigidBody(150.0, G, inertia), mounts), kx, np.array([z1, z2, z3])
 
 
-@settings(max_examples=60)  # the core properties: more examples, still < 2 s
+@settings(max_examples=CORE_EXAMPLES)
 @given(layout=fwd_three_mount_layouts())
 def test_fwd_layout_solved_from_eqs_34_35_is_decoupled(layout):
     vehicle, kx, z = layout
@@ -265,6 +288,8 @@ def test_residual_is_between_0_and_1(data, random_layout):
     fractions = (result.grounded.shapes.T @ M @ q) ** 2 / (q @ M @ q)
     assert fractions.sum() == pytest.approx(1.0, rel=1e-10)
     assert tra.energy_fraction == pytest.approx(fractions.max(), rel=1e-12)
-    assert tra.mode_index == int(np.argmax(fractions))
+    # The TRA mode holds the largest fraction; two modes can tie to round-off (the TRA split
+    # evenly between them), so it is checked by value, not by the index argmax picks here.
+    assert fractions[tra.mode_index] == pytest.approx(fractions.max(), rel=1e-12)
     assert 0.0 <= tra.energy_fraction <= 1.0 + 1e-12  # a share of a mass-normalised shape
     assert np.linalg.norm(tra.axis) == pytest.approx(1.0, rel=1e-12)

@@ -69,7 +69,9 @@ def _damping(m):
        theta=st.lists(st.floats(-1, 1), min_size=3, max_size=3))
 def test_lever_matrix_is_the_cross_product_of_eq5(r, theta):
     r, theta = np.array(r), np.array(theta)
-    np.testing.assert_allclose(lever_matrix(r) @ theta, np.cross(theta, r), atol=1e-15)
+    # Entries are sums of two products ≤ 2 in size: a few ulps of 4 (8.9e-16 each), with or
+    # without fused multiply-adds in the matrix product.
+    np.testing.assert_allclose(lever_matrix(r) @ theta, np.cross(theta, r), atol=1e-14)
 
 
 def test_elementary_rotations_are_right_handed():
@@ -102,13 +104,21 @@ def test_stiffness_and_damping_match_the_strain_energy_of_the_mounts(data, rando
     vehicle = data.draw(random_layout(chassis=True))
     q = np.array(data.draw(st.lists(st.floats(-1e-2, 1e-2), min_size=12, max_size=12)))
     coupled = vehicle_matrices(vehicle).system("coupled")
-    energy = _strain_energy(vehicle, q, _stiffness)
-    assert q @ coupled.K @ q == pytest.approx(energy, rel=ENERGY_RTOL)
-    dissipation = _strain_energy(vehicle, q, _damping)
-    assert q @ coupled.C @ q == pytest.approx(dissipation, rel=ENERGY_RTOL)
     grounded = vehicle_matrices(vehicle).system("grounded")
+
+    def floor(A, x):
+        # qᵀAq cancels (signed entries) where Σ δᵀKᵢδ does not: its round-off is relative to
+        # |q|ᵀ|A||q|, not to the energy, which is 0 for q in a null space of C (no damping on
+        # the mounts q deflects); 1e-300 J covers the underflow of q drawn near 1e-160 m.
+        return ENERGY_RTOL * float(np.abs(x) @ np.abs(A) @ np.abs(x)) + 1e-300
+
+    energy = _strain_energy(vehicle, q, _stiffness)
+    assert q @ coupled.K @ q == pytest.approx(energy, rel=ENERGY_RTOL, abs=floor(coupled.K, q))
+    dissipation = _strain_energy(vehicle, q, _damping)
+    assert q @ coupled.C @ q == pytest.approx(dissipation, rel=ENERGY_RTOL,
+                                              abs=floor(coupled.C, q))
     assert q[:6] @ grounded.K @ q[:6] == pytest.approx(
-        _strain_energy(vehicle, q[:6], _stiffness), rel=ENERGY_RTOL)
+        _strain_energy(vehicle, q[:6], _stiffness), rel=ENERGY_RTOL, abs=floor(grounded.K, q[:6]))
 
 
 @given(data=st.data())
