@@ -41,6 +41,7 @@ __all__ = [
     "torque_load",
     "screw_of",
     "etra_displacement",
+    "misalignment_components",
     "misalignment_terms",
     "misalignment_deg",
     "elastic_centre",
@@ -123,6 +124,16 @@ def etra_displacement(K_e, torque_axis):
     return bk.solve(K_e, torque_load(torque_axis))
 
 
+def misalignment_components(tra_axis, e) -> tuple:
+    """``(‖d × e‖², d · e, ‖e‖²)`` for the unit TRA direction d and an eTRA rotation e.
+
+    The one formula of the misalignment: ``atan2(‖d × e‖, d · e)``. NumPy or CasADi ``e``.
+    """
+    d = np.asarray(tra_axis, dtype=float)
+    c = bk.cross(d, e)
+    return bk.dot(c, c), bk.dot(d, e), bk.dot(e, e)
+
+
 def misalignment_terms(K_e, tra_axis, torque_axis):
     """``(|d × e|², (d · e)², d · e)`` for the TRA direction d and the eTRA rotation e.
 
@@ -131,12 +142,8 @@ def misalignment_terms(K_e, tra_axis, torque_axis):
     ``d · e ≥ 0``, smooth everywhere (the angle itself is not differentiable at 0).
     NumPy or CasADi ``K_e``; ``tra_axis`` numeric (it depends on the inertia only).
     """
-    q_s = etra_displacement(K_e, torque_axis)
-    e = q_s[3:]
-    d = np.asarray(tra_axis, dtype=float)
-    c = bk.cross(d, e)
-    along = bk.dot(d, e)
-    return bk.dot(c, c), along * along, along
+    cross_sq, along, _ = misalignment_components(tra_axis, etra_displacement(K_e, torque_axis)[3:])
+    return cross_sq, along * along, along
 
 
 def misalignment_deg(K_e, tra_axis, torque_axis) -> float:

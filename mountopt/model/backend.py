@@ -30,6 +30,7 @@ __all__ = [
     "quadratic_form",
     "cross",
     "solve",
+    "atan2",
 ]
 
 
@@ -160,3 +161,8 @@ def solve(A, b):
         return ca.solve(A, ca.DM(b) if isinstance(b, np.ndarray) else b)
     return np.linalg.solve(np.asarray(A), np.asarray(b))
 
+
+
+def atan2(y, x):
+    """Elementwise ``atan2(y, x)`` [rad]."""
+    return _casadi().atan2(y, x) if is_symbolic(y, x) else np.arctan2(y, x)

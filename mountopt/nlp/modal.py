@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..design.kinds.fields import label_dofs
 from ..model.assembly import coupled_matrix
 from .builder import NLPBuilder, StartContext
 
@@ -52,9 +53,7 @@ def system_stiffness(symbolic, system: str):
 
 def system_label_dofs(vehicle, system: str) -> list:
     """Mode label → dof index for a system (``"bounce"`` → 2; coupled: ``"chassis bounce"`` → 8)."""
-    from ..analysis.modal import system_mode_labels
-
-    return system_mode_labels(vehicle.conventions, system)
+    return label_dofs(vehicle, system)
 
 
 @dataclass
