@@ -124,6 +124,11 @@ def run(args) -> int:
         for c in result.verification.violated:
             print(f"  {c.title}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
+    diagnosis = getattr(result, "diagnosis", None)
+    if diagnosis is not None:  # every IPOPT start infeasible: the elastic phase (nlp/elastic.py)
+        print("why infeasible:")
+        for line in diagnosis.lines():
+            print(f"  {line}")
     print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png, "
           "the tables as CSV, mode-map.png, modes-bands.png, frf-split.png, transmitted.png, "
           f"mode-shape-*.png{', report.html' if args.html else ''})")

@@ -100,6 +100,10 @@ class LayoutResult:
         ``lam_x``, ``lam_g`` of the IPOPT run that produced ``x`` (warm starts).
     stage : str
         ``"layout"`` (the stage dispatcher sets ``"stiffness"`` / ``"alternate"``).
+    diagnosis : InfeasibilityReport or None
+        When every start ends infeasible: the elastic phase's closest point, what it still
+        violates and which single constraint, relaxed, makes the problem feasible
+        (:mod:`mountopt.nlp.elastic`); also ``stats["infeasibility"]``.
     """
 
     status: str
@@ -112,6 +116,7 @@ class LayoutResult:
     message: str
     multipliers: dict = field(default_factory=dict)
     stage: str = "layout"
+    diagnosis: object = None
 
     @property
     def feasible(self) -> bool:
@@ -253,12 +258,21 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                    f"{', '.join(sorted({r.return_status for r in records}))}); best point: start "
                    f"{best + 1}, largest relative violation {records[best].violation:.3g}, "
                    f"violated: {violated}")
+    diagnosis = None
+    if status == "infeasible":
+        from .elastic import diagnose_infeasibility
+
+        diagnosis = diagnose_infeasibility(problem, records[best].x, scales)
+        message += f"; {diagnosis.summary()}"
     n_w, n_g = nlp.size
     stats = {"variables": problem.space.size, "nlp_variables": n_w, "nlp_constraints": n_g,
              "starts": len(records), "seconds": time.perf_counter() - began,
              "iterations": sum(r.iterations for r in records),
              "converged_starts": sum(r.status in SUCCESS for r in records),
              "feasible_starts": sum(r.feasible for r in records)}
+    if diagnosis is not None:
+        stats["infeasibility"] = diagnosis.to_dict()
     return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
                         verification=checks[best], baseline=baseline, starts=tuple(records),
-                        stats=stats, message=message, multipliers=lams[best])
+                        stats=stats, message=message, multipliers=lams[best],
+                        diagnosis=diagnosis)

@@ -209,6 +209,10 @@ def summary_markdown(problem, design, result, document: dict) -> str:
                   f"chassis N = 1 within {100 * c['max_chassis_order_1']:.3g} % of the exact "
                   f"response (paper: both within 1 %): "
                   f"{'reproduced' if c['within_1_percent'] else 'NOT reproduced'}.", ""]
+    diagnosis = getattr(result, "diagnosis", None)
+    if diagnosis is not None:
+        lines += ["## Why infeasible (elastic phase)", "",
+                  *[f"- {line.strip()}" for line in diagnosis.lines()], ""]
     lines += ["## Plots", "", "![frequencies](frequencies.png)", "",
               "![grounded response to the crank torque](frf.png)", ""]
     lines += ["## Starts", "", "| start | origin | IPOPT status | iterations | time [s] | "

@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 
-from ...conventions import DOF_KEYS
 from ...io.validate import MISSING
 from ...units import DEG, MM
 from .base import ModeSelector
