@@ -12,6 +12,11 @@ if [[ "${1:-}" == "--with-identify" ]]; then
     done
 fi
 mountopt solve problems/paper-4cyl-tra.toml --quiet          # results/paper-4cyl-tra/
+mountopt compare problems/paper-4cyl-tra.toml results/paper-4cyl-tra/paper-4cyl-tra.toml \
+    --markdown results/paper-4cyl-tra/compare.md --csv results/paper-4cyl-tra/compare.csv
 mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
 mountopt reproduce --quiet                                   # results/paper/
+# results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
+# real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)
+python -m pytest -q tests/test_html_browser.py
