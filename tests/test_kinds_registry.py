@@ -354,3 +354,16 @@ def test_no_stage_names_a_kind(repo_root):
             if by_class.search(line) or by_string.search(line):
                 offenders.append(f"{path.relative_to(repo_root)}:{number}: {line.strip()}")
     assert offenders == []
+
+
+def test_every_module_of_the_package_registers_a_kind():
+    import pkgutil
+
+    import mountopt.design.kinds as package
+
+    modules = {m.name for m in pkgutil.iter_modules(package.__path__)} - {"base", "fields",
+                                                                           "__main__"}
+    owners = {type(k).__module__.rsplit(".", 1)[1]
+              for k in (*CONSTRAINT_KINDS.values(), *OBJECTIVE_KINDS.values())}
+    assert modules == owners
+    assert list(CONSTRAINT_KINDS)[0] == "frequency_band"  # ordered by doc_order, not by name

@@ -1,15 +1,12 @@
 """The constraint and objective kinds of ``[optimize]``: one module per kind, one registry.
 
-Importing this package registers every shipped kind (:mod:`.base` explains the facets of a
-kind; ``docs/architecture.md``, "Adding a constraint kind", the steps of a new one).
+Importing this package registers every kind module in it (:mod:`.base` explains the facets of
+a kind; ``docs/architecture.md``, "Adding a constraint kind", the steps of a new one).
 """
 
-# Each import registers its kinds; the order is the documentation's (and the NLP's, stably
-# sorted by ``nlp_order``).
-from . import chassis_response, transmitted_force  # noqa: F401, I001
-from . import frequency_band, mode_separation, energy_decoupling, tra_residual  # noqa: F401
-from . import tra_frequency, static_deflection, mount_deflection  # noqa: F401
-from . import baseline_distance, total_stiffness, chassis_coupling  # noqa: F401
+import importlib as _importlib
+import pkgutil as _pkgutil
+
 from .base import (
     CONSTRAINT_KINDS,
     OBJECTIVE_KINDS,
@@ -29,6 +26,7 @@ from .base import (
     register,
     registered,
     row_label,
+    sort_registry,
 )
 from .chassis_coupling import ChassisCouplingLimit
 from .energy_decoupling import EnergyDecoupling
@@ -46,3 +44,12 @@ __all__ = [
     "ChassisCouplingLimit", "EnergyDecoupling", "FrequencyBand", "ModeSeparation",
     "MountDeflectionLimit", "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit",
 ]
+
+# Every module of this package except the machinery is a kind module: importing it registers its
+# kinds. Adding a kind is adding its module; the registry is then ordered by each kind's
+# ``doc_order`` (the docs tables', and the choices of error messages).
+_MACHINERY = ("base", "fields", "__main__")
+for _module in _pkgutil.iter_modules(__path__):
+    if _module.name not in _MACHINERY:
+        _importlib.import_module(f"{__name__}.{_module.name}")
+sort_registry()

@@ -167,6 +167,8 @@ class ConstraintKind:
     nlp_order : int
         NLP build order (stable): kinds whose equations are tested against those posed
         earlier come later.
+    doc_order : int
+        Position in the registry and the docs table (ties: by ``kind``).
     """
 
     kind: str = ""
@@ -175,6 +177,7 @@ class ConstraintKind:
     doc_keys: str = ""
     doc_meaning: str = ""
     nlp_order: int = 0
+    doc_order: int = 1000
 
     def parse(self, reader, problem, entry: dict, key: str):
         """The spec of a validated file entry (``kind`` and ``name`` are handled already)."""
@@ -212,6 +215,8 @@ class ObjectiveKind:
         Checked by the parser for every kind.
     doc_term : str
         The kind's row of the objective table in ``docs/optimize.md``.
+    doc_order : int
+        Position in the registry and the docs table (ties: by ``kind``).
     """
 
     kind: str = ""
@@ -219,6 +224,7 @@ class ObjectiveKind:
     needs_idle: bool = False
     needs_chassis: bool = False
     doc_term: str = ""
+    doc_order: int = 1000
 
     def parse(self, reader, entry: dict, key: str) -> dict:
         """Extra fields of :class:`~mountopt.design.spec.Objective` from the entry's own keys."""
@@ -261,6 +267,14 @@ def register(cls):
         raise ValueError(f"kind {cls.kind!r} is empty or already registered")
     table[cls.kind] = cls()
     return cls
+
+
+def sort_registry() -> None:
+    """Order both registries by ``(doc_order, kind)``."""
+    for table in (CONSTRAINT_KINDS, OBJECTIVE_KINDS):
+        ordered = sorted(table.values(), key=lambda k: (k.doc_order, k.kind))
+        table.clear()
+        table.update((k.kind, k) for k in ordered)
 
 
 @contextmanager

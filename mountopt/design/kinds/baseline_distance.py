@@ -14,6 +14,7 @@ from .base import ObjectiveKind, register
 @register
 class BaselineDistanceObjective(ObjectiveKind):
     kind = "baseline_distance"
+    doc_order = 50
     doc_term = "`Σ ((x − x₀)/(upper − lower))²` [-]"
 
     def value(self, objective, ctx):

@@ -90,6 +90,7 @@ def _label(c: ChassisCouplingLimit) -> str:
 @register
 class ChassisCouplingKind(ConstraintKind):
     kind = "chassis_coupling"
+    doc_order = 80
     spec = ChassisCouplingLimit
     keys = ("max_N_per_rad", "max_N_m_per_rad")
     nlp_order = 1  # its equations are tested against eq. (27)'s (posed first)
@@ -177,6 +178,7 @@ class ChassisCouplingKind(ConstraintKind):
 @register
 class ChassisCouplingObjective(ObjectiveKind):
     kind = "chassis_coupling"
+    doc_order = 70
     needs_chassis = True
     doc_term = ("`fᵀ M(c)⁻¹ f / m_c`, `f = K(ce) q_TRA` [m²/s⁴ per rad²]: approximation "
                 "(32)–(33), the lever of eq. (36)")

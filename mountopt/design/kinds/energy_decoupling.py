@@ -28,6 +28,7 @@ class EnergyDecoupling(NamedConstraint):
 @register
 class EnergyDecouplingKind(ConstraintKind):
     kind = "energy_decoupling"
+    doc_order = 30
     spec = EnergyDecoupling
     keys = ("system", "mode", "mode_index", "min_percent")
     doc_keys = "`system`, `mode` or `mode_index` (required), `min_percent` (required, 0–100)"
@@ -56,6 +57,7 @@ class EnergyDecouplingKind(ConstraintKind):
 @register
 class EnergyDecouplingObjective(ObjectiveKind):
     kind = "energy_decoupling"
+    doc_order = 40
     doc_term = "mean over the grounded modes of `1 − dominant share` [-]"
 
     def value(self, objective, ctx):

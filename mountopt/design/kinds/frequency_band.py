@@ -66,6 +66,7 @@ def _band_label(c: FrequencyBand, lower: bool, upper: bool) -> str:
 @register
 class FrequencyBandKind(ConstraintKind):
     kind = "frequency_band"
+    doc_order = 10
     spec = FrequencyBand
     keys = ("system", "mode", "mode_index", "min_hz", "max_hz")
     doc_keys = "`system`, `mode` or `mode_index` or neither, `min_hz` (0), `max_hz` (inf)"

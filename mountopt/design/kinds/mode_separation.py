@@ -28,6 +28,7 @@ class ModeSeparation(NamedConstraint):
 @register
 class ModeSeparationKind(ConstraintKind):
     kind = "mode_separation"
+    doc_order = 20
     spec = ModeSeparation
     keys = ("system", "min_hz")
     doc_keys = "`system`, `min_hz` (required)"

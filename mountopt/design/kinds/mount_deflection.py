@@ -47,6 +47,7 @@ def mount_local_deflection(rotation, position, cg, deflection):
 @register
 class MountDeflectionKind(ConstraintKind):
     kind = "mount_deflection"
+    doc_order = 70
     spec = MountDeflectionLimit
     keys = ("load", "torque_N_m", "mounts", "max_mm")
     doc_keys = "`load`, `torque_N_m`, `mounts` (default all), `max_mm = [u, v, w]` (required)"

@@ -51,6 +51,7 @@ def loaded_dof(load: np.ndarray) -> int | None:
 @register
 class StaticDeflectionKind(ConstraintKind):
     kind = "static_deflection"
+    doc_order = 60
     spec = StaticDeflectionLimit
     keys = ("load", "torque_N_m", "max_mm", "max_deg")
     doc_keys = ("`load` (`\"weight\"` or `\"torque\"`), `torque_N_m` (for torque), "

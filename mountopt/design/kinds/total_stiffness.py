@@ -9,6 +9,7 @@ from .base import ObjectiveKind, register
 @register
 class TotalStiffnessObjective(ObjectiveKind):
     kind = "total_stiffness"
+    doc_order = 60
     doc_term = "sum of every local mount stiffness [N/m]"
 
     def value(self, objective, ctx):

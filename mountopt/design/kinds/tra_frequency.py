@@ -28,6 +28,7 @@ class TRAFrequencyBand(NamedConstraint):
 @register
 class TRAFrequencyKind(ConstraintKind):
     kind = "tra_frequency"
+    doc_order = 50
     spec = TRAFrequencyBand
     keys = ("min_hz", "max_hz")
     doc_keys = "`min_hz` (0), `max_hz` (inf)"

@@ -42,6 +42,7 @@ def exact_tra(problem) -> bool:
 @register
 class TRAResidualKind(ConstraintKind):
     kind = "tra_residual"
+    doc_order = 40
     spec = TRAResidualLimit
     keys = ("max",)
     doc_keys = "`max` (0; 0–1)"
@@ -87,6 +88,7 @@ class TRAResidualKind(ConstraintKind):
 @register
 class TRAResidualObjective(ObjectiveKind):
     kind = "tra_residual"
+    doc_order = 30
     doc_term = "ρ of eq. (27) [-]"
 
     def value(self, objective, ctx):

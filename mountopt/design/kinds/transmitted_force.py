@@ -9,6 +9,7 @@ from .base import ObjectiveKind, register
 @register
 class TransmittedForceObjective(ObjectiveKind):
     kind = "transmitted_force"
+    doc_order = 20
     needs_idle = True
     needs_chassis = True
     doc_term = "`√(Σ_i ‖K̄_i δ_i‖²)` over the mounts at idle [N]"
