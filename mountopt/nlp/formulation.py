@@ -261,8 +261,8 @@ class _Formulation:
 
     def tra_image_size(self) -> float:
         """``‖L⁻¹ K q_TRA‖`` at the baseline: the scale of eq. (27)'s rows."""
-        return float(np.linalg.norm(np.linalg.solve(np.linalg.cholesky(self.M_e),
-                                                    self.baseline.matrices.K_e @ self.q_tra)))
+        Kq = tra_parts(self.baseline.matrices.K_e, self.M_e, self.q_tra)[0]
+        return float(np.linalg.norm(np.linalg.solve(np.linalg.cholesky(self.M_e), Kq)))
 
     def tra_mass_direction(self) -> np.ndarray:
         """``Lᵀ q_TRA``: ``(Lᵀq)ᵀ L⁻¹ r = qᵀ r ≡ 0``, the combination of eq. (27) that vanishes."""
