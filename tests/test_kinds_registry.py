@@ -325,6 +325,13 @@ def test_bad_names_are_one_line_errors(repo_root, names, key, words):
     assert key in message and words in message and "\n" not in message
 
 
+def test_a_design_problem_refuses_repeated_names(repo_root):
+    design = design_problem(parse_problem(_paper_tra(repo_root, []), "p.toml"))
+    named = tuple(dataclasses.replace(c, name="same") for c in design.constraints[:2])
+    with pytest.raises(ValueError, match=r"repeated: \['same'\]"):
+        dataclasses.replace(design, constraints=named)
+
+
 def test_objective_kinds_are_found_by_name():
     assert objective_kind(Objective("total_stiffness")) is OBJECTIVE_KINDS["total_stiffness"]
     with pytest.raises(TypeError):

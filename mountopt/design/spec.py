@@ -145,3 +145,9 @@ class DesignProblem:
     idle: IdleExcitation | None = None
     settings: SolverSettings = field(default_factory=SolverSettings)
     name: str = "design"
+
+    def __post_init__(self):
+        names = [c.name for c in self.constraints if getattr(c, "name", None)]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:  # the titles of reports and of the SDP's diagnosis must be unique
+            raise ValueError(f"constraint names must be unique; repeated: {repeated}")
