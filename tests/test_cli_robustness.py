@@ -64,10 +64,14 @@ def _one_error_line(err: str) -> str:
 # --- signals ---------------------------------------------------------------------------------
 
 @posix_only
-def test_sigint_during_start_up_is_one_line_and_status_130(six):
+@pytest.mark.parametrize("delay", [0.0, 0.005, 0.02, 0.05])
+def test_sigint_during_start_up_is_one_line_and_status_130(six, delay):
+    # Start-up: numpy is being loaded (its C extension is mapped), then the delay [s] moves the
+    # interrupt through the imports (numpy's own, which can turn it into an ImportError, and
+    # importlib's lock callbacks, where Python would print and drop it).
     child = _mountopt("analyze", six)
-    # Start-up: numpy is being loaded (its C extension is mapped), no analysis has run yet.
     _wait_for(lambda: _loaded(child.pid, "numpy"), "numpy to load")
+    time.sleep(delay)
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=TIMEOUT)
     assert child.returncode == 130, err

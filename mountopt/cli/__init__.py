@@ -51,7 +51,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mountopt`` console script; returns the exit status.
 
     Nothing escapes as a traceback: SIGINT (also during start-up) is one line and status 130, a
-    stdout whose reader has gone ends the run quietly (status 141), see :mod:`.console`.
+    stdout whose reader has gone ends the run quietly (status 141), see :mod:`.console`. The
+    signal handlers are installed only when ``argv`` is None (this process is the command).
     """
     from .console import (
         BROKEN_PIPE_STATUS,
@@ -63,15 +64,17 @@ def main(argv: list[str] | None = None) -> int:
 
     name = "mountopt"
     try:
-        install_signal_handlers()
-        protect_streams()
+        command_line = argv is None
         argv = list(sys.argv[1:] if argv is None else argv)
         if argv and argv[0] in COMMANDS:
             name = f"mountopt {argv[0]}"
+        if command_line:
+            install_signal_handlers(name)
+        protect_streams()
         status = _main(argv)
         sys.stdout.flush()  # a closed pipe shows here, inside the try, not at interpreter exit
         return status
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # in-process, or during an atomic write (after its clean-up)
         print(f"{name}: interrupted", file=sys.stderr)
         return INTERRUPTED_STATUS
     except BrokenPipeError:

@@ -2,10 +2,14 @@
 
 Standard library only, so that it costs nothing at start-up (the subcommands import the rest).
 
-* SIGTERM (and SIGHUP) raise :class:`SystemExit` with status 128 + signal, so that the ``finally``
-  and ``except BaseException`` clean-ups of :mod:`mountopt.io.atomic` run: an interrupted run
-  leaves no hidden staging folder. SIGINT keeps Python's :class:`KeyboardInterrupt`, which
-  :func:`mountopt.cli.main` turns into one line and status 130.
+* **Signals** (SIGINT, SIGTERM, SIGHUP) end the command at once with one line (``interrupted``,
+  for SIGINT) and status 128 + signal, without a traceback, whatever is running: an import
+  (where numpy would turn a :class:`KeyboardInterrupt` into an ``ImportError``), an importlib
+  callback (where Python would print it and carry on), a solver. Nothing is lost: results are
+  only ever written atomically. While :mod:`mountopt.io.atomic` is writing
+  (:func:`~mountopt.io.atomic.writing`), the signal raises :class:`KeyboardInterrupt` (SIGINT)
+  or :class:`SystemExit` instead, so that the write's clean-up runs first: an interrupted run
+  leaves no hidden staging folder and no temporary file.
 * A stdout or stderr that cannot encode a character mountopt prints (θ, ·, ², ≤, …) gets it
   transliterated (``theta``, ``*``, ``^2``, ``<=``) instead of a ``UnicodeEncodeError``.
 * A stdout closed by its reader (``mountopt analyze FILE | head -1``) ends the run quietly.
@@ -18,8 +22,8 @@ import os
 import signal
 import sys
 
-__all__ = ["install_signal_handlers", "protect_streams", "silence_stdout", "TRANSLITERATIONS",
-           "BROKEN_PIPE_STATUS", "INTERRUPTED_STATUS"]
+__all__ = ["install_signal_handlers", "protect_streams", "silence_stdout",
+           "TRANSLITERATIONS", "BROKEN_PIPE_STATUS", "INTERRUPTED_STATUS"]
 
 INTERRUPTED_STATUS = 130
 """Exit status after SIGINT (128 + 2, the shell's convention)."""
@@ -63,19 +67,53 @@ def protect_streams() -> None:
             pass
 
 
-def _exit_on_signal(signum, frame):  # noqa: ARG001 - the signal module's handler signature
-    raise SystemExit(128 + signum)
+def _on_signal(signum, frame):  # noqa: ARG001 - the signal module's handler signature
+    atomic = sys.modules.get("mountopt.io.atomic")  # never import from a signal handler
+    if atomic is not None and atomic.writing():  # let the write remove what it staged first
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise SystemExit(128 + signum)
+    if signum == signal.SIGINT:
+        _say(f"{_command}: interrupted\n")
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(128 + signum)
 
 
-def install_signal_handlers() -> None:
-    """SIGTERM and SIGHUP end the run through :class:`SystemExit` (clean-ups run)."""
-    for name in ("SIGTERM", "SIGHUP"):
+def _say(text: str) -> None:
+    try:
+        sys.stderr.write(text)
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+_command = "mountopt"
+
+
+def install_signal_handlers(command: str = "mountopt") -> None:
+    """End the process on SIGINT, SIGTERM and SIGHUP as described above.
+
+    For the process that *is* the command (the console script, ``python -m mountopt``), not for
+    a program that calls :func:`mountopt.cli.main` in-process: there the signals keep Python's
+    defaults (a :class:`KeyboardInterrupt`, which ``main`` turns into one line and status 130).
+
+    Parameters
+    ----------
+    command : str
+        Name shown in the ``interrupted`` line, e.g. ``"mountopt solve"``.
+    """
+    global _command
+    _command = command
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         number = getattr(signal, name, None)
         if number is None:
             continue
         try:
-            if signal.getsignal(number) in (signal.SIG_DFL, None):
-                signal.signal(number, _exit_on_signal)
+            signal.signal(number, _on_signal)
         except (ValueError, OSError):  # not the main thread, or not supported here
             pass
 

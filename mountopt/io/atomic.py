@@ -7,7 +7,8 @@ import tempfile
 from pathlib import Path
 
 __all__ = ["write_text_atomic", "write_bytes_atomic", "write_folder_atomic",
-           "check_replaceable_folder", "check_writable", "mark_folder", "RESULTS_MARKER"]
+           "check_replaceable_folder", "check_writable", "mark_folder", "writing",
+           "RESULTS_MARKER"]
 
 RESULTS_MARKER = ".mountopt-results"
 """File that :func:`write_folder_atomic` puts in every folder it writes. Only an empty folder or
@@ -15,6 +16,23 @@ one holding this marker is ever replaced, so that ``--out`` never deletes a user
 
 MARKER_TEXT = b"Written by mountopt: this folder is replaced whole by the next run that writes it.\n"
 """Content of :data:`RESULTS_MARKER`."""
+
+
+_writes = [0]  # atomic writes in progress (a list: mutable without a global statement)
+
+
+def writing() -> bool:
+    """Whether an atomic write is in progress: a signal handler then lets it clean up first
+    (``mountopt.cli.console``)."""
+    return _writes[0] > 0
+
+
+class _Writing:
+    def __enter__(self):
+        _writes[0] += 1
+
+    def __exit__(self, *exc):
+        _writes[0] -= 1
 
 
 def write_bytes_atomic(path, data: bytes) -> Path:
@@ -38,7 +56,8 @@ def write_bytes_atomic(path, data: bytes) -> Path:
     """
     path = Path(path)
     try:
-        _write_and_rename(path, data)
+        with _Writing():
+            _write_and_rename(path, data)
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror, str(path)) from exc
     return path
@@ -154,10 +173,14 @@ def write_folder_atomic(folder, files: dict) -> Path:
     Path
         ``folder``.
     """
+    folder = check_replaceable_folder(folder)
+    with _Writing():
+        return _swap_in(folder, {**files, RESULTS_MARKER: MARKER_TEXT})
+
+
+def _swap_in(folder: Path, files: dict) -> Path:
     import shutil
 
-    folder = check_replaceable_folder(folder)
-    files = {**files, RESULTS_MARKER: MARKER_TEXT}
     parent = folder.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
