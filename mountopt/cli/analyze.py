@@ -94,9 +94,9 @@ def _write_coupling(problem, overrides: dict, folder, report, warnings: list) ->
 
     sweep = analyze_coupling(problem, overrides, progress=_Progress())
     document = dict(sweep.to_dict(), **({"warnings": warnings} if warnings else {}))
+    mark_folder(folder)  # first: even an interrupted run leaves a folder the next may rewrite
     written = [write_text_atomic(folder / "coupling.json", dumps_document(document))]
     written += write_coupling_plots(sweep, folder)
-    mark_folder(folder)  # the next run may write here again, as solve's folders
     report.write("\n" + format_summary(sweep))
     report.write(f"wrote {len(written)} files to {folder}/: "
                  f"{', '.join(p.name for p in written)}\n")
