@@ -23,7 +23,10 @@ def test_status_table_covers_every_clarabel_status_and_agrees_with_cvxpy():
     from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL
 
     members = {name for name in dir(clarabel.SolverStatus) if not name.startswith("_")}
-    assert set(STATUS_TABLE) == members
+    # Every status this Clarabel can return is mapped; the table may also name statuses of newer
+    # releases (CallbackTerminated is not in clarabel 0.9.0, the declared minimum).
+    assert members <= set(STATUS_TABLE)
+    assert set(STATUS_TABLE) - members <= {"CallbackTerminated"}
     for clarabel_status, cvxpy_status in CLARABEL.STATUS_MAP.items():
         assert STATUS_TABLE[clarabel_status][0] == cvxpy_status
     assert {mapped for _, mapped in STATUS_TABLE.values()} == {

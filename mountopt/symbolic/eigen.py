@@ -60,7 +60,7 @@ class _Eigenvalues(ca.Callback):
     def __init__(self, name: str, n: int):
         ca.Callback.__init__(self)
         self.n = n
-        self._jacobian = None
+        self._jacobians = []
         self.construct(name, {})
 
     def get_n_in(self):
@@ -89,12 +89,15 @@ class _Eigenvalues(ca.Callback):
         return True
 
     def get_jacobian(self, name, inames, onames, opts):
-        # Keep a reference: CasADi does not own Python callbacks.
-        self._jacobian = _EigenvalueJacobian(f"{name}_eval", self.n)
+        # Keep a reference to every Jacobian made: CasADi does not own Python callbacks, and
+        # casadi 3.6 asks again for each new graph (a cached callback serves many NLPs), so
+        # replacing the previous one deletes a callback an earlier NLP still calls.
+        jacobian = _EigenvalueJacobian(f"{name}_eval", self.n)
+        self._jacobians.append(jacobian)
         K = ca.MX.sym("K", self.n, self.n)
         M = ca.MX.sym("M", self.n, self.n)
         nominal = ca.MX.sym("eigenvalues", self.n, 1)
-        dK, dM = self._jacobian(K, M, nominal)
+        dK, dM = jacobian(K, M, nominal)
         return ca.Function(name, [K, M, nominal], [dK, dM], inames, onames, opts)
 
 
