@@ -33,6 +33,18 @@ _CAUSES = {
 }
 
 
+FIGURE7_AXES = ((10.0, 25.0), (0.0, 3.5e-3), (0.0, 0.04))
+"""The paper's Figure 7 axes: frequency [Hz], translations [m], rotations [rad]."""
+
+
+def _figure7_peaks(figure7) -> tuple:
+    """Largest in-vehicle |u| [m] and |θ| [rad] inside Figure 7's frequency axis."""
+    (f_lo, f_hi), _, _ = FIGURE7_AXES
+    f = figure7["frequencies_hz"]
+    window = np.abs(figure7["in_vehicle"][(f >= f_lo) & (f <= f_hi)])
+    return float(window[:, :3].max()), float(window[:, 3:].max())
+
+
 def figures(result) -> dict:
     """File name → PNG bytes of every figure."""
     study = result.decoupled
@@ -52,7 +64,7 @@ def figures(result) -> dict:
             f7["frequencies_hz"], [("grounded (blocked, eq. 16)", f7["grounded"], orange),
                                    ("in the vehicle (exact, eq. 14)", f7["in_vehicle"], black)],
             f"Figure 7: 3-cylinder powerplant at idle ({IDLE['3cyl']['frequency_hz']:g} Hz), "
-            f"{TORQUE_N_M:g} N·m", "powerplant", (0, 30)),
+            f"{TORQUE_N_M:g} N·m", "powerplant", *FIGURE7_AXES),
         FIGURE_FILES["figure8"]: frf_figure(
             band, [("N → ∞ (exact)", sweep.exact[:, :6], black),
                    ("N = 1", sweep.orders[1][:, :6], orange),
@@ -223,12 +235,18 @@ def _layout_table(study) -> list:
     return lines
 
 
+def _axes_text() -> str:
+    (f_lo, f_hi), (_, u_hi), (_, r_hi) = FIGURE7_AXES
+    return f"{f_lo:g}–{f_hi:g} Hz, 0–{u_hi * 1e3:g} mm, 0–{r_hi:g} rad"
+
+
 def reproduction_markdown(result, document) -> str:
     """The text of ``REPRODUCTION.md``."""
     from .. import __version__
 
     study = result.decoupled
     f = FIGURE_FILES
+    peak_m, peak_rad = _figure7_peaks(result.figure7)
     lines = [
         "# Reproducing Courteille et al. (2005) with mountopt",
         "",
@@ -295,6 +313,11 @@ def reproduction_markdown(result, document) -> str:
         "Below about 15 Hz, where ρ(D) is large, the in-vehicle response departs from the "
         "grounded one: resonance peaks move and change height (section 4.2); above it the two "
         "curves merge.",
+        "",
+        f"Drawn on the paper's axes ({_axes_text()}). The largest in-vehicle amplitudes there, "
+        f"{peak_m * 1e3:.2f} mm and {peak_rad * 1e3:.1f} mrad at {TORQUE_N_M:g} N·m, fill only "
+        "part of them: the responses are linear in the torque, whose amplitude the paper does "
+        "not give.",
         "",
         "## Figures 8 and 9: coupling orders of the decoupled 4-cylinder, 20–30 Hz",
         "",

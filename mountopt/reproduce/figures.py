@@ -79,8 +79,13 @@ def figure5(claims: dict) -> object:
     return fig
 
 
-def frf_figure(frequencies_hz, curves, title: str, body: str, xlim, ylim=None) -> object:
-    """Six panels |u_x| … |θ_z| of one body, several curves (label, (n, 6) array, style)."""
+def frf_figure(frequencies_hz, curves, title: str, body: str, xlim, ylim=None,
+               ylim_rad=None) -> object:
+    """Six panels |u_x| … |θ_z| of one body, several curves (label, (n, 6) array, style).
+
+    ``xlim`` [Hz]; ``ylim`` the y-range of every panel, or of the translation panels [m] only
+    when ``ylim_rad`` gives the rotation panels' [rad] (a paper figure with two axis scales).
+    """
     fig = _figure((11, 6.5))
     axes = fig.subplots(2, 3, sharex=True)
     superscript = "(e)" if body == "powerplant" else "(c)"
@@ -90,8 +95,9 @@ def frf_figure(frequencies_hz, curves, title: str, body: str, xlim, ylim=None) -
                     label=label)
         ax.set_title(f"|{DOF_SYMBOLS[dof]}{superscript}|")
         ax.set_xlim(*xlim)
-        if ylim is not None:
-            ax.set_ylim(*ylim)
+        limits = ylim_rad if dof >= 3 and ylim_rad is not None else ylim
+        if limits is not None:
+            ax.set_ylim(*limits)
         ax.set_ylabel("Mag (m)" if dof < 3 else "Mag (rad)")
         ax.grid(alpha=0.3)
     for ax in axes[1]:

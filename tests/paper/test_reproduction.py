@@ -46,10 +46,42 @@ def test_figure4_spectral_radius_peaks_inside_3_16_hz(document, vehicle):
 ONSET_HZ = {"3cyl": 23.36, "4cyl": 22.94, "6cyl": 20.22}
 
 
+# The paper's Figure 5 (read off the plot, so "about"): ‖D‖_F < 1 from about 30, 22, 22 Hz.
+PAPER_ONSET_HZ = {"3cyl": 30.0, "4cyl": 22.0, "6cyl": 22.0}
+# The documented deviation from it (REPRODUCTION.md summary, docs/paper-deviations.md
+# "Figure 5"): onset − paper [Hz] and 100 (onset / paper − 1) rounded to the percent.
+ONSET_DEVIATION = {"3cyl": (-6.64, -22), "4cyl": (+0.94, +4), "6cyl": (-1.78, -8)}
+
+
 @pytest.mark.parametrize("vehicle", ["3cyl", "4cyl", "6cyl"])
 def test_figure5_norm_onset_is_the_documented_value(document, vehicle):
     onset = document["claims"][vehicle]["norm_below_one_from_hz"]["frobenius"]
-    assert onset == pytest.approx(ONSET_HZ[vehicle], abs=0.05)
+    assert onset == pytest.approx(ONSET_HZ[vehicle], abs=0.05)  # the code's own value, pinned
+
+
+@pytest.mark.parametrize("vehicle", ["3cyl", "4cyl", "6cyl"])
+def test_figure5_onset_deviates_from_the_paper_by_its_documented_size(document, vehicle):
+    claim = document["claims"][vehicle]["norm_below_one_from_hz"]
+    assert CLAIMS["norm_below_one_from_hz"][vehicle] == claim["paper"] == PAPER_ONSET_HZ[vehicle]
+    hz, percent = ONSET_DEVIATION[vehicle]
+    # ±0.05 Hz as the pin above (5 mHz grid; the identified chassis moves it by tenths).
+    assert claim["frobenius"] - PAPER_ONSET_HZ[vehicle] == pytest.approx(hz, abs=0.05)
+    assert round(100.0 * (claim["frobenius"] / PAPER_ONSET_HZ[vehicle] - 1.0)) == percent
+    # Only the 4-cylinder lies within 1 Hz of the paper; the 3- and 6-cylinder are documented
+    # deviations (the identified chassis), not agreement.
+    assert (abs(claim["frobenius"] - PAPER_ONSET_HZ[vehicle]) <= 1.0) == (vehicle == "4cyl")
+
+
+def test_figure7_is_drawn_on_the_papers_axes_and_its_curves_fit_them(reproduction):
+    """Figure 7's axes are the paper's (10–25 Hz, 0–3.5e-3 m, 0–0.04 rad); the in-vehicle peaks
+    inside them, 0.64 mm and 6.8 mrad at 25 N·m, are the code's own values (±0.01 mm, ±0.1 mrad:
+    the rounding REPRODUCTION.md prints)."""
+    from mountopt.reproduce.document import FIGURE7_AXES, _figure7_peaks
+
+    assert FIGURE7_AXES == ((10.0, 25.0), (0.0, 3.5e-3), (0.0, 0.04))
+    peak_m, peak_rad = _figure7_peaks(reproduction.figure7)
+    assert peak_m == pytest.approx(0.64e-3, abs=0.01e-3)
+    assert peak_rad == pytest.approx(6.8e-3, abs=0.1e-3)
 
 
 def test_eq32_stiffness_inertia_ratio_of_the_4cyl_at_25_hz(document):
