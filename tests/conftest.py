@@ -40,6 +40,20 @@ settings.register_profile(
 settings.load_profile("mountopt")
 
 
+def pytest_addoption(parser):
+    parser.addoption("--reverse", action="store_true", default=False,
+                     help="run the test files in reverse order (a check that no test depends "
+                          "on another file having run first; docs/testing.md)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if not config.getoption("--reverse"):
+        return
+    files = list(dict.fromkeys(item.path for item in items))  # collection order, no repeats
+    rank = {path: i for i, path in enumerate(reversed(files))}
+    items.sort(key=lambda item: rank[item.path])  # stable: order within a file is kept
+
+
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     """The repository root (where ``problems/`` and ``docs/`` live)."""
