@@ -117,7 +117,7 @@ def _design_summary(verification) -> dict:
 
 def solve_document(problem, design, result) -> dict:
     """The JSON document of a solve (schema :data:`SCHEMA`, see ``docs/optimize.md``)."""
-    from .. import __version__
+    from .._version import __version__
 
     s = design.settings
     return {
@@ -243,7 +243,7 @@ def _png(fig) -> bytes:
 
 def frequencies_png(design, result) -> bytes:
     """Natural frequencies of each system, baseline vs optimum, over the frequency bands."""
-    from ..design.spec import FrequencyBand
+    from ..design.kinds import kind_of
 
     plt = _figure()
     systems = list(result.verification.analysis.systems)
@@ -251,10 +251,11 @@ def frequencies_png(design, result) -> bytes:
     for ax, name in zip(axes[0], systems):
         highest = max(v.analysis.systems[name].frequencies_hz.max()
                       for v in (result.baseline, result.verification))
-        for c in design.constraints:
-            if isinstance(c, FrequencyBand) and c.system == name and c.mode is None:
-                top = c.max_hz if np.isfinite(c.max_hz) else 1.2 * highest
-                ax.axhspan(c.min_hz, top, color="tab:green", alpha=0.12, label="band (all modes)")
+        bands = [band for c in design.constraints for band in kind_of(c).plot_bands(c)]
+        for system, lo, hi in bands:
+            if system == name:
+                top = hi if np.isfinite(hi) else 1.2 * highest
+                ax.axhspan(lo, top, color="tab:green", alpha=0.12, label="band (all modes)")
         for label, verification, marker in (("baseline", result.baseline, "o"),
                                             ("optimum", result.verification, "s")):
             f = verification.analysis.systems[name].frequencies_hz
@@ -308,7 +309,7 @@ def optimised_problem_text(problem, design, result) -> str:
     """The optimised problem file (TOML), re-analysable by ``mountopt analyze``."""
     import dataclasses
 
-    from .. import __version__
+    from .._version import __version__
 
     provenance = {"tool": f"mountopt {__version__} solve", "source_file": str(problem.source),
                   "stage": result.stage, "status": result.status,
@@ -324,8 +325,15 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result) -> Path:
+def write_solve_results(out_dir, problem, design, result, warnings=()) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
+
+    Parameters
+    ----------
+    warnings : sequence of dict, optional
+        Plausibility warnings of the problem file
+        (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`): recorded as
+        ``warnings`` in report.json and a "Warnings" section of summary.md, when there are any.
 
     Returns
     -------
@@ -334,10 +342,14 @@ def write_solve_results(out_dir, problem, design, result) -> Path:
     """
     out_dir = Path(out_dir)
     document = solve_document(problem, design, result)
+    summary = summary_markdown(problem, design, result, document)
+    if warnings:
+        document["warnings"] = list(warnings)
+        summary += "\n## Warnings\n\n" + "".join(f"- warning: {w['text']}\n" for w in warnings)
     files = {
         f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
         "report.json": dumps_json(document).encode("utf-8"),
-        "summary.md": summary_markdown(problem, design, result, document).encode("utf-8"),
+        "summary.md": summary.encode("utf-8"),
         "frequencies.png": frequencies_png(design, result),
         "frf.png": frf_png(result),
     }
