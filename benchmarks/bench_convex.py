@@ -16,8 +16,9 @@ LMIs), the TRA residual ρ ≤ 0.1 (a second-order cone), the static sag under t
 * **Clarabel**, **verifier**: the time in the solver itself and in the NumPy verifier (part of
   every solve: nothing is reported before it).
 
-Times are the best of ``--repeats`` runs, taken round-robin over the sizes (the machine is
-shared: the minimum is the run least disturbed by other processes, as ``timeit`` reports);
+Times are CPU times (``benchmarks/method.py``), min and median of ``--repeats`` runs, taken
+round-robin over the sizes (the machine is shared: the minimum is the run least disturbed by
+other processes, as ``timeit`` reports);
 ratios are to the 3-mount cold solve (scaling) or to
 the cold solve of the same n (re-solve), all in this run. The 4-cylinder row compares with IPOPT
 (:func:`mountopt.nlp.solve_layout`, one start) on the same fixed-geometry problem as
@@ -31,7 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+from method import format_load, load_average, measure, pin_blas_threads  # noqa: E402
 
 sys.path.insert(0, str(REPO / "tests"))  # the shared case of tests/test_convex_paper.py
 from convex_layouts import paper_4cyl_fixed_geometry  # noqa: E402
@@ -104,24 +106,25 @@ def moved(problem, seed: int):
 def measure_once(problem, seed: int, retargeted=None) -> dict:
     """One cold solve, one re-solve at a moved geometry and (given ``retargeted``) one with
     new targets [s] (the stage's own timings for the parts)."""
-    began = time.perf_counter()
-    stage = StiffnessStage(problem)
-    first = stage.solve(problem.space.baseline)
-    cold = time.perf_counter() - began
+    def cold_solve():
+        stage = StiffnessStage(problem)
+        return stage, stage.solve(problem.space.baseline)
+
+    cold, cold_wall, (stage, first) = measure(cold_solve)
     x = moved(problem, seed=seed)
-    began = time.perf_counter()
-    again = stage.solve(x)
-    warm = time.perf_counter() - began
+    warm, warm_wall, again = measure(lambda: stage.solve(x))
     assert again.reused_model
     times, statuses = {}, {first.status, again.status}
     if retargeted is not None:
-        began = time.perf_counter()
-        stage.retarget(retargeted)
-        target = stage.solve(retargeted.space.baseline)
-        times["retarget_s"] = time.perf_counter() - began
+        def new_targets():
+            stage.retarget(retargeted)
+            return stage.solve(retargeted.space.baseline)
+
+        times["retarget_s"], times["retarget_wall_s"], target = measure(new_targets)
         assert target.reused_model
         statuses.add(target.status)
-    return {**times, "cold_s": cold, "cold_compile_s": first.timings["compile"],
+    return {**times, "cold_s": cold, "cold_wall_s": cold_wall, "resolve_wall_s": warm_wall,
+            "cold_compile_s": first.timings["compile"],
             "cold_clarabel_s": first.timings["solve"], "resolve_s": warm,
             "resolve_compile_s": again.timings["compile"],
             "resolve_clarabel_s": again.timings["solve"],
@@ -130,8 +133,10 @@ def measure_once(problem, seed: int, retargeted=None) -> dict:
 
 
 def best(runs: list) -> dict:
-    """The minimum of every time over the runs, and every status seen."""
-    out = {key: min(run[key] for run in runs) for key in runs[0] if key != "statuses"}
+    """The minimum of every time over the runs (and ``<key>_median``), every status seen."""
+    keys = [key for key in runs[0] if key != "statuses"]
+    out = {key: min(run[key] for run in runs) for key in keys}
+    out.update({f"{key}_median": statistics.median(run[key] for run in runs) for key in keys})
     out["statuses"] = sorted(set().union(*(run["statuses"] for run in runs)))
     return out
 
@@ -144,12 +149,12 @@ def paper_row(repeats: int) -> dict:
     runs, ipopt = [], []
     for r in range(repeats):  # interleaved, so that a busy spell of the machine hits both
         runs.append(measure_once(problem, r))
-        began = time.perf_counter()
-        layout = solve_layout(problem, progress=False)
-        ipopt.append(time.perf_counter() - began)
+        cpu, wall, layout = measure(lambda: solve_layout(problem, progress=False))
+        ipopt.append(cpu)
     row = best(runs)
     sdp = StiffnessStage(problem).solve(problem.space.baseline)
-    row.update(ipopt_s=min(ipopt), ipopt_status=layout.status,
+    row.update(ipopt_s=min(ipopt), ipopt_median_s=statistics.median(ipopt),
+               ipopt_status=layout.status,
                sdp_objective=sdp.objective, ipopt_objective=layout.objective)
     return row
 
@@ -160,6 +165,8 @@ def main(argv=None) -> int:
     parser.add_argument("--mounts", type=int, nargs="+", default=[3, 4, 6, 8, 10, 12])
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
+    pinned = pin_blas_threads(1)
+    load_before = load_average()
     import cvxpy  # noqa: F401 - imported before any timing
 
     StiffnessStage(ring_problem(3)).solve(ring_problem(3).space.baseline)  # warm caches
@@ -171,7 +178,9 @@ def main(argv=None) -> int:
             runs[n].append(measure_once(problems[n], r, retargeted[n]))
     rows = {n: best(runs[n]) for n in args.mounts}
     base = rows[args.mounts[0]]["cold_s"]
-    print(f"machine: {summary(describe(*PACKAGES))}; best of {args.repeats} runs\n")
+    print(f"machine: {summary(describe(*PACKAGES))}\n{pinned}; CPU time (process_time), "
+          f"min of {args.repeats} runs (medians in the JSON); compile, Clarabel and verifier "
+          "are the stage's own wall-clock timings\n")
     print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
           "re-solve [ms] | re-solve / cold | new targets [ms] | new targets / cold | "
           "compile re-solve [ms] | compile re-solve / cold | Clarabel [ms] | verifier [ms] | "
@@ -193,8 +202,16 @@ def main(argv=None) -> int:
           f"{1e3 * paper['ipopt_s']:.1f} | {paper['resolve_s'] / paper['ipopt_s']:.2f} | "
           f"{paper['cold_s'] / paper['ipopt_s']:.2f} | {paper['sdp_objective']:.10g} | "
           f"{paper['ipopt_objective']:.10g} |")
+    load_after = load_average()
+    print("\ncold CPU median [ms]: " + ", ".join(f"{n} mounts {1e3 * r['cold_s_median']:.1f}"
+                                              for n, r in rows.items())
+          + f"; IPOPT median {1e3 * paper['ipopt_median_s']:.1f}")
+    print(format_load(load_before, load_after))
     if args.json:
-        document = {"machine": describe(*PACKAGES), "rings": rows, "paper": paper}
+        machine = describe(*PACKAGES)
+        machine.update(load_average_before=load_before, load_average_after=load_after,
+                       blas=pinned)
+        document = {"machine": machine, "rings": rows, "paper": paper}
         write_text_atomic(args.json, json.dumps(document, indent=2))
     return 0
 

@@ -5,11 +5,13 @@ process: the fast path of :mod:`mountopt.coupling` (one eigendecomposition per s
 6×6 algebra; the factorisation is inside the timing) and the naive loop of
 :mod:`mountopt.coupling.naive` (``numpy.linalg.solve`` / ``numpy.linalg.eigvals`` on the 12×12,
 one frequency at a time). It prints the speed ratio and the largest relative difference
-(norm-wise per frequency for vectors, per body). Times are the best of ``--repeat`` runs.
+(norm-wise per frequency for vectors, per body). Timing follows ``benchmarks/method.py``: fast
+and naive in ``--pairs`` interleaved pairs, CPU time beside wall time, BLAS pinned to one
+thread, min and median, the load average before and after.
 
 Usage::
 
-    python benchmarks/bench_coupling.py [--points 10000] [--repeat 3] [--json PATH]
+    python benchmarks/bench_coupling.py [--points 10000] [--pairs 5] [--json PATH]
 
 Two vehicles: ``problems/demo-4cyl-chassis.toml`` as shipped (hysteretic mounts and viscous
 suspensions: the state-space path) and the same vehicle undamped (the real modal path).
@@ -21,9 +23,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+from method import format_load, load_average, paired, pin_blas_threads  # noqa: E402
 
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.coupling import (  # noqa: E402
@@ -63,15 +64,6 @@ def _undamped(vehicle):
     chassis = dataclasses.replace(vehicle.chassis, suspensions=tuple(suspensions))
     return dataclasses.replace(vehicle, name=vehicle.name + " (undamped)", mounts=tuple(mounts),
                                chassis=chassis)
-
-
-def _best(function, repeat: int):
-    best, result = np.inf, None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def _scalar_difference(fast, slow) -> float:
@@ -147,16 +139,19 @@ def _cases(vehicle, omegas):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=10_000)
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--pairs", type=int, default=5, help="interleaved pairs (≥ 5)")
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     args = parser.parse_args(argv)
+    pinned = pin_blas_threads(1)
     omegas = rad_s_from_hz(np.linspace(1.0, 40.0, args.points))
     demo = load_problem(DEMO).vehicle
-    machine = describe("numpy")
-    print(f"machine: {summary(machine)}")
-    print(f"sweep: {args.points} frequencies 1–40 Hz, best of {args.repeat}\n")
-    header = f"{'vehicle':<28} {'quantity':<30} {'fast [s]':>9} {'naive [s]':>10} " \
-             f"{'ratio':>7} {'max rel diff':>13}"
+    machine = describe("numpy", "scipy")
+    load_before = load_average()
+    print(f"machine: {summary(machine)}\n{pinned}")
+    print(f"sweep: {args.points} frequencies 1–40 Hz, {args.pairs} interleaved pairs; "
+          f"CPU = process time [s], ratio = naive / fast\n")
+    header = (f"{'vehicle':<34} {'quantity':<28} {'fast CPU min':>12} {'naive CPU min':>13} "
+              f"{'ratio min':>9} {'ratio med':>9} {'wall ratio med':>14} {'max rel diff':>12}")
     print(header)
     print("-" * len(header))
     rows, ok = [], True
@@ -164,20 +159,22 @@ def main(argv=None) -> int:
         method = coupling_model(vehicle).resolvents["coupled"].method
         label = f"{vehicle.name} [{method}]"
         for name, fast, slow, difference in _cases(vehicle, omegas):
-            t_fast, a = _best(fast, args.repeat)
-            t_slow, b = _best(slow, args.repeat)
-            diff = difference(a, b)
+            pair = paired(fast, slow, args.pairs)
+            diff = difference(pair.fast_result, pair.baseline_result)
             ok &= diff <= IDENTICAL
-            rows.append({"vehicle": label, "quantity": name, "fast_s": t_fast, "naive_s": t_slow,
-                         "ratio": t_slow / t_fast, "max_relative_difference": diff})
-            print(f"{label:<28} {name:<30} {t_fast:9.4f} {t_slow:10.4f} "
-                  f"{t_slow / t_fast:6.1f}x {diff:13.2e}")
-    machine["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
-    print(f"\nall results identical to {IDENTICAL:g} relative: {'yes' if ok else 'NO'}"
-          f" (load average after: {machine['load_average_after']})")
+            rows.append({"vehicle": label, "quantity": name, **pair.to_dict(),
+                         "max_relative_difference": diff})
+            print(f"{label:<34} {name:<28} {pair.fast.cpu_min:12.4f} {pair.baseline.cpu_min:13.4f} "
+                  f"{pair.ratio_cpu_min:8.1f}x {pair.ratio_cpu_median:8.1f}x "
+                  f"{pair.ratio_wall_median:13.1f}x {diff:12.2e}")
+    load_after = load_average()
+    print(f"\nall results identical to {IDENTICAL:g} relative: {'yes' if ok else 'NO'}; "
+          f"{format_load(load_before, load_after)}")
     if args.json:
+        machine.update(load_average_before=load_before, load_average_after=load_after,
+                       blas=pinned)
         write_text_atomic(args.json, json.dumps({"machine": machine, "points": args.points,
-                                               "rows": rows}, indent=2) + "\n")
+                                               "pairs": args.pairs, "rows": rows}, indent=2) + "\n")
     return 0 if ok else 1
 
 

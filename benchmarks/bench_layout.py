@@ -13,10 +13,13 @@ layout, 13 variables, every grounded mode in [5, 17] Hz, the TRA mode in [8, 12]
 * differential_evolution: the same functions as NonlinearConstraints, seeded, with the
   multi-start's first point in its initial population (``x0``), one run per start.
 
-Every result is re-verified; the table gives wall time, the ratio to IPOPT in the same run, and
-the best verified objective among the verifier-feasible points. Run from the repository root::
+Every result is re-verified; the table gives CPU and wall time (``benchmarks/method.py``: IPOPT
+and SLSQP in ``--pairs`` interleaved pairs, BLAS pinned to one thread, min and median, the load
+average), the ratio to IPOPT in the same run, and the best verified objective among the
+verifier-feasible points. differential_evolution (minutes per run) runs once, with ``--de``.
+Run from the repository root::
 
-    python benchmarks/bench_layout.py [--starts 4] [--seed 0] [--json FILE]
+    python benchmarks/bench_layout.py [--starts 4] [--seed 0] [--pairs 5] [--de] [--json FILE]
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import statistics
 import sys
 import time
 import warnings
@@ -36,6 +40,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
+from method import format_load, load_average, pin_blas_threads  # noqa: E402
 
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 
@@ -101,13 +106,13 @@ def _best(design, points, scales):
 
 
 def run_ipopt(design, starts, seed):
-    began = time.perf_counter()
+    began, cpu = time.perf_counter(), time.process_time()
     nlp = build_layout_nlp(design)
     built = time.perf_counter()
     result = solve_layout(design, starts=starts, seed=seed, progress=False, nlp=nlp)
-    seconds = time.perf_counter() - began
+    seconds, cpu = time.perf_counter() - began, time.process_time() - cpu
     best, feasible = _best(design, [r.x for r in result.starts], objective_scales(design))
-    return {"method": "IPOPT (CasADi, exact Hessian)", "seconds": seconds,
+    return {"method": "IPOPT (CasADi, exact Hessian)", "seconds": seconds, "cpu_seconds": cpu,
             "build_seconds": built - began, "best_verified_objective": best,
             "feasible_starts": feasible, "evaluations": None}
 
@@ -115,7 +120,7 @@ def run_ipopt(design, starts, seed):
 def run_slsqp(design, starts, seed):
     f = VerifierFunctions(design)
     points = start_points(design, starts, seed)
-    began = time.perf_counter()
+    began, cpu = time.perf_counter(), time.process_time()
     ends = []
     for _, x0 in points:
         z0 = (x0 - f.lower) / f.width
@@ -125,17 +130,17 @@ def run_slsqp(design, starts, seed):
                            constraints=[{"type": "ineq", "fun": f.margins}],
                            options={"maxiter": 500, "ftol": 1e-10})
         ends.append(f.x(out.x))
-    seconds = time.perf_counter() - began
+    seconds, cpu = time.perf_counter() - began, time.process_time() - cpu
     best, feasible = _best(design, ends, f.scales)
     return {"method": "SLSQP, finite differences", "seconds": seconds,
-            "best_verified_objective": best, "feasible_starts": feasible,
+            "cpu_seconds": cpu, "best_verified_objective": best, "feasible_starts": feasible,
             "evaluations": f.calls}
 
 
 def run_de(design, starts, seed):
     f = VerifierFunctions(design)
     points = start_points(design, starts, seed)
-    began = time.perf_counter()
+    began, cpu = time.perf_counter(), time.process_time()
     ends = []
     for i, (_, x0) in enumerate(points):
         z0 = (x0 - f.lower) / f.width
@@ -146,10 +151,10 @@ def run_de(design, starts, seed):
                 maxiter=300, polish=False,
                 constraints=NonlinearConstraint(f.margins, 0.0, np.inf))
         ends.append(f.x(out.x))
-    seconds = time.perf_counter() - began
+    seconds, cpu = time.perf_counter() - began, time.process_time() - cpu
     best, feasible = _best(design, ends, f.scales)
     return {"method": "differential_evolution", "seconds": seconds,
-            "best_verified_objective": best, "feasible_starts": feasible,
+            "cpu_seconds": cpu, "best_verified_objective": best, "feasible_starts": feasible,
             "evaluations": f.calls}
 
 
@@ -157,28 +162,57 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--starts", type=int, default=4)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--skip-de", action="store_true", help="skip differential_evolution")
+    parser.add_argument("--pairs", type=int, default=5,
+                        help="interleaved IPOPT/SLSQP pairs (≥ 5)")
+    parser.add_argument("--de", action="store_true",
+                        help="also run differential_evolution once (≈ 7 min)")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
+    pinned = pin_blas_threads(1)
+    load_before = load_average()
     design = benchmark_problem()
-    rows = [run_ipopt(design, args.starts, args.seed), run_slsqp(design, args.starts, args.seed)]
-    if not args.skip_de:
-        rows.append(run_de(design, args.starts, args.seed))
-    reference = rows[0]["seconds"]
-    print(f"Machine: {summary(describe(*PACKAGES))}")
+    run_ipopt(design, args.starts, args.seed)  # warm-up: imports, CasADi's first build
+    runs = {"ipopt": [], "slsqp": []}
+    for i in range(args.pairs):  # interleaved, the order flipped every other pair
+        order = [("ipopt", run_ipopt), ("slsqp", run_slsqp)]
+        for key, runner in (order if i % 2 == 0 else order[::-1]):
+            runs[key].append(runner(design, args.starts, args.seed))
+    rows = [_summarise(runs["ipopt"]), _summarise(runs["slsqp"])]
+    if args.de:
+        rows.append(_summarise([run_de(design, args.starts, args.seed)]))
+    reference = rows[0]
+    load_after = load_average()
+    machine = describe(*PACKAGES)
+    print(f"Machine: {summary(machine)}\n{pinned}; {format_load(load_before, load_after)}")
     print(f"Problem: paper-4cyl-tra (no chassis), TRA residual ≤ 0.01, {design.space.size} variables, "
-          f"{args.starts} starts (seed {args.seed})\n")
-    print("| method | wall time [s] | × IPOPT | best verified objective | feasible starts | "
-          "verifier calls |")
-    print("|---|---:|---:|---:|---:|---:|")
+          f"{args.starts} starts (seed {args.seed}); {args.pairs} interleaved pairs "
+          "(differential_evolution: one run)\n")
+    print("| method | CPU min [s] | CPU median [s] | wall median [s] | × IPOPT (CPU min) | "
+          "× IPOPT (CPU median) | best verified objective | feasible starts | verifier calls |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for row in rows:
-        row["ratio_to_ipopt"] = row["seconds"] / reference
-        print(f"| {row['method']} | {row['seconds']:.3f} | {row['ratio_to_ipopt']:.1f} | "
+        row["ratio_to_ipopt_cpu_min"] = row["cpu_min"] / reference["cpu_min"]
+        row["ratio_to_ipopt_cpu_median"] = row["cpu_median"] / reference["cpu_median"]
+        print(f"| {row['method']} | {row['cpu_min']:.3f} | {row['cpu_median']:.3f} | "
+              f"{row['wall_median']:.3f} | {row['ratio_to_ipopt_cpu_min']:.1f} | "
+              f"{row['ratio_to_ipopt_cpu_median']:.1f} | "
               f"{row['best_verified_objective']:.6g} | {row['feasible_starts']}/{args.starts} | "
               f"{row['evaluations'] if row['evaluations'] is not None else '-'} |")
     if args.json:
-        write_text_atomic(args.json, json.dumps({"machine": describe(*PACKAGES), "rows": rows}, indent=2))
+        machine.update(load_average_before=load_before, load_average_after=load_after,
+                       blas=pinned)
+        write_text_atomic(args.json, json.dumps({"machine": machine, "rows": rows}, indent=2))
     return 0
+
+
+def _summarise(runs: list) -> dict:
+    """The last run's outcome with the min and median CPU and wall times of all runs."""
+    row = dict(runs[-1])
+    cpu = [r["cpu_seconds"] for r in runs]
+    wall = [r["seconds"] for r in runs]
+    row.update(cpu_min=min(cpu), cpu_median=statistics.median(cpu), wall_min=min(wall),
+               wall_median=statistics.median(wall), runs=len(runs))
+    return row
 
 
 if __name__ == "__main__":
