@@ -41,6 +41,8 @@ def add_arguments(parser) -> None:
     group.add_argument("--coupling", action="store_true",
                        help="also run the coupling analysis and write coupling.json and plots "
                             "(needs a [chassis])")
+    group.add_argument("--no-plots", dest="plots", action="store_false",
+                       help="write coupling.json only, no PNGs (the plots are most of the time)")
     group.add_argument("--out", metavar="DIR",
                        help="folder of the coupling results (default results/<problem>/)")
     group.add_argument("--fmin", type=float, metavar="HZ", help="lowest frequency [Hz]")
@@ -59,9 +61,9 @@ def _coupling_overrides(args) -> dict:
 
     given = {flag: getattr(args, flag) for flag in _COUPLING_FLAGS
              if getattr(args, flag) is not None}
-    if not args.coupling and (given or args.out is not None):
-        flag = next(iter(given), "out")
-        value = given.get(flag, args.out)
+    if not args.coupling and (given or args.out is not None or not args.plots):
+        flag = next(iter(given), "out" if args.out is not None else "no-plots")
+        value = given.get(flag, args.out if flag == "out" else True)
         raise ProblemFileError("command line", f"--{flag}", value, "this flag only applies "
                                                                   "with --coupling")
     return {_COUPLING_FLAGS[flag]: value for flag, value in given.items()}
@@ -86,18 +88,19 @@ class _Progress:
         self.stream.flush()
 
 
-def _write_coupling(problem, overrides: dict, out_dir, report) -> None:
+def _write_coupling(problem, overrides: dict, out_dir, report, plots: bool = True) -> None:
     from pathlib import Path
 
     from ..coupling import analyze_coupling
     from ..coupling.document import dumps_document, format_summary
     from ..io.atomic import write_text_atomic
-    from ..report.coupling_plots import write_coupling_plots
-
     sweep = analyze_coupling(problem, overrides, progress=_Progress())
     folder = Path(out_dir) if out_dir is not None else Path("results") / problem.name
     written = [write_text_atomic(folder / "coupling.json", dumps_document(sweep.to_dict()))]
-    written += write_coupling_plots(sweep, folder)
+    if plots:
+        from ..report.coupling_plots import write_coupling_plots  # imports matplotlib
+
+        written += write_coupling_plots(sweep, folder)
     report.write("\n" + format_summary(sweep))
     report.write(f"wrote {len(written)} files to {folder}/: "
                  f"{', '.join(p.name for p in written)}\n")
@@ -133,5 +136,5 @@ def run(args) -> int:
             write_text_atomic(args.json, document)
             print(f"wrote {args.json}")
     if args.coupling:
-        _write_coupling(problem, overrides, args.out, report)
+        _write_coupling(problem, overrides, args.out, report, args.plots)
     return 0

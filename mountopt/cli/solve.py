@@ -25,6 +25,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--stage", choices=("layout", "stiffness", "alternate"),
                         help="optimisation stage (overrides [optimize] stage)")
     parser.add_argument("--quiet", action="store_true", help="no per-start progress on stderr")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="write no PNGs (frequencies.png, frf.png): the fastest solve")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -100,12 +102,13 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / design.name
     check_replaceable_folder(out)  # before the solve: never lose a run to a bad --out
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result)
+    write_solve_results(out, problem, design, result, plots=args.plots)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
         for c in result.verification.violated:
             print(f"  {c.name}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
-    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png)")
+    pngs = ", frequencies.png, frf.png" if args.plots else ""
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md{pngs})")
     return 0 if result.status == "optimal" else 1

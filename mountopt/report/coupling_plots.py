@@ -13,14 +13,13 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..conventions import DOF_SYMBOLS
 from ..io.atomic import write_bytes_atomic
+from .plotting import fixed_titles, log_minor_ticks, new_figure, png_bytes
 
 __all__ = ["write_coupling_plots", "PLOT_FILES"]
 
@@ -36,10 +35,8 @@ PLOT_FILES = (
 _UNITS = ("m", "m", "m", "rad", "rad", "rad")
 
 
-def _save(figure: Figure, path: Path) -> Path:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    return write_bytes_atomic(path, buffer.getvalue())
+def _save(figure, path: Path) -> Path:
+    return write_bytes_atomic(path, png_bytes(figure))
 
 
 def _mark_excitation(ax, sweep) -> None:
@@ -53,8 +50,12 @@ def _title(sweep, what: str) -> str:
     return f"{what} — {sweep.vehicle_name}"
 
 
-def _spectral_radius(sweep) -> Figure:
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
+# Margins of the one-panel figures (8 × 4.5 in): room for the y label and a two-line title.
+_SINGLE = dict(left=0.09, right=0.98, bottom=0.11, top=0.92)
+
+
+def _spectral_radius(sweep):
+    fig = new_figure((8, 4.5), **_SINGLE)
     ax = fig.add_subplot()
     f = sweep.frequencies_hz
     ax.semilogy(f, sweep.spectrum.spectral_radius, color="black", label="ρ(D)")
@@ -71,12 +72,13 @@ def _spectral_radius(sweep) -> Figure:
     ax.set_ylabel("spectral radius ρ(D) [-]")
     ax.set_title(_title(sweep, "Spectral radius of the coupling matrix (eq. 18, paper Fig. 4)"))
     ax.grid(True, which="both", alpha=0.3)
+    log_minor_ticks(ax)
     ax.legend(fontsize=8)
     return fig
 
 
-def _norm(sweep) -> Figure:
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
+def _norm(sweep):
+    fig = new_figure((8, 4.5), **_SINGLE)
     ax = fig.add_subplot()
     f = sweep.frequencies_hz
     ax.semilogy(f, sweep.spectrum.norm_frobenius, color="black", label="‖D‖_F (Frobenius)")
@@ -95,13 +97,19 @@ def _norm(sweep) -> Figure:
     ax.set_ylabel("norm of D [-] (SI units)")
     ax.set_title(_title(sweep, "Norm of the coupling matrix (eq. 23, paper Fig. 5)"))
     ax.grid(True, which="both", alpha=0.3)
+    log_minor_ticks(ax)
     ax.legend(fontsize=8)
     return fig
 
 
-def _frf(sweep, body: str) -> Figure:
-    offset = 0 if body == "powerplant" else 6
-    fig = Figure(figsize=(11, 6.5), layout="constrained")
+def _frf_figures(sweep):
+    """The powerplant FRF figure, then the same figure redrawn with the chassis data.
+
+    Reusing the figure keeps its axes, tick and text objects, which cost more to create than
+    to draw; the y limits are recomputed from the new data, as for a new figure.
+    """
+    fig = new_figure((11, 6.5), left=0.07, right=0.99, bottom=0.08, top=0.91, wspace=0.3,
+                     hspace=0.15)
     axes = fig.subplots(2, 3, sharex=True)
     f = sweep.frequencies_hz
     curves = [("exact (N → ∞, eq. 14)", sweep.exact, "black", "-", 1.6)]
@@ -109,24 +117,33 @@ def _frf(sweep, body: str) -> Figure:
     for n, q in sorted(sweep.orders.items()):
         color, style = styles.get(n, ("tab:purple", "-."))
         curves.append((f"N = {n} (eq. 24)", q, color, style, 1.3))
+    lines = []
     for k, ax in enumerate(axes.flat):
-        for label, q, color, style, width in curves:
-            ax.semilogy(f, np.abs(q[:, offset + k]), color=color, linestyle=style,
-                        linewidth=width, label=label)
+        lines.append([ax.semilogy(f, np.abs(q[:, k]), color=color, linestyle=style,
+                                  linewidth=width, label=label)[0]
+                      for label, q, color, style, width in curves])
         _mark_excitation(ax, sweep)
-        ax.set_title(f"{body} {DOF_SYMBOLS[k]}", fontsize=9)
         ax.set_ylabel(f"|{DOF_SYMBOLS[k]}| [{_UNITS[k]}]")
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("frequency [Hz]")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(_title(sweep, f"{body.capitalize()} CG response, {sweep.excitation.description}"),
-                 fontsize=10)
-    return fig
+    title = fig.suptitle("", fontsize=10)
+    for body, offset in (("powerplant", 0), ("chassis", 6)):
+        for k, ax in enumerate(axes.flat):
+            for line, (_, q, *_) in zip(lines[k], curves):
+                line.set_ydata(np.abs(q[:, offset + k]))
+            ax.relim()
+            ax.autoscale_view()
+            ax.set_title(f"{body} {DOF_SYMBOLS[k]}", fontsize=9)
+            log_minor_ticks(ax)
+        title.set_text(_title(sweep, f"{body.capitalize()} CG response, "
+                                     f"{sweep.excitation.description}"))
+        yield fig
 
 
-def _order(sweep) -> Figure:
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
+def _order(sweep):
+    fig = new_figure((8, 4.5), **_SINGLE)
     ax = fig.add_subplot()
     f = sweep.frequencies_hz
 
@@ -145,12 +162,13 @@ def _order(sweep) -> Figure:
     ax.set_title(_title(sweep, f"Coupling order for {100 * sweep.settings.tolerance:g} % "
                                f"({sweep.settings.vector_norm} norm, eq. 24)"))
     ax.grid(True, which="both", alpha=0.3)
+    log_minor_ticks(ax)
     ax.legend(fontsize=8)
     return fig
 
 
-def _energy(sweep) -> Figure:
-    fig = Figure(figsize=(11, 7), layout="constrained")
+def _energy(sweep):
+    fig = new_figure((11, 7), left=0.06, right=0.99, bottom=0.1, top=0.83, hspace=0.5)
     top, bottom = fig.subplots(2, 1)
     modes = sweep.modes["coupled"]
     energy = modes.energy_percent
@@ -169,7 +187,7 @@ def _energy(sweep) -> Figure:
     top.set_ylabel("kinetic energy [%]")
     top.set_title("Kinetic-energy distribution of the coupled modes (hatched: chassis dofs)",
                   fontsize=10)
-    top.legend(fontsize=6, ncol=6, loc="lower center", bbox_to_anchor=(0.5, 1.08))
+    top.legend(fontsize=6, ncol=6, loc="lower center", bbox_to_anchor=(0.5, 1.12))
     at = sweep.at_excitation
     if at is not None:
         shares = at.energy_percent[0]
@@ -185,6 +203,7 @@ def _energy(sweep) -> Figure:
     for k in range(6, 12):
         bars[k].set_hatch("//")
     bottom.set_yscale("log")
+    log_minor_ticks(bottom)
     bottom.set_xticks(np.arange(12), list(modes.dof_labels), rotation=30, ha="right", fontsize=7)
     bottom.set_ylabel("kinetic energy [%]")
     bottom.set_title(f"Forced response (exact), kinetic energy per dof {when}: powerplant "
@@ -210,6 +229,13 @@ def write_coupling_plots(sweep, folder) -> list:
         The files written, in the order of :data:`PLOT_FILES`.
     """
     folder = Path(folder)
-    figures = (_spectral_radius(sweep), _norm(sweep), _frf(sweep, "powerplant"),
-               _frf(sweep, "chassis"), _order(sweep), _energy(sweep))
-    return [_save(fig, folder / name) for fig, name in zip(figures, PLOT_FILES, strict=True)]
+
+    def figures():  # one figure alive at a time
+        with fixed_titles():
+            yield _spectral_radius(sweep)
+            yield _norm(sweep)
+            yield from _frf_figures(sweep)
+            yield _order(sweep)
+            yield _energy(sweep)
+
+    return [_save(fig, folder / name) for fig, name in zip(figures(), PLOT_FILES, strict=True)]

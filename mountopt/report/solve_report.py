@@ -8,7 +8,6 @@ all files go to a temporary sibling folder that replaces the destination only on
 from __future__ import annotations
 
 import copy
-import io
 import math
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from ..model.fields import field_value
 from ..model.systems import vehicle_matrices
 from ..units import DEG, MM, N_PER_MM, rad_s_from_hz
 from .json_document import dumps_json
+from .plotting import fixed_title_builder, log_minor_ticks, new_figure, png_bytes
 
 __all__ = ["SCHEMA", "grounded_frf", "torque_purity", "coupling_errors", "solve_document",
            "summary_markdown", "optimised_problem_text", "write_solve_results"]
@@ -117,7 +117,7 @@ def _design_summary(verification) -> dict:
 
 def solve_document(problem, design, result) -> dict:
     """The JSON document of a solve (schema :data:`SCHEMA`, see ``docs/optimize.md``)."""
-    from .. import __version__
+    from .._version import __version__
 
     s = design.settings
     return {
@@ -149,8 +149,9 @@ def _fmt(value, digits=6) -> str:
     return f"{value:.{digits}g}"
 
 
-def summary_markdown(problem, design, result, document: dict) -> str:
-    """The human summary: baseline vs optimum, constraint tables, modes, TRA, idle, plots."""
+def summary_markdown(problem, design, result, document: dict, plots: bool = True) -> str:
+    """The human summary: baseline vs optimum, constraint tables, modes, TRA, idle, plots
+    (``plots=False``: the folder has no PNGs, and the summary no "Plots" section)."""
     base, best = result.baseline, result.verification
     lines = [f"# {design.name}: layout optimisation", "",
              f"Source: `{problem.source}`; stage `{result.stage}`.", "",
@@ -209,8 +210,9 @@ def summary_markdown(problem, design, result, document: dict) -> str:
                   f"chassis N = 1 within {100 * c['max_chassis_order_1']:.3g} % of the exact "
                   f"response (paper: both within 1 %): "
                   f"{'reproduced' if c['within_1_percent'] else 'NOT reproduced'}.", ""]
-    lines += ["## Plots", "", "![frequencies](frequencies.png)", "",
-              "![grounded response to the crank torque](frf.png)", ""]
+    if plots:
+        lines += ["## Plots", "", "![frequencies](frequencies.png)", "",
+                  "![grounded response to the crank torque](frf.png)", ""]
     lines += ["## Starts", "", "| start | origin | IPOPT status | iterations | time [s] | "
               "verified objective | feasible |", "|---:|---|---|---:|---:|---:|:---:|"]
     for r in result.starts:
@@ -225,29 +227,17 @@ def summary_markdown(problem, design, result, document: dict) -> str:
 
 
 # --- plots ----------------------------------------------------------------------------------
-def _figure():
-    import matplotlib
+@fixed_title_builder
+def _frequencies_figure(design, result):
+    from matplotlib.ticker import MaxNLocator
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
-    _figure().close(fig)
-    return buffer.getvalue()
-
-
-def frequencies_png(design, result) -> bytes:
-    """Natural frequencies of each system, baseline vs optimum, over the frequency bands."""
     from ..design.spec import FrequencyBand
 
-    plt = _figure()
     systems = list(result.verification.analysis.systems)
-    fig, axes = plt.subplots(1, len(systems), figsize=(4.2 * len(systems), 3.6), squeeze=False)
+    width = 4.2 * len(systems)
+    fig = new_figure((width, 3.6), left=0.75 / width, right=1.0 - 0.15 / width, bottom=0.14,
+                     top=0.92, wspace=0.3)
+    axes = fig.subplots(1, len(systems), squeeze=False)
     for ax, name in zip(axes[0], systems):
         highest = max(v.analysis.systems[name].frequencies_hz.max()
                       for v in (result.baseline, result.verification))
@@ -260,18 +250,23 @@ def frequencies_png(design, result) -> bytes:
             f = verification.analysis.systems[name].frequencies_hz
             ax.plot(np.arange(1, f.size + 1), f, marker, label=label)
         ax.set_title(name)
-        ax.xaxis.set_major_locator(_figure().MaxNLocator(integer=True))
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("mode")
         ax.set_ylabel("frequency [Hz]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return _png(fig)
+    return fig
 
 
-def frf_png(result) -> bytes:
-    """Grounded powerplant response to a 1 N·m crank torque, baseline and optimum (Figure 6)."""
-    plt = _figure()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+def frequencies_png(design, result) -> bytes:
+    """Natural frequencies of each system, baseline vs optimum, over the frequency bands."""
+    return png_bytes(_frequencies_figure(design, result))
+
+
+@fixed_title_builder
+def _frf_figure(result):
+    fig = new_figure((10, 3.8), left=0.08, right=0.99, bottom=0.13, top=0.85, wspace=0.06)
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, (title, verification) in zip(axes, (("baseline", result.baseline),
                                                 ("optimum", result.verification))):
         frf = grounded_frf(verification.analysis.vehicle)
@@ -280,10 +275,17 @@ def frf_png(result) -> bytes:
         ax.set_title(title)
         ax.set_xlabel("frequency [Hz]")
         ax.grid(alpha=0.3, which="both")
+    for ax in axes:
+        log_minor_ticks(ax)
     axes[0].set_ylabel("|q| [m or rad]")
     axes[1].legend(fontsize=8)
     fig.suptitle("Grounded powerplant at G under a 1 N·m crank torque (eqs. 16, 25)")
-    return _png(fig)
+    return fig
+
+
+def frf_png(result) -> bytes:
+    """Grounded powerplant response to a 1 N·m crank torque, baseline and optimum (Figure 6)."""
+    return png_bytes(_frf_figure(result))
 
 
 # --- problem file ---------------------------------------------------------------------------
@@ -308,7 +310,7 @@ def optimised_problem_text(problem, design, result) -> str:
     """The optimised problem file (TOML), re-analysable by ``mountopt analyze``."""
     import dataclasses
 
-    from .. import __version__
+    from .._version import __version__
 
     provenance = {"tool": f"mountopt {__version__} solve", "source_file": str(problem.source),
                   "stage": result.stage, "status": result.status,
@@ -324,8 +326,10 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result) -> Path:
+def write_solve_results(out_dir, problem, design, result, plots: bool = True) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
+
+    With ``plots=False`` the two PNGs (most of the time of a small solve) are not drawn.
 
     Returns
     -------
@@ -337,8 +341,10 @@ def write_solve_results(out_dir, problem, design, result) -> Path:
     files = {
         f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
         "report.json": dumps_json(document).encode("utf-8"),
-        "summary.md": summary_markdown(problem, design, result, document).encode("utf-8"),
-        "frequencies.png": frequencies_png(design, result),
-        "frf.png": frf_png(result),
+        "summary.md": summary_markdown(problem, design, result, document,
+                                       plots).encode("utf-8"),
     }
+    if plots:
+        files["frequencies.png"] = frequencies_png(design, result)
+        files["frf.png"] = frf_png(result)
     return write_folder_atomic(out_dir, files)

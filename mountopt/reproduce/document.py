@@ -225,7 +225,7 @@ def _layout_table(study) -> list:
 
 def reproduction_markdown(result, document) -> str:
     """The text of ``REPRODUCTION.md``."""
-    from .. import __version__
+    from .._version import __version__
 
     study = result.decoupled
     f = FIGURE_FILES

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
 from ..conventions import DOF_SYMBOLS
+from ..report.plotting import fixed_title_builder, new_figure, png_bytes
 
 __all__ = ["frequency_table_figure", "figure4", "figure5", "frf_figure", "png_bytes"]
 
@@ -15,19 +14,18 @@ _VEHICLE_STYLE = {"3cyl": ("3 cylinder engine", "tab:blue", "-"),
                   "6cyl": ("6 cylinder engine", "tab:green", ":")}
 
 
+# Fixed margins (figure fractions) of each figure size: room for the labels and titles.
+_MARGINS = {(8, 4.5): dict(left=0.09, right=0.98, bottom=0.11, top=0.92),
+            (12, 4): dict(left=0.06, right=0.99, bottom=0.13, top=0.91, wspace=0.22),
+            (11, 6.5): dict(left=0.08, right=0.99, bottom=0.08, top=0.9, wspace=0.32,
+                            hspace=0.18)}
+
+
 def _figure(size=(8, 4.5)):
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=size, layout="constrained")
+    return new_figure(size, **_MARGINS[size])
 
 
-def png_bytes(figure) -> bytes:
-    """``figure`` rendered as PNG (110 dpi)."""
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    return buffer.getvalue()
-
-
+@fixed_title_builder
 def frequency_table_figure(rows) -> object:
     """Tables 3–4 as a picture: paper against mountopt, one panel per system."""
     systems = ("grounded", "blocked_chassis", "coupled")
@@ -49,6 +47,7 @@ def frequency_table_figure(rows) -> object:
     return fig
 
 
+@fixed_title_builder
 def figure4(claims: dict) -> object:
     """Figure 4: spectral radius of D, 0–25 Hz, ρ from 0 to 6 (the paper's axes)."""
     fig = _figure()
@@ -63,6 +62,7 @@ def figure4(claims: dict) -> object:
     return fig
 
 
+@fixed_title_builder
 def figure5(claims: dict) -> object:
     """Figure 5: Frobenius norm of D, 20–30 Hz, 0 to 3.5 (the paper's axes)."""
     fig = _figure()
@@ -79,6 +79,7 @@ def figure5(claims: dict) -> object:
     return fig
 
 
+@fixed_title_builder
 def frf_figure(frequencies_hz, curves, title: str, body: str, xlim, ylim=None) -> object:
     """Six panels |u_x| … |θ_z| of one body, several curves (label, (n, 6) array, style)."""
     fig = _figure((11, 6.5))

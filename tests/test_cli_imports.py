@@ -1,0 +1,106 @@
+"""Each command imports only the heavy modules it needs (docs/performance.md).
+
+Every case runs the command in a fresh interpreter and lists which of the heavy modules ended up
+in ``sys.modules``. No timing is asserted (speed is measured by benchmarks/bench_cli.py); what is
+pinned here is the import structure that the timings rest on.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PROBLEMS = REPO / "problems"
+
+HEAVY = ("numpy", "scipy", "scipy.linalg", "matplotlib", "matplotlib.pyplot", "casadi", "cvxpy",
+         "numpy.f2py")
+
+_DRIVER = """
+import contextlib, io, json, sys
+from mountopt.cli import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
+    try:
+        status = main(sys.argv[1:])
+    except SystemExit as exc:
+        status = exc.code
+print(json.dumps({"status": status, "output": out.getvalue(),
+                  "loaded": [m for m in json.loads(HEAVY) if m in sys.modules]}))
+"""
+
+
+def _imports(args, cwd) -> dict:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]),
+               MPLBACKEND="Agg")
+    driver = _DRIVER.replace("json.loads(HEAVY)", repr(list(HEAVY)))
+    done = subprocess.run([sys.executable, "-c", driver, *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300, check=True)
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+# (arguments, modules it must not import, modules it must import)
+CASES = {
+    "help": (["--help"], HEAVY, ()),
+    "version": (["--version"], HEAVY, ()),
+    "analyze": (["analyze", str(PROBLEMS / "paper-6cyl.toml")],
+                ("scipy", "matplotlib", "casadi", "cvxpy", "numpy.f2py"), ("numpy",)),
+    "analyze json": (["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--json", "-"],
+                     ("scipy", "matplotlib", "casadi", "cvxpy", "numpy.f2py"), ("numpy",)),
+    "analyze coupling no plots": (
+        ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--no-plots", "--out", "c"],
+        ("matplotlib", "casadi", "cvxpy"), ("numpy",)),
+    "analyze coupling": (
+        ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--out", "c",
+         "--points", "50"],
+        ("matplotlib.pyplot", "casadi", "cvxpy"), ("matplotlib",)),
+    "solve no plots": (
+        ["solve", str(PROBLEMS / "paper-4cyl-tra.toml"), "--quiet", "--no-plots", "--out", "s"],
+        ("matplotlib", "cvxpy"), ("casadi",)),
+    "solve": (["solve", str(PROBLEMS / "paper-4cyl-tra.toml"), "--quiet", "--out", "s"],
+              ("matplotlib.pyplot", "cvxpy"), ("casadi", "matplotlib")),
+    "reproduce help": (["reproduce", "--help"], HEAVY, ()),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_command_imports_only_what_it_needs(name, tmp_path):
+    args, absent, present = CASES[name]
+    run = _imports(args, tmp_path)
+    assert run["status"] in (0, None), run["output"]
+    loaded = set(run["loaded"])
+    assert not loaded & set(absent), f"{name} imported {sorted(loaded & set(absent))}"
+    assert set(present) <= loaded, f"{name} did not import {sorted(set(present) - loaded)}"
+
+
+def test_no_plots_writes_no_png(tmp_path):
+    run = _imports(["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--no-plots",
+                    "--out", "c", "--points", "40"], tmp_path)
+    assert run["status"] in (0, None), run["output"]
+    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["coupling.json"]
+
+
+def test_no_plots_needs_coupling(tmp_path):
+    run = _imports(["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--no-plots"], tmp_path)
+    assert run["status"] == 2
+    assert "--no-plots" in run["output"] and "only applies with --coupling" in run["output"]
+
+
+def test_import_mountopt_is_light_and_complete():
+    """``import mountopt`` loads no heavy module; every public name still resolves."""
+    code = ("import sys, mountopt; light = [m for m in %r if m in sys.modules]; "
+            "names = [getattr(mountopt, n) for n in mountopt.__all__]; "
+            "print(light, len(names), mountopt.__version__)" % (HEAVY,))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    assert out[0] == "[]"
+    import mountopt
+
+    assert int(out[1]) == len(mountopt.__all__)
+    assert out[2] == mountopt.__version__
