@@ -46,7 +46,7 @@ from mountopt.coupling import (  # noqa: E402
     partial_sums,
     spectral_radius,
 )
-from mountopt.coupling import coupling_matrix, naive  # noqa: E402
+from mountopt.coupling import coupling_matrix, kernels, naive  # noqa: E402
 from mountopt.coupling.model import CouplingModel  # noqa: E402
 from mountopt.model.systems import vehicle_matrices  # noqa: E402
 from mountopt.io.problem_file import load_problem  # noqa: E402
@@ -81,6 +81,17 @@ def _vector_difference(fast, slow) -> float:
         if nonzero.any():
             worst = max(worst, float(np.max(error[nonzero] / size[nonzero])))
     return worst
+
+
+def _with_compiled(flag, function):
+    def run():
+        saved = kernels.COMPILED
+        kernels.COMPILED = flag
+        try:
+            return function()
+        finally:
+            kernels.COMPILED = saved
+    return run
 
 
 def _with_threads(threads, function):
@@ -123,12 +134,16 @@ def _cases(vehicle, omegas):
          lambda: naive.blocked_response_loop(reference, omegas, force), _vector_difference),
         ("order-2 response, eq. (24)", order_2,
          lambda: naive.order_n_response_loop(reference, omegas, force, 2), _vector_difference),
-        ("ρ(D), 1 thread",
-         _with_threads(1, lambda: spectral_radius(fresh(), omegas)),
+        ("ρ(D), LAPACK, 1 thread",
+         _with_compiled(False, _with_threads(1, lambda: spectral_radius(fresh(), omegas))),
          lambda: naive.spectral_radius_loop(reference, omegas), _scalar_difference),
-        (f"ρ(D), {coupling_matrix._threads()} threads",
-         _with_threads(None, lambda: spectral_radius(fresh(), omegas)),
+        (f"ρ(D), LAPACK, {coupling_matrix._threads()} threads",
+         _with_compiled(False, _with_threads(None, lambda: spectral_radius(fresh(), omegas))),
          lambda: naive.spectral_radius_loop(reference, omegas), _scalar_difference),
+        *([("ρ(D), compiled kernel",
+            _with_compiled(True, _with_threads(1, lambda: spectral_radius(fresh(), omegas))),
+            lambda: naive.spectral_radius_loop(reference, omegas), _scalar_difference)]
+          if kernels.compiled_available() else []),
         ("‖D‖_F and ‖D‖₂, 1 thread",
          _with_threads(1, lambda: np.stack(coupling_norms(fresh(), omegas))),
          lambda: np.stack(naive.norms_loop(reference, omegas)),

@@ -19,7 +19,7 @@ REPO = Path(__file__).resolve().parents[1]
 PROBLEMS = REPO / "problems"
 
 HEAVY = ("numpy", "scipy", "scipy.linalg", "matplotlib", "matplotlib.pyplot", "casadi", "cvxpy",
-         "numpy.f2py")
+         "numpy.f2py", "numba")
 
 _DRIVER = """
 import contextlib, io, json, sys
@@ -48,17 +48,19 @@ def _imports(args, cwd) -> dict:
 CASES = {
     "help": (["--help"], HEAVY, ()),
     "version": (["--version"], HEAVY, ()),
+    # SciPy stays: the modal analysis is scipy.linalg.eigh(K, M) (LAPACK dsygvd), and a NumPy
+    # reduction, though equal to round-off, would change the last digits of results/.
     "analyze": (["analyze", str(PROBLEMS / "paper-6cyl.toml")],
-                ("scipy", "matplotlib", "casadi", "cvxpy", "numpy.f2py"), ("numpy",)),
+                ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy", "scipy.linalg")),
     "analyze json": (["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--json", "-"],
-                     ("scipy", "matplotlib", "casadi", "cvxpy", "numpy.f2py"), ("numpy",)),
+                     ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
     "analyze coupling no plots": (
         ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--no-plots", "--out", "c"],
-        ("matplotlib", "casadi", "cvxpy"), ("numpy",)),
+        ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
     "analyze coupling": (
         ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--out", "c",
          "--points", "50"],
-        ("matplotlib.pyplot", "casadi", "cvxpy"), ("matplotlib",)),
+        ("matplotlib.pyplot", "casadi", "cvxpy", "numba"), ("matplotlib",)),
     "solve no plots": (
         ["solve", str(PROBLEMS / "paper-4cyl-tra.toml"), "--quiet", "--no-plots", "--out", "s"],
         ("matplotlib", "cvxpy"), ("casadi",)),

@@ -1,8 +1,7 @@
 """Modal analysis: natural frequencies, mass-normalised shapes, kinetic energy and labels.
 
-The undamped problem ``K φ = ω² M φ`` is solved with
-:func:`~mountopt.model.linalg.generalized_eigh` (SciPy's ``eigh(K, M)`` reduction, in NumPy).
-The kinetic energy distribution of mode r over the dofs is ``E_kr = φ_kr (M φ_r)_k / (φ_rᵀ M φ_r)``, in %:
+The undamped problem ``K φ = ω² M φ`` is solved with :func:`scipy.linalg.eigh`. The kinetic
+energy distribution of mode r over the dofs is ``E_kr = φ_kr (M φ_r)_k / (φ_rᵀ M φ_r)``, in %:
 each column sums to 100 exactly. With products of inertia an entry can be slightly negative
 (the cross terms of the inertia tensor), as in every energy-distribution table of this kind.
 """
@@ -12,9 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import eigh
 
 from ..conventions import DOF_KEYS
-from ..model.linalg import generalized_eigh
 from ..model.systems import MechanicalSystem
 from ..units import hz_from_rad_s
 
@@ -97,7 +96,7 @@ def modal_analysis(system: MechanicalSystem, mode_names: dict) -> ModalResult:
     -------
     ModalResult
     """
-    eigenvalues, shapes = generalized_eigh(system.K, system.M)
+    eigenvalues, shapes = eigh(system.K, system.M)
     # K is positive semi-definite; clip round-off below zero (a free rigid-body mode is 0 Hz).
     omegas = np.sqrt(np.clip(eigenvalues, 0.0, None))
     # Sign convention: the largest-magnitude entry of each shape is positive (reproducible output).

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..units import hz_from_rad_s
+from .kernels import spectral_radius_of
 from .model import CouplingModel
 
 __all__ = [
@@ -229,6 +230,9 @@ def coupling_norms(model: CouplingModel, omegas, blocks: tuple | None = None) ->
 def spectral_radius(model: CouplingModel, omegas, blocks: tuple | None = None) -> np.ndarray:
     """ρ(D) alone, ``√ρ(A B)``: one 6×6 eigenvalue problem per frequency.
 
+    Large sweeps use the compiled kernel of :mod:`mountopt.coupling.kernels` when numba is
+    installed (``pip install "mountopt[fast]"``); the result is the same to 1e-9 relative.
+
     Parameters
     ----------
     model : CouplingModel
@@ -240,7 +244,9 @@ def spectral_radius(model: CouplingModel, omegas, blocks: tuple | None = None) -
     (n_f,) array [-]
     """
     A, B = coupling_blocks(model, omegas) if blocks is None else blocks
-    return np.sqrt(np.abs(_product_eigenvalues(A, B)).max(axis=1))
+    # ρ(AB) by LAPACK, or by the compiled characteristic-polynomial kernel (mountopt[fast],
+    # large sweeps): mountopt.coupling.kernels.
+    return np.sqrt(spectral_radius_of(A @ B, lambda X: batched(np.linalg.eigvals, X)))
 
 
 def determinant_identity(model: CouplingModel, omegas) -> np.ndarray:

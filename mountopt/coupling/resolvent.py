@@ -20,7 +20,13 @@ For a system ``Z(ω) = K + jH + jωC − ω² M`` the response ``Z(ω)⁻¹ F`` 
 Either factorised form is ``Z(ω)⁻¹ = P diag(g(ω)) Q = Σ_r g_r(ω) P[:, r] Q[r, :]``. For a
 right-hand side R shared by all frequencies the residues ``P[:, r] (Q R)[r, :]`` are formed once
 and the whole sweep is one matrix product of the gains (n_f × m) with them, instead of an LU
-factorisation per frequency.
+factorisation per frequency. Two exact rewritings keep that product minimal:
+
+* a right-hand side ``R + jω R_v`` (viscous parts) needs no second product: in state space
+  ``jω g_r = 1 + μ_r g_r``, so ``Z⁻¹(R + jωR_v) = g (ρ(R) + μ ρ(R_v)) + Σ_r ρ_r(R_v)`` with ρ the
+  residues;
+* undamped (real symmetric, real poles λ_r), the gains ``1/(λ_r − ω²)`` and the residues of a
+  real right-hand side are real: the product is a real one (a quarter of the flops).
 """
 
 from __future__ import annotations
@@ -64,9 +70,9 @@ class Resolvent:
         ``"modal"``, ``"state_space"`` or ``"solve"`` (see the module docstring).
     P, Q : arrays or None
         ``Z(ω)⁻¹ = P diag(g(ω)) Q`` (None for ``"solve"``).
-    poles : (m,) complex array
-        ``λ_r`` [rad²/s²] (modal: ``g = 1/(λ − ω²)``) or ``μ_r`` [rad/s] (state space:
-        ``g = 1/(jω − μ)``).
+    poles : (m,) array
+        ``λ_r`` [rad²/s²] (modal: ``g = 1/(λ − ω²)``; real when the system is undamped) or
+        ``μ_r`` [rad/s] (state space: ``g = 1/(jω − μ)``).
     condition : float
         Condition number of the eigenvector matrix (1 for a real symmetric system).
     """
@@ -110,8 +116,8 @@ class Resolvent:
     def _modal(cls, system: MechanicalSystem) -> "Resolvent":
         L = _inverse_sqrt(system.M)
         if not np.any(system.H != 0.0):
-            lam, V = eigh(L @ system.K @ L)
-            return cls(system, "modal", L @ V, V.T @ L, lam.astype(complex), 1.0)
+            lam, V = eigh(L @ system.K @ L)  # real poles: real gains (see the module docstring)
+            return cls(system, "modal", L @ V, V.T @ L, lam, 1.0)
         lam, V = np.linalg.eig(L @ (system.K + 1j * system.H) @ L)
         return cls(system, "modal", L @ V, np.linalg.solve(V, L), lam, float(np.linalg.cond(V)))
 
@@ -134,7 +140,7 @@ class Resolvent:
 
     # --- evaluation --------------------------------------------------------------------------
     def gains(self, omegas) -> np.ndarray:
-        """``g_r(ω)``: (n_f, m) complex."""
+        """``g_r(ω)``: (n_f, m), real for real modal poles, else complex."""
         w = np.asarray(omegas, dtype=float)[:, None]
         if self.method == "modal":
             return 1.0 / (self.poles[None, :] - w**2)
@@ -171,8 +177,19 @@ class Resolvent:
         if R.shape[0] == 1 and (Rv is None or Rv.shape[0] == 1):
             # Shared right-hand side: Z⁻¹R = Σ_r g_r(ω) P[:, r] (QR)[r, :], one GEMM of the
             # gains against the constant residue matrices.
-            out = gains @ self._residues(R[0])
-            if Rv is not None:
+            residues = self._residues(R[0])
+            constant = None
+            if Rv is not None and self.method == "state_space":
+                # jω g_r = 1 + μ_r g_r: the viscous part folds into the same product.
+                viscous = self._residues(Rv[0])
+                residues = residues + self.poles[:, None] * viscous
+                constant = viscous.sum(axis=0)
+            out = gains @ residues
+            if not np.iscomplexobj(out):
+                out = out.astype(complex)
+            if constant is not None:
+                out += constant
+            elif Rv is not None:  # modal with a viscous right-hand side (C = 0 in the system)
                 out = out + (1j * omegas[:, None] * gains) @ self._residues(Rv[0])
             return out.reshape(len(omegas), self.system.size, R.shape[2])
         QR = _left(self.Q, R)
@@ -181,7 +198,11 @@ class Resolvent:
         return _left(self.P, gains[:, :, None] * QR)
 
     def _residues(self, rhs: np.ndarray) -> np.ndarray:
-        """``P[:, r] (Q rhs)[r, :]`` for every pole r, flattened: (m, n·k)."""
+        """``P[:, r] (Q rhs)[r, :]`` for every pole r, flattened: (m, n·k).
+
+        Real when P, Q and ``rhs`` are real (an undamped system and a real right-hand side)."""
+        if np.iscomplexobj(rhs) and not np.iscomplexobj(self.Q) and not np.any(rhs.imag):
+            rhs = rhs.real
         QR = self.Q @ rhs
         return (self.P.T[:, :, None] * QR[:, None, :]).reshape(self.P.shape[1], -1)
 

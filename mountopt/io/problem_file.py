@@ -310,18 +310,14 @@ def _check_support(reader: FileReader, vehicle: Vehicle) -> None:
 
 def _free_motion(K: np.ndarray, M: np.ndarray, rtol: float = 1e-9) -> str | None:
     """Name the dominant dof of a zero-stiffness mode of ``(K, M)``, or None if there is none."""
-    from ..conventions import DOF_SYMBOLS
-    from ..model.linalg import generalized_eigh
+    from scipy.linalg import eigh
 
-    values, _ = generalized_eigh(K, M)  # NumPy: no SciPy import for a valid file
+    from ..conventions import DOF_SYMBOLS
+
+    values, vectors = eigh(K, M)
     scale = max(abs(values[-1]), 1e-300)
     if values[0] > rtol * scale:
         return None
-    # Only on the error path: SciPy's eigenvectors name the same dof as before when the
-    # free motion is not unique (any vector of the null space is then a zero mode).
-    from scipy.linalg import eigh
-
-    values, vectors = eigh(K, M)
     shape = vectors[:, 0]
     energy = shape * (M @ shape)
     return DOF_SYMBOLS[int(np.argmax(np.abs(energy)))]
