@@ -23,7 +23,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +34,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from machine import describe, summary  # noqa: E402 - benchmarks/machine.py
-from method import format_load, load_average, paired, pin_blas_threads  # noqa: E402
+from method import child_cpu, format_load, load_average, paired, pin_blas_threads  # noqa: E402
 
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.coupling import (  # noqa: E402
@@ -55,6 +57,18 @@ from mountopt.units import rad_s_from_hz  # noqa: E402
 DEMO = REPO / "problems" / "demo-4cyl-chassis.toml"
 # Results are "identical" within this relative difference (the issue's requirement).
 IDENTICAL = 1e-9
+
+
+def compiled_startup() -> float:
+    """CPU [s] a fresh process pays to import numba and load the cached ρ(D) kernel, beyond
+    ``import numpy`` (min of 3)."""
+    code = ("import numpy as np; from mountopt.coupling import kernels; "
+            "kernels.spectral_radius_compiled(np.eye(6)[None] + 0j)")
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    child_cpu([sys.executable, "-c", code], env=env)  # compiles into the cache if needed
+    costs = [child_cpu([sys.executable, "-c", code], env=env)[0]
+             - child_cpu([sys.executable, "-c", "import numpy"], env=env)[0] for _ in range(3)]
+    return min(costs)
 
 
 def _undamped(vehicle):
@@ -140,7 +154,7 @@ def _cases(vehicle, omegas):
         (f"ρ(D), LAPACK, {coupling_matrix._threads()} threads",
          _with_compiled(False, _with_threads(None, lambda: spectral_radius(fresh(), omegas))),
          lambda: naive.spectral_radius_loop(reference, omegas), _scalar_difference),
-        *([("ρ(D), compiled kernel",
+        *([("ρ(D), COMPILED=True",  # the kernel for complex A B; real A B: LAPACK dgeev
             _with_compiled(True, _with_threads(1, lambda: spectral_radius(fresh(), omegas))),
             lambda: naive.spectral_radius_loop(reference, omegas), _scalar_difference)]
           if kernels.compiled_available() else []),
@@ -151,11 +165,114 @@ def _cases(vehicle, omegas):
     ]
 
 
+def _viscous_only(vehicle):
+    """The vehicle with its viscous damping but no hysteretic damping (a real state space)."""
+    mounts = [dataclasses.replace(m, loss_factor=0.0) for m in vehicle.mounts]
+    suspensions = [dataclasses.replace(s, loss_factor=0.0) for s in vehicle.chassis.suspensions]
+    chassis = dataclasses.replace(vehicle.chassis, suspensions=tuple(suspensions))
+    return dataclasses.replace(vehicle, name=vehicle.name + " (viscous only)",
+                               mounts=tuple(mounts), chassis=chassis)
+
+
+def frf_limit(model, omegas):
+    """The arithmetic limit of the exact FRF, as a callable.
+
+    The least any modal method must compute once the system is factorised: the gains
+    ``g_r(ω)`` (one division per frequency and pole) and one matrix product with residues
+    precomputed outside the timing, ``q = g R``, (n_f × m) · (m × 12), in pure NumPy, real when
+    the poles are real — the same sizes and arithmetic as the fast path, without its
+    factorisation, excitation or bookkeeping.
+    """
+    r = model.resolvents["coupled"]
+    w = np.asarray(omegas, dtype=float)[:, None]
+    real = not np.iscomplexobj(r.poles)
+    residues = np.ones((r.poles.size, 12), dtype=float if real else complex)
+    if r.method == "modal":
+        return lambda: (1.0 / (r.poles[None, :] - w**2)) @ residues
+    return lambda: (1.0 / (1j * w - r.poles[None, :])) @ residues
+
+
+def _state_space(model, force):
+    """``ẋ = A x + B u``, ``q = C x`` of the coupled 12-dof system (A complex with hysteresis)."""
+    s = model.coupled
+    n = s.size
+    M_inv = np.linalg.inv(s.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-M_inv @ (s.K + 1j * s.H), -M_inv @ s.C]])
+    B = np.concatenate([np.zeros(n), M_inv @ force])[:, None]
+    C = np.hstack([np.eye(n), np.zeros((n, n))])
+    return A, B, C, np.zeros((n, 1))
+
+
+def _python_control(A, B, C, D, omegas):
+    import control
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        system = control.ss(A, B, C, D)
+    response = control.frequency_response(system, omegas)
+    return np.asarray(response.complex)[:, 0, :].T, [str(w.message) for w in caught]
+
+
+def _scipy_signal(A, B, C, D, omegas):
+    from scipy import signal
+
+    out = np.empty((len(omegas), C.shape[0]), dtype=complex)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # BadCoefficients: recorded as the error below
+        for k in range(C.shape[0]):  # freqresp is SISO only: one output at a time
+            out[:, k] = signal.freqresp(signal.StateSpace(A, B, C[k:k + 1], D[k:k + 1]),
+                                        omegas)[1]
+    return out
+
+
+def peers(demo, omegas, pairs: int) -> list:
+    """mountopt's FRF against python-control and scipy.signal on the same 12-dof system."""
+    import importlib.util
+
+    rows = []
+    if importlib.util.find_spec("control") is None:
+        print("peers: python-control not installed (pip install '.[bench]'): skipped")
+        return rows
+    force = np.real(idle_torque(demo, 60.0).static)  # a real crank torque
+    vehicle = _viscous_only(demo)  # real A: every peer can represent it
+    matrices = vehicle_matrices(vehicle)
+    reference_model = CouplingModel(vehicle, matrices)
+    exact = naive.exact_response_loop(reference_model, omegas, force)
+    ours = lambda: exact_response(CouplingModel(vehicle, matrices), omegas, force)  # noqa: E731
+    A, B, C, D = (x.real for x in _state_space(reference_model, force))
+    print(f"\npeers: exact FRF of {vehicle.name} under the idle torque, {len(omegas)} "
+          "frequencies (ratio = peer / mountopt, CPU)")
+    for name, peer in (("python-control ss + frequency_response",
+                        lambda: _python_control(A, B, C, D, omegas)[0]),
+                       ("scipy.signal.freqresp (12 SISO)",
+                        lambda: _scipy_signal(A, B, C, D, omegas))):
+        pair = paired(ours, peer, pairs)
+        error = _vector_difference(pair.baseline_result, exact)
+        own = _vector_difference(pair.fast_result, exact)
+        rows.append({"peer": name, **pair.to_dict(), "peer_max_relative_difference": error,
+                     "mountopt_max_relative_difference": own})
+        print(f"  {name:<40} mountopt {pair.fast.cpu_min:.4f} s, peer {pair.baseline.cpu_min:.4f} s"
+              f" CPU min: {pair.ratio_cpu_min:.1f}× (median {pair.ratio_cpu_median:.1f}×); "
+              f"max rel diff to the naive loop: peer {error:.1e}, mountopt {own:.1e}")
+    # The check: python-control on the hysteretic vehicle (complex stiffness K + jH).
+    model = CouplingModel(demo, vehicle_matrices(demo))
+    response, caught = _python_control(*_state_space(model, force), omegas)
+    error = _vector_difference(response, naive.exact_response_loop(model, omegas, force))
+    note = "; ".join(sorted(set(caught))) or "no warning"
+    print(f"  python-control on {demo.name} (hysteretic K + jH): max rel diff to the naive loop "
+          f"{error:.3g} — the imaginary part of A is dropped ({note})")
+    rows.append({"peer": "python-control, hysteretic", "max_relative_difference": error,
+                 "warnings": sorted(set(caught))})
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=10_000)
     parser.add_argument("--pairs", type=int, default=5, help="interleaved pairs (≥ 5)")
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    parser.add_argument("--no-peers", action="store_true",
+                        help="skip python-control and scipy.signal (the bench extra)")
     args = parser.parse_args(argv)
     pinned = pin_blas_threads(1)
     omegas = rad_s_from_hz(np.linspace(1.0, 40.0, args.points))
@@ -182,14 +299,37 @@ def main(argv=None) -> int:
             print(f"{label:<34} {name:<28} {pair.fast.cpu_min:12.4f} {pair.baseline.cpu_min:13.4f} "
                   f"{pair.ratio_cpu_min:8.1f}x {pair.ratio_cpu_median:8.1f}x "
                   f"{pair.ratio_wall_median:13.1f}x {diff:12.2e}")
+    print("\nFRF against its arithmetic limit (see frf_limit: gains + one product with "
+          "precomputed residues, pure NumPy, same sizes; ratio = fast path / limit, CPU):")
+    limits = []
+    for vehicle in (demo, _undamped(demo)):
+        matrices = vehicle_matrices(vehicle)
+        model = CouplingModel(vehicle, matrices)
+        excitation = idle_torque(vehicle, 60.0) + ground_displacement(
+            vehicle, {vehicle.chassis.suspensions[0].name: [0.0, 0.0, 1e-3]})
+        pair = paired(frf_limit(model, omegas),
+                      lambda v=vehicle, m=matrices, e=excitation: exact_response(
+                          CouplingModel(v, m), omegas, e),
+                      args.pairs)
+        limits.append({"vehicle": vehicle.name, **pair.to_dict()})
+        print(f"  {vehicle.name:<32} limit {pair.fast.cpu_min:.4f} s, fast path "
+              f"{pair.baseline.cpu_min:.4f} s CPU min: {pair.ratio_cpu_min:.2f}× the limit "
+              f"(median {pair.ratio_cpu_median:.2f}×)")
+    startup = compiled_startup() if kernels.compiled_available() else None
+    if startup is not None:
+        print(f"\ncompiled ρ(D) kernel start-up (import numba, load the cached kernel; fresh "
+              f"process, CPU, min of 3): {startup:.2f} s")
+    peer_rows = [] if args.no_peers else peers(demo, omegas, args.pairs)
     load_after = load_average()
     print(f"\nall results identical to {IDENTICAL:g} relative: {'yes' if ok else 'NO'}; "
           f"{format_load(load_before, load_after)}")
     if args.json:
         machine.update(load_average_before=load_before, load_average_after=load_after,
                        blas=pinned)
-        write_text_atomic(args.json, json.dumps({"machine": machine, "points": args.points,
-                                               "pairs": args.pairs, "rows": rows}, indent=2) + "\n")
+        write_text_atomic(args.json, json.dumps(
+            {"machine": machine, "points": args.points, "pairs": args.pairs, "rows": rows,
+             "frf_limit": limits, "compiled_startup_cpu_s": startup, "peers": peer_rows},
+            indent=2) + "\n")
     return 0 if ok else 1
 
 

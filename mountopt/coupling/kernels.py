@@ -18,10 +18,11 @@ complex 6×6, 87 % of a fast ρ(D) sweep). With the optional extra ``mountopt[fa
    LAPACK. On the benchmark vehicle that is 1–2 % of the frequencies, all below 2 Hz, where the
    largest eigenvalues of A B form a close cluster.
 
-Without numba, or below :data:`COMPILED_MIN_MATRICES` matrices (where importing numba and
-loading the compiled kernel, ≈ 0.5 s, costs more than it saves), the LAPACK path
-(:func:`numpy.linalg.eigvals`) is used. Both paths agree to 1e-9 relative (tested, including the
-ill-conditioned frequencies and the fallback).
+Without numba, for a real stack (undamped: the real ``dgeev`` is cheaper), or below
+:data:`COMPILED_MIN_MATRICES` matrices (where importing numba and loading the compiled kernel,
+0.6–1.1 s, costs more than it saves), the LAPACK path (:func:`numpy.linalg.eigvals`) is used.
+Both paths agree to 1e-9 relative (tested, including the ill-conditioned frequencies and the
+fallback).
 """
 
 from __future__ import annotations
@@ -34,13 +35,14 @@ __all__ = ["COMPILED", "COMPILED_MIN_MATRICES", "ROOT_TOLERANCE", "compiled_avai
            "spectral_radius_of", "spectral_radius_lapack", "spectral_radius_compiled"]
 
 COMPILED: bool | None = None
-"""Use the compiled kernel: None = when numba is installed and the stack has at least
-:data:`COMPILED_MIN_MATRICES` matrices; True = whenever numba is installed; False = never."""
+"""Use the compiled kernel for complex stacks: None = when numba is installed and the stack has
+at least :data:`COMPILED_MIN_MATRICES` matrices; True = whenever numba is installed; False =
+never."""
 
-COMPILED_MIN_MATRICES = 50_000
+COMPILED_MIN_MATRICES = 100_000
 """Smallest stack for which ``COMPILED = None`` takes the compiled kernel. Importing numba and
-loading the cached kernel costs ≈ 0.5 s CPU once per process; the kernel saves ≈ 10 µs per
-matrix against LAPACK, so it pays from about 50,000 matrices (benchmarks/bench_coupling.py
+loading the cached kernel costs 0.6–1.1 s CPU once per process; the kernel saves ≈ 7–10 µs per
+complex 6×6 against LAPACK, so it pays from about 100,000 matrices (benchmarks/bench_coupling.py
 measures both; docs/performance.md)."""
 
 ROOT_TOLERANCE = 1e-11
@@ -120,10 +122,14 @@ def spectral_radius_compiled(X: np.ndarray, tolerance: float = ROOT_TOLERANCE,
     return radius, fallback
 
 
-def _use_compiled(n_matrices: int) -> bool:
-    if COMPILED is False or not compiled_available():
+def _use_compiled(X: np.ndarray) -> bool:
+    # A real stack (undamped) goes to the real LAPACK dgeev, about 3× cheaper than zgeev and
+    # faster than the kernel there (conjugate pairs of equal modulus need the check of both).
+    if COMPILED is False or not np.iscomplexobj(X) or not np.any(X.imag):
         return False
-    return COMPILED is True or n_matrices >= COMPILED_MIN_MATRICES
+    if not compiled_available():
+        return False
+    return COMPILED is True or X.shape[0] >= COMPILED_MIN_MATRICES
 
 
 def spectral_radius_of(X: np.ndarray, eigvals=np.linalg.eigvals) -> np.ndarray:
@@ -135,6 +141,6 @@ def spectral_radius_of(X: np.ndarray, eigvals=np.linalg.eigvals) -> np.ndarray:
     X = np.asarray(X)
     if X.ndim != 3 or X.shape[1] != X.shape[2]:
         raise ValueError(f"expected a stack of square matrices (n_f, n, n), got {X.shape}")
-    if _use_compiled(X.shape[0]):
+    if _use_compiled(X):
         return spectral_radius_compiled(X, eigvals=eigvals)[0]
     return spectral_radius_lapack(X, eigvals)
