@@ -181,10 +181,10 @@ def main(argv=None) -> int:
     print(f"machine: {summary(describe(*PACKAGES))}\n{pinned}; CPU time (process_time), "
           f"min of {args.repeats} runs (medians in the JSON); compile, Clarabel and verifier "
           "are the stage's own wall-clock timings\n")
-    print("| mounts | variables | cold [ms] | cold / cold(3) | compile cold [ms] | "
-          "re-solve [ms] | re-solve / cold | new targets [ms] | new targets / cold | "
-          "compile re-solve [ms] | compile re-solve / cold | Clarabel [ms] | verifier [ms] | "
-          "status |")
+    print("| mounts | variables | cold CPU [ms] | cold / cold(3) | compile cold wall [ms] | "
+          "re-solve CPU [ms] | re-solve / cold | new targets CPU [ms] | new targets / cold | "
+          "compile re-solve wall [ms] | compile re-solve / compile cold | Clarabel wall [ms] | "
+          "verifier wall [ms] | status |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for n, r in rows.items():
         print(f"| {n} | {3 * n} | {1e3 * r['cold_s']:.1f} | {r['cold_s'] / base:.2f} | "
@@ -195,7 +195,7 @@ def main(argv=None) -> int:
               f"{1e3 * r['resolve_clarabel_s']:.1f} | {1e3 * r['resolve_verify_s']:.1f} | "
               f"{', '.join(r['statuses'])} |")
     paper = paper_row(args.repeats)
-    print("\n| paper 4-cyl (7 stiffnesses) | cold [ms] | re-solve [ms] | IPOPT [ms] | "
+    print("\n| paper 4-cyl (7 stiffnesses) | cold CPU [ms] | re-solve CPU [ms] | IPOPT CPU [ms] | "
           "re-solve / IPOPT | cold / IPOPT | objective SDP | objective IPOPT |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     print(f"| fixed geometry | {1e3 * paper['cold_s']:.1f} | {1e3 * paper['resolve_s']:.1f} | "
