@@ -326,10 +326,18 @@ def optimised_problem_text(problem, design, result) -> str:
     return dumps_problem(vehicle, _explicit_bounds(problem, problem.sections), header=header)
 
 
-def write_solve_results(out_dir, problem, design, result, plots: bool = True) -> Path:
+def write_solve_results(out_dir, problem, design, result, warnings=(),
+                        plots: bool = True) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
 
-    With ``plots=False`` the two PNGs (most of the time of a small solve) are not drawn.
+    Parameters
+    ----------
+    warnings : sequence of dict, optional
+        Plausibility warnings of the problem file
+        (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`): recorded as
+        ``warnings`` in report.json and a "Warnings" section of summary.md, when there are any.
+    plots : bool
+        False: the two PNGs (most of the time of a small solve) are not drawn.
 
     Returns
     -------
@@ -338,11 +346,14 @@ def write_solve_results(out_dir, problem, design, result, plots: bool = True) ->
     """
     out_dir = Path(out_dir)
     document = solve_document(problem, design, result)
+    summary = summary_markdown(problem, design, result, document, plots)
+    if warnings:
+        document["warnings"] = list(warnings)
+        summary += "\n## Warnings\n\n" + "".join(f"- warning: {w['text']}\n" for w in warnings)
     files = {
         f"{design.name}.toml": optimised_problem_text(problem, design, result).encode("utf-8"),
         "report.json": dumps_json(document).encode("utf-8"),
-        "summary.md": summary_markdown(problem, design, result, document,
-                                       plots).encode("utf-8"),
+        "summary.md": summary.encode("utf-8"),
     }
     if plots:
         files["frequencies.png"] = frequencies_png(design, result)
