@@ -84,7 +84,8 @@ def test_no_plots_writes_no_png(tmp_path):
     run = _imports(["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--no-plots",
                     "--out", "c", "--points", "40"], tmp_path)
     assert run["status"] in (0, None), run["output"]
-    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["coupling.json"]
+    written = sorted(p.name for p in (tmp_path / "c").iterdir())
+    assert written == [".mountopt-results", "coupling.json"]  # the marker and the document
 
 
 def test_no_plots_needs_coupling(tmp_path):
