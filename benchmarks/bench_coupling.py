@@ -311,10 +311,14 @@ def main(argv=None) -> int:
                       lambda v=vehicle, m=matrices, e=excitation: exact_response(
                           CouplingModel(v, m), omegas, e),
                       args.pairs)
-        limits.append({"vehicle": vehicle.name, **pair.to_dict()})
+        # The same evaluation on a model factorised beforehand (outside the timing).
+        warm = paired(frf_limit(model, omegas),
+                      lambda m=model, e=excitation: exact_response(m, omegas, e), args.pairs)
+        limits.append({"vehicle": vehicle.name, **pair.to_dict(), "warm": warm.to_dict()})
         print(f"  {vehicle.name:<32} limit {pair.fast.cpu_min:.4f} s, fast path "
               f"{pair.baseline.cpu_min:.4f} s CPU min: {pair.ratio_cpu_min:.2f}× the limit "
-              f"(median {pair.ratio_cpu_median:.2f}×)")
+              f"(median {pair.ratio_cpu_median:.2f}×); factorised beforehand "
+              f"{warm.ratio_cpu_min:.2f}× (median {warm.ratio_cpu_median:.2f}×)")
     startup = compiled_startup() if kernels.compiled_available() else None
     if startup is not None:
         print(f"\ncompiled ρ(D) kernel start-up (import numba, load the cached kernel; fresh "

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import io
+import math
 from contextlib import contextmanager
 
 __all__ = ["DPI", "MINOR_TICK_DECADES", "new_figure", "fixed_titles", "fixed_title_builder",
@@ -77,22 +78,38 @@ def new_figure(size, *, left=0.08, right=0.98, bottom=0.11, top=0.9, wspace=0.2,
     return figure
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _power_of_ten(value, _position=None) -> str:
+    """``10ⁿ`` in plain text (Unicode superscripts) for a decade tick of a log axis.
+
+    The same label as matplotlib's default ``$10^{n}$``, without the cost of typesetting it
+    as mathtext at every draw."""
+    if value <= 0.0:
+        return ""
+    exponent = math.log10(value)
+    if abs(exponent - round(exponent)) > 1e-9:  # not a decade (not placed by LogLocator)
+        return f"{value:g}"
+    return "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
+
+
 def log_minor_ticks(ax, axis: str = "y") -> None:
-    """Drop the minor ticks of a log ``axis`` of ``ax`` spanning > :data:`MINOR_TICK_DECADES`.
+    """Make a log ``axis`` of ``ax`` cheap to draw; nothing for a linear axis.
 
-    Call it once the data are plotted (it reads the autoscaled limits)."""
-    import math
-
-    from matplotlib.ticker import NullLocator
+    Decade labels in plain text (:func:`_power_of_ten`), and no minor ticks when the axis spans
+    more than :data:`MINOR_TICK_DECADES`. Call it once the data are plotted (it reads the
+    autoscaled limits), again after new data on a reused axes.
+    """
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
     which = ax.yaxis if axis == "y" else ax.xaxis
     if which.get_scale() != "log":
         return
+    which.set_major_formatter(FuncFormatter(_power_of_ten))
     low, high = sorted(ax.get_ylim() if axis == "y" else ax.get_xlim())
-    if low > 0.0 and math.log10(high / low) > MINOR_TICK_DECADES:
-        which.set_minor_locator(NullLocator())
-    elif isinstance(which.get_minor_locator(), NullLocator):  # a reused axes: the default back
-        (ax.set_yscale if axis == "y" else ax.set_xscale)("log")
+    wide = low > 0.0 and math.log10(high / low) > MINOR_TICK_DECADES
+    which.set_minor_locator(NullLocator() if wide else LogLocator(10.0, None))  # None: default
 
 
 def png_bytes(figure) -> bytes:
