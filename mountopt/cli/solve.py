@@ -28,6 +28,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--html", action="store_true",
                         help="also write report.html, a self-contained interactive report "
                              "(needs the 'report' extra: pip install 'mountopt[report]')")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="write no PNGs (frequencies.png, frf.png and the engineer's "
+                             "figures): the fastest solve; the CSV tables are still written")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -117,7 +120,8 @@ def run(args) -> int:
 
         require_plotly()
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result, warnings, html=args.html)
+    write_solve_results(out, problem, design, result, warnings, plots=args.plots,
+                        html=args.html)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
@@ -129,7 +133,8 @@ def run(args) -> int:
         print("why infeasible:")
         for line in diagnosis.lines():
             print(f"  {line}")
-    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png, "
-          "the tables as CSV, mode-map.png, modes-bands.png, frf-split.png, transmitted.png, "
-          f"mode-shape-*.png{', report.html' if args.html else ''})")
+    pngs = (", frequencies.png, frf.png, mode-map.png, modes-bands.png, frf-split.png, "
+            "transmitted.png, mode-shape-*.png") if args.plots else ""
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, the tables as CSV{pngs}"
+          f"{', report.html' if args.html else ''})")
     return 0 if result.status == "optimal" else 1

@@ -176,8 +176,9 @@ def solve_tables(design, result, document: dict) -> list:
     return tables
 
 
-def solve_files(problem, design, result, document: dict) -> dict:
-    """File name → bytes added to the ``mountopt solve`` folder (CSV tables and the figures)."""
+def solve_files(problem, design, result, document: dict, plots: bool = True) -> dict:
+    """File name → bytes added to the ``mountopt solve`` folder: the CSV tables and, unless
+    ``plots`` is False, the figures."""
     from .engineer_figures import (
         frequency_bands_png,
         frf_split_png,
@@ -189,6 +190,8 @@ def solve_files(problem, design, result, document: dict) -> dict:
 
     settings = read_report_settings(problem)
     files = _csv_files(solve_tables(design, result, document))
+    if not plots:
+        return files
     base, best = result.baseline.analysis, result.verification.analysis
     files["modes-bands.png"] = frequency_bands_png(design, base, best)
     files["mode-map.png"] = mode_map_png(best, settings, design,

@@ -64,6 +64,7 @@ def _angle_deg(ctx):
 @register
 class TRAMisalignmentKind(ConstraintKind):
     kind = "tra_misalignment_deg"
+    doc_order = 45  # beside tra_residual
     spec = TRAMisalignmentLimit
     keys = ("max",)
     doc_keys = "`max` [deg] (0 < max < 90)"
@@ -98,6 +99,7 @@ class TRAMisalignmentKind(ConstraintKind):
 @register
 class TRAMisalignmentObjective(ObjectiveKind):
     kind = "tra_misalignment_deg"
+    doc_order = 45
     doc_term = "TRA–eTRA misalignment [deg]"
 
     def value(self, objective, ctx):
