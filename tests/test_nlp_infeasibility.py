@@ -81,3 +81,26 @@ def test_relaxations_report_the_values_needed(result):
     assert any(line.startswith("relaxing sag alone makes the problem feasible: sag: static z")
                for line in lines)
     assert np.all(np.isfinite(result.diagnosis.x))
+
+
+def test_the_issue_case_least_residual_is_a_feasible_bound(repo_root):
+    # paper-4cyl-tra with eq. (27) exactly and positions in ±30 mm boxes: infeasible on every
+    # start. The relaxation of eq. (27) reports the least ρ reached with every other constraint
+    # satisfied; posing ρ ≤ that value (+1 %) must then solve, verified.
+    base = mountopt.design_problem(mountopt.load_problem(repo_root / "problems"
+                                                         / "paper-4cyl-tra.toml"))
+    space = base.space
+    variables = tuple(
+        dataclasses.replace(v, lower=v.baseline - 0.03, upper=v.baseline + 0.03)
+        if v.field.endswith(".position") else v for v in space.variables)
+    boxed = dataclasses.replace(base, space=dataclasses.replace(space, variables=variables))
+    result = mountopt.solve(boxed, starts=6)
+    assert result.status == "infeasible"
+    rho = next(r for r in result.diagnosis.relaxations if r.constraint == "constraint #1")
+    assert rho.makes_feasible
+    least = rho.checks[0].value
+    assert 0.0 < least < 1.0
+    relaxed = dataclasses.replace(boxed, constraints=tuple(
+        TRAResidualLimit(least * 1.01) if isinstance(c, TRAResidualLimit) else c
+        for c in boxed.constraints))
+    assert mountopt.solve(relaxed, x0=result.diagnosis.x, starts=1).status == "optimal"

@@ -1,9 +1,10 @@
 """Why an NLP is infeasible: the elastic phase and the single-constraint relaxations.
 
 When every IPOPT start ends infeasible, :func:`diagnose_infeasibility` solves the *elastic*
-problem: each constraint row ``l ≤ g(w) ≤ u`` (scaled to O(1) as the NLP poses it) gets two
-slacks ``s⁺, s⁻ ≥ 0``, ``l ≤ g(w) + s⁺ − s⁻ ≤ u``, and IPOPT minimises ``Σ (s⁺ + s⁻)``, the
-weighted violation, with exact derivatives (the same CasADi expressions; the auxiliary equations
+problem: each constraint row's quantity v (the verifier's value, in its unit: ρ, Hz, mm …)
+gets a slack ``t ≥ 0``, ``lower ≤ v ± t``, ``v − t ≤ upper``, and IPOPT minimises
+``Σ t / scale``, the violation weighted by each row's scale (the verifier's: its largest finite
+non-zero bound), with exact derivatives (the same CasADi expressions; the auxiliary equations
 that define eigenpairs and responses stay hard). Its end point is the **closest point**; the
 NumPy verifier says which constraints it still violates and by how much. Then, for each
 constraint alone, the elastic problem with only *that* constraint's rows relaxed: if the
@@ -29,7 +30,7 @@ __all__ = ["Relaxation", "InfeasibilityReport", "diagnose_infeasibility", "track
 
 
 class _Tracking(_Formulation):
-    """The layout formulation, recording which stacked rows of ``g`` each constraint poses."""
+    """The layout formulation, recording which rows of ``g`` each constraint poses."""
 
     def __init__(self, problem, scales):
         super().__init__(problem, scales)
@@ -39,48 +40,68 @@ class _Tracking(_Formulation):
         before = len(self.b.rows)
         super().add_constraint(c)
         index = next(i for i, k in enumerate(self.problem.constraints) if k is c)
-        self.owned[index] = [(r.start, r.size) for r in self.b.rows[before:]
-                             if r.kind != "equation"]
+        self.owned[index] = [r for r in self.b.rows[before:]
+                             if r.kind != "equation" and r.value is not None]
 
 
 def tracked_nlp(problem, scales=None) -> tuple:
-    """``(LayoutNLP, {constraint index: [(start, size)] of its rows in g})``."""
+    """``(LayoutNLP, {constraint index: [builder Row] of its rows})``."""
     from ..verify import objective_scales
 
     f = _Tracking(problem, scales or objective_scales(problem))
     return f.build(), f.owned
 
 
-def _elastic_solve(nlp: LayoutNLP, rows: np.ndarray, x0, max_iter: int, tol: float):
-    """Minimise the summed slack of the rows ``rows`` (indices into g) from design ``x0``.
+def _row_scale(lower: float, upper: float) -> float:
+    """The verifier's scale of a row: its largest finite non-zero bound, else 1."""
+    finite = [abs(v) for v in (lower, upper) if math.isfinite(v) and v != 0.0]
+    return max(finite) if finite else 1.0
+
+
+def _elastic_solve(nlp: LayoutNLP, relaxed: list, x0, max_iter: int, tol: float):
+    """Minimise the relative violation of the rows ``relaxed``, every other row hard.
+
+    Each relaxed row's physical value v (the verifier's quantity, in its unit) gets a slack
+    ``t ≥ 0`` with ``v − t ≤ upper`` and ``v + t ≥ lower``, divided by the row's scale; IPOPT
+    minimises ``Σ t`` (exact derivatives). The relaxed rows' own posed forms are freed.
 
     Returns ``(return_status, x [SI], weighted violation)``.
     """
     b = nlp.builder
     w, p, g = b.w, b.p, b.g_expr()
-    m = rows.size
-    sp, sn = ca.SX.sym("s_plus", m), ca.SX.sym("s_minus", m)
-    E = np.zeros((g.numel(), m))
-    E[rows, np.arange(m)] = 1.0
-    g_e = g + ca.mtimes(ca.DM(E), sp - sn)
+    lbg, ubg = (np.array(v, dtype=float) for v in b.bounds_g())
+    values, lower, upper = [], [], []
+    for r in relaxed:
+        lbg[r.start:r.start + r.size] = -np.inf
+        ubg[r.start:r.start + r.size] = np.inf
+        v = ca.vec(ca.SX(r.value))
+        scale = _row_scale(r.lower, r.upper)
+        values.append(v / scale)
+        lower += [r.lower / scale] * v.numel()
+        upper += [r.upper / scale] * v.numel()
+    V = ca.vertcat(*values)
+    lower, upper = np.array(lower), np.array(upper)
+    m = V.numel()
+    t = ca.SX.sym("t", m)
     solver = ca.nlpsol("elastic", "ipopt",
-                       {"x": ca.vertcat(w, sp, sn), "p": p, "f": ca.sum1(sp) + ca.sum1(sn),
-                        "g": g_e},
+                       {"x": ca.vertcat(w, t), "p": p, "f": ca.sum1(t),
+                        "g": ca.vertcat(g, V - t, V + t)},
                        {"print_time": False,
                         "ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(max_iter),
                                   "tol": float(tol), "hessian_approximation": "exact",
                                   "bound_relax_factor": 0.0}})
     w0, p0 = nlp.start(x0)
-    lbg, ubg = b.bounds_g()
-    g0 = np.asarray(nlp.constraints(w0, p0), dtype=float).ravel()
-    sp0 = np.maximum(lbg - g0, 0.0)[rows]
-    sn0 = np.maximum(g0 - ubg, 0.0)[rows]
-    zeros = np.zeros(m)
+    v0 = np.asarray(ca.Function("v", [w, p], [V])(w0, p0), dtype=float).ravel()
+    with np.errstate(invalid="ignore"):
+        t0 = np.nan_to_num(np.maximum(np.maximum(v0 - upper, lower - v0), 0.0), nan=1.0,
+                           posinf=1.0)
+    inf = np.full(m, np.inf)
     try:
-        sol = solver(x0=np.concatenate([w0, sp0, sn0]), p=p0,
-                     lbx=np.concatenate([b.lbw, zeros, zeros]),
-                     ubx=np.concatenate([b.ubw, np.full(m, np.inf), np.full(m, np.inf)]),
-                     lbg=lbg, ubg=ubg)
+        sol = solver(x0=np.concatenate([w0, t0]), p=p0,
+                     lbx=np.concatenate([b.lbw, np.zeros(m)]),
+                     ubx=np.concatenate([b.ubw, inf]),
+                     lbg=np.concatenate([lbg, -inf, lower]),
+                     ubg=np.concatenate([ubg, upper, inf]))
         status = solver.stats()["return_status"]
         z = np.asarray(sol["x"], dtype=float).ravel()
         return status, nlp.x_of(z[: w.numel()]), float(sol["f"])
@@ -135,7 +156,7 @@ class InfeasibilityReport:
         The closest point found.
     ipopt_status : str
     weighted_violation : float [-]
-        ``Σ (s⁺ + s⁻)`` at ``x`` (the NLP's scaled rows).
+        ``Σ t / scale`` at ``x``: the relative violations summed.
     verification : Verification
         The verifier's table at ``x``.
     relaxations : tuple of Relaxation
@@ -200,15 +221,14 @@ def diagnose_infeasibility(problem, x0, scales=None) -> InfeasibilityReport:
     """
     settings = problem.settings
     nlp, owned = tracked_nlp(problem, scales)
-    every = np.array(sorted({i for rows in owned.values() for s, n in rows
-                             for i in range(s, s + n)}), dtype=int)
+    every = [r for rows in owned.values() for r in rows]
     status, x, total = _elastic_solve(nlp, every, x0, settings.max_iter, settings.tolerance)
     closest = verify(problem, x, scales)
     relaxations = []
     for index, c in enumerate(problem.constraints):
         title = constraint_title(c, index)
-        rows = np.array([i for s, n in owned.get(index, []) for i in range(s, s + n)], dtype=int)
-        if rows.size == 0:  # a constraint with no row left to pose (e.g. implied equations)
+        rows = owned.get(index, [])
+        if not rows:  # a constraint with no row left to pose (e.g. implied equations)
             continue
         r_status, r_x, _ = _elastic_solve(nlp, rows, x, settings.max_iter, settings.tolerance)
         check = verify(problem, r_x, scales)
