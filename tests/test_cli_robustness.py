@@ -157,6 +157,7 @@ def test_transliteration_covers_every_character_the_reports_print():
 
 # --- refusals before any computation ------------------------------------------------------------
 
+@pytest.mark.slow  # one coupling run with its six plots
 def test_analyze_coupling_refuses_a_folder_mountopt_did_not_write(tmp_path, repo_root, capsys):
     demo = repo_root / "problems" / "demo-4cyl-chassis.toml"
     victim = tmp_path / "victim"
