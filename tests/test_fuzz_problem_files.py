@@ -167,7 +167,7 @@ def check_document(document, source: str = "<fuzz>"):
     from mountopt.io.problem_file import parse_problem
 
     try:
-        from mountopt.io.plausibility import plausibility_warnings
+        from mountopt.design.plausibility import plausibility_warnings
 
         problem = parse_problem(document, source=source)
         plausibility_warnings(problem)

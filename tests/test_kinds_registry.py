@@ -349,13 +349,10 @@ def test_no_stage_names_a_kind(repo_root):
     names = "|".join(sorted({*CONSTRAINT_KINDS, *OBJECTIVE_KINDS}))
     by_string = re.compile(r"(==|!=|\bin [(\[{]).*[\"'](" + names + r")[\"']")
     package = repo_root / "mountopt"
-    # Known exception: io/plausibility.py warns about two kinds' raw file values (a min_percent
-    # given as a fraction, a deflection limit on a zero-stiffness axis) from the io layer, below
-    # design/ (it cannot import the registry); a `plausibility` facet of the kinds is the fix.
-    allowed = {package / "io" / "plausibility.py"}
+    # Plausibility slips of an entry are the kinds' own facet (design/plausibility.py asks it).
     offenders = []
     for path in sorted(package.rglob("*.py")):
-        if (package / "design" / "kinds") in path.parents or path in allowed:
+        if (package / "design" / "kinds") in path.parents:
             continue
         for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
             if by_class.search(line) or by_string.search(line):

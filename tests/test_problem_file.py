@@ -441,13 +441,13 @@ def test_two_variable_entries_for_one_mount_field_are_one_line(repo_root):
 # --- plausibility warnings (issue 10, section 5) ----------------------------------------------
 
 def _warnings(data):
-    from mountopt.io.plausibility import plausibility_warnings
+    from mountopt.design.plausibility import plausibility_warnings
 
     return [str(w) for w in plausibility_warnings(parse_problem(data, source="f.toml"))]
 
 
 def test_no_shipped_problem_draws_a_warning(repo_root):
-    from mountopt.io.plausibility import plausibility_warnings
+    from mountopt.design.plausibility import plausibility_warnings
 
     for path in sorted((repo_root / "problems").rglob("*.toml")):
         assert plausibility_warnings(load_problem(path)) == [], path
@@ -515,7 +515,8 @@ def test_a_deflection_limit_on_an_axis_without_stiffness_is_warned(base):
 
 
 def test_strict_makes_the_first_warning_an_error_that_counts_the_others(base):
-    from mountopt.io.plausibility import PlausibilityError, check_plausibility
+    from mountopt.design.plausibility import check_plausibility
+    from mountopt.io.plausibility import PlausibilityError
 
     data = copy.deepcopy(base)
     for mount in data["mounts"]:

@@ -36,7 +36,7 @@ def plausibility(problem, args, command: str) -> list[dict]:
     list of dict
         The warnings, JSON-ready (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`).
     """
-    from ..io.plausibility import check_plausibility
+    from ..design.plausibility import check_plausibility
 
     found = check_plausibility(problem, strict=bool(getattr(args, "strict", False)))
     for warning in found:

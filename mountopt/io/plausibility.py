@@ -8,8 +8,11 @@ that the ranges of :mod:`.ranges` cannot, because the slipped value is itself in
 * positions entered in metres under a ``_mm`` key (the mounts span a millimetre or so and the
   rotational modes come out near 0.006 Hz);
 * angles entered in radians under ``euler_deg``;
-* ``min_percent = 0.85`` meant as the fraction 85 %;
-* a mount deflection limit on a local axis whose stiffness is zero.
+
+Slips in an ``[[optimize.constraints]]`` entry (``min_percent = 0.85`` meant as 85 %, a mount
+deflection limit on an axis with zero stiffness) are judged by the entry's own kind (the
+``plausibility`` facet of :mod:`mountopt.design.kinds`); :mod:`mountopt.design.plausibility`
+gathers both and is what the command line calls.
 
 The thresholds and their reasons are documented in ``docs/problem-format.md`` (Plausibility
 warnings). The command line prints each warning as one ``warning:`` line on stderr and records it
@@ -29,12 +32,12 @@ from ..units import MM, N_PER_MM
 __all__ = [
     "PlausibilityWarning",
     "PlausibilityError",
-    "plausibility_warnings",
-    "check_plausibility",
+    "vehicle_warnings",
+    "strict_check",
+    "raw_entries",
     "HIGHEST_PLAUSIBLE_HZ",
     "SMALLEST_PLAUSIBLE_SPAN_MM",
     "RADIAN_LIMIT_DEG",
-    "FRACTION_LIMIT_PERCENT",
 ]
 
 HIGHEST_PLAUSIBLE_HZ = 100.0
@@ -49,12 +52,6 @@ powerplant's mounts span 0.3–1.5 m; in metres that span reads 0.3–1.5 "mm"."
 
 RADIAN_LIMIT_DEG = 2.0 * math.pi
 """Euler angles all within ±2π "degrees", some of them not whole degrees, suggest radians."""
-
-FRACTION_LIMIT_PERCENT = 1.0
-"""An energy-decoupling ``min_percent`` ≤ 1 suggests a fraction (0.85 for 85 %): the dominant
-share of a mode's kinetic energy is never below 100/n % (the n shares sum to 100 %: 16.7 % for
-the 6-dof systems, 8.3 % for the coupled 12), so such a limit constrains nothing."""
-
 
 @dataclass(frozen=True)
 class PlausibilityWarning:
@@ -87,15 +84,14 @@ class PlausibilityError(ProblemFileError):
     """A plausibility warning made an error by ``--strict``."""
 
 
-def check_plausibility(problem, strict: bool = False) -> list[PlausibilityWarning]:
-    """The warnings of ``problem``; with ``strict``, raise the first as an error.
+def strict_check(found: list, strict: bool = False) -> list[PlausibilityWarning]:
+    """``found`` unchanged; with ``strict``, raise the first warning as an error.
 
     Raises
     ------
     PlausibilityError
         With ``strict``, when there is any warning (it says how many more there are).
     """
-    found = plausibility_warnings(problem)
     if strict and found:
         first = found[0]
         more = f" ({len(found) - 1} more warning{'s' * (len(found) > 2)})" if len(found) > 1 else ""
@@ -105,8 +101,10 @@ def check_plausibility(problem, strict: bool = False) -> list[PlausibilityWarnin
     return found
 
 
-def plausibility_warnings(problem) -> list[PlausibilityWarning]:
-    """Every plausibility warning of a loaded problem (empty for a plausible one).
+def vehicle_warnings(problem) -> list[PlausibilityWarning]:
+    """The plausibility warnings of a loaded problem's vehicle (units of stiffnesses, positions
+    and angles); :func:`mountopt.design.plausibility.plausibility_warnings` adds those of the
+    ``[optimize]`` entries.
 
     Parameters
     ----------
@@ -114,8 +112,7 @@ def plausibility_warnings(problem) -> list[PlausibilityWarning]:
         A problem read by :func:`~mountopt.io.problem_file.load_problem`. The extension sections
         are read raw and need not be valid (their own readers report what is invalid).
     """
-    checks = (_stiffness_units, _position_units, _angle_units, _percent_fractions,
-              _deflection_on_free_axes)
+    checks = (_stiffness_units, _position_units, _angle_units)
     return [w for check in checks for w in check(problem)]
 
 
@@ -180,59 +177,9 @@ def _angle_units(problem):
                      "degrees (π/2 rad = 90 deg)")]
 
 
-def _percent_fractions(problem):
-    found = []
-    for i, c in enumerate(_entries(problem, "optimize", "constraints")):
-        share = c.get("min_percent")
-        if (c.get("kind") == "energy_decoupling" and isinstance(share, (int, float))
-                and not isinstance(share, bool) and 0.0 < share <= FRACTION_LIMIT_PERCENT):
-            found.append(_warning(
-                problem, f"optimize.constraints[{i}].min_percent", share,
-                f"a share of {share:g} % constrains nothing (a mode's dominant share is at "
-                f"least 100/12 ≈ 8.3 %); min_percent is in percent: for {100 * share:g} % "
-                f"write {100 * share:g}"))
-    return found
-
-
-def _deflection_on_free_axes(problem):
-    vehicle = problem.vehicle
-    names = [m.name for m in vehicle.mounts]
-    found = []
-    for i, c in enumerate(_entries(problem, "optimize", "constraints")):
-        limits = c.get("max_mm")
-        if c.get("kind") != "mount_deflection" or not isinstance(limits, list) or len(limits) != 3:
-            continue
-        listed = c.get("mounts")
-        if not isinstance(listed, list):
-            listed = None
-        for name in listed or names:
-            if not isinstance(name, str) or name not in names:
-                continue
-            stiffness = vehicle.mount(name).stiffness
-            if listed is None and np.count_nonzero(stiffness) == 1:
-                continue  # a rod (one axis) under a limit on every mount: its free axes move
-            for axis, (limit, k) in enumerate(zip(limits, stiffness, strict=True)):
-                if (isinstance(limit, (int, float)) and math.isfinite(limit) and k == 0.0
-                        and axis not in _stiffenable_axes(problem, name)):
-                    found.append(_warning(
-                        problem, f"optimize.constraints[{i}].max_mm", limits,
-                        f"a limit on the {'uvw'[axis]} axis of mount '{name}', whose stiffness "
-                        "there is 0: nothing in that mount resists the deflection it limits "
-                        "(use inf to leave the axis free)"))
-    return found
-
-
-def _stiffenable_axes(problem, name) -> set:
-    """Local axes of mount ``name`` whose stiffness the optimiser may make > 0."""
-    axes = set()
-    for entry in _entries(problem, "optimize", "variables"):
-        bounds = entry.get("stiffness_N_per_mm")
-        if entry.get("mount") != name or not isinstance(bounds, dict):
-            continue
-        upper = bounds.get("upper", bounds.get("delta"))
-        if isinstance(upper, list) and len(upper) == 3:
-            axes |= {a for a, v in enumerate(upper) if isinstance(v, (int, float)) and v > 0}
-    return axes
+def raw_entries(problem, *path) -> list:
+    """The tables at ``path`` of the raw extension sections (empty when absent or not tables)."""
+    return _entries(problem, *path)
 
 
 def _entries(problem, *path) -> list:

@@ -202,6 +202,26 @@ class ConstraintKind:
         none)."""
         return []
 
+    def plausibility(self, problem, entry: dict, key: str) -> list:
+        """Slips in one raw file entry that are valid but unlikely to be meant.
+
+        Parameters
+        ----------
+        problem : Problem
+            The loaded problem (its vehicle is valid; its extension sections are raw).
+        entry : dict
+            The raw ``[[optimize.constraints]]`` table of this kind (not validated: its own
+            :meth:`parse` reports what is invalid, so read it defensively).
+        key : str
+            Its key path, e.g. ``"optimize.constraints[2]"``.
+
+        Returns
+        -------
+        list of (key, received, message)
+            Each becomes one plausibility warning (``docs/problem-format.md``); default none.
+        """
+        return []
+
 
 class ObjectiveKind:
     """An objective kind (one weighted term): the analogue of :class:`ConstraintKind`.

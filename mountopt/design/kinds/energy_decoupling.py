@@ -14,7 +14,12 @@ from . import fields
 from .base import ConstraintKind, ModeSelector, NamedConstraint, ObjectiveKind, Posed, Row, \
     register, row_label
 
-__all__ = ["EnergyDecoupling"]
+__all__ = ["EnergyDecoupling", "FRACTION_LIMIT_PERCENT"]
+
+FRACTION_LIMIT_PERCENT = 1.0
+"""An energy-decoupling ``min_percent`` ≤ 1 suggests a fraction (0.85 for 85 %): the dominant
+share of a mode's kinetic energy is never below 100/n % (the n shares sum to 100 %: 16.7 % for
+the 6-dof systems, 8.3 % for the coupled 12), so such a limit constrains nothing."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +57,16 @@ class EnergyDecouplingKind(ConstraintKind):
 
     def convex_refusal(self, c, problem):
         return "energy_decoupling: energy shares of a mode are not convex in the stiffnesses"
+
+    def plausibility(self, problem, entry, key):
+        share = entry.get("min_percent")
+        if (isinstance(share, (int, float)) and not isinstance(share, bool)
+                and 0.0 < share <= FRACTION_LIMIT_PERCENT):
+            return [(f"{key}.min_percent", share,
+                     f"a share of {share:g} % constrains nothing (a mode's dominant share is at "
+                     f"least 100/12 ≈ 8.3 %); min_percent is in percent: for {100 * share:g} % "
+                     f"write {100 * share:g}")]
+        return []
 
 
 @register

@@ -9,6 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from ...io.plausibility import raw_entries
 from ...io.validate import MISSING
 from ...model import backend as bk
 from ...model.kinematics import transfer_matrix
@@ -81,3 +84,39 @@ class MountDeflectionKind(ConstraintKind):
     def convex_refusal(self, c, problem):
         return ("mount_deflection: a mount's deflection e_aᵀ Π T K⁻¹ F is not convex in the "
                 "stiffnesses")
+
+    def plausibility(self, problem, entry, key):
+        # A limit on an axis that nothing stiffens limits a deflection no spring resists.
+        limits = entry.get("max_mm")
+        if not isinstance(limits, list) or len(limits) != 3:
+            return []
+        names = [m.name for m in problem.vehicle.mounts]
+        listed = entry.get("mounts") if isinstance(entry.get("mounts"), list) else None
+        slips = []
+        for name in listed or names:
+            if not isinstance(name, str) or name not in names:
+                continue
+            stiffness = problem.vehicle.mount(name).stiffness
+            if listed is None and np.count_nonzero(stiffness) == 1:
+                continue  # a rod (one axis) under a limit on every mount: its free axes move
+            for axis, (limit, k) in enumerate(zip(limits, stiffness, strict=True)):
+                if (isinstance(limit, (int, float)) and math.isfinite(limit) and k == 0.0
+                        and axis not in _stiffenable_axes(problem, name)):
+                    slips.append((f"{key}.max_mm", limits,
+                                  f"a limit on the {'uvw'[axis]} axis of mount '{name}', whose "
+                                  "stiffness there is 0: nothing in that mount resists the "
+                                  "deflection it limits (use inf to leave the axis free)"))
+        return slips
+
+
+def _stiffenable_axes(problem, name) -> set:
+    """Local axes of mount ``name`` whose stiffness the optimiser may make > 0 (raw file)."""
+    axes = set()
+    for entry in raw_entries(problem, "optimize", "variables"):
+        bounds = entry.get("stiffness_N_per_mm")
+        if entry.get("mount") != name or not isinstance(bounds, dict):
+            continue
+        upper = bounds.get("upper", bounds.get("delta"))
+        if isinstance(upper, list) and len(upper) == 3:
+            axes |= {a for a, v in enumerate(upper) if isinstance(v, (int, float)) and v > 0}
+    return axes
