@@ -159,3 +159,24 @@ def test_html_without_plotly_is_one_line(monkeypatch):
     monkeypatch.setitem(sys.modules, "plotly", None)
     with pytest.raises(MountoptError, match=r"pip install 'mountopt\[report\]'"):
         require_plotly()
+
+
+def test_identify_report_tables_as_csv(tmp_path, write_problem, capsys):
+    from identify_helpers import identify_data
+
+    path = write_problem(identify_data(), "synthetic.toml")
+    report = tmp_path / "report.json"
+    assert main(["identify", str(path), "--out", str(tmp_path / "identified.toml"),
+                 "--starts", "1", "--seed", "5", "--report", str(report)]) == 0
+    assert "the tables as CSV" in capsys.readouterr().out
+    import json
+
+    document = json.loads(report.read_text(encoding="utf-8"))
+    residuals = list(csv.reader(io.StringIO((tmp_path / "report-residuals.csv").read_text())))
+    assert residuals[0][:5] == ["system", "mode", "target_hz [Hz]", "identified_hz [Hz]",
+                                "error_percent [%]"]
+    assert len(residuals) == 1 + len(document["residuals"])
+    assert float(residuals[1][3]) == document["residuals"][0]["identified_hz"]
+    parameters = list(csv.reader(io.StringIO((tmp_path / "report-parameters.csv").read_text())))
+    assert parameters[0][:3] == ["name", "fields", "unit"]
+    assert [r[0] for r in parameters[1:]] == [p["name"] for p in document["parameters"]]

@@ -56,7 +56,9 @@ def run(args) -> int:
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "identify")
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
-    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt")):
+    tables = _csv_paths(args.report)
+    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt"),
+                 *tables.values()):
         output_file(path or None)  # before the identification, not after it
     result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress())
     text = format_identification(result)
@@ -69,12 +71,33 @@ def run(args) -> int:
             document["warnings"] = warnings
         write_text_atomic(args.report, dumps_json(document))
         write_text_atomic(Path(args.report).with_suffix(".txt"), text)
-        print(f"wrote {args.report} and {Path(args.report).with_suffix('.txt')}")
+        _write_tables(document, tables)
+        print(f"wrote {args.report}, {Path(args.report).with_suffix('.txt')} and the tables as "
+              f"CSV ({', '.join(str(p) for p in tables.values())})")
     if not result.success:
         raise IdentificationFailed(result)
     write_text_atomic(out, identified_problem_text(result, _command(args)))
     print(f"wrote {out}")
     return 0
+
+
+def _csv_paths(report) -> dict:
+    """The CSV files beside ``--report PATH``: ``PATH-residuals.csv``, ``PATH-parameters.csv``."""
+    if not report:
+        return {}
+    path = Path(report)
+    return {key: path.with_name(f"{path.stem}-{key}.csv") for key in ("residuals", "parameters")}
+
+
+def _write_tables(document: dict, paths: dict) -> None:
+    """The printed residual and parameter tables as CSV, units in the headers (file units)."""
+    from ..io.atomic import write_text_atomic
+    from ..report.tables import Table
+
+    units = {"target_hz": "Hz", "identified_hz": "Hz", "error_percent": "%"}
+    for key, title in (("residuals", "residual per target frequency"),
+                       ("parameters", "identified parameters (value, bounds, start in 'unit')")):
+        write_text_atomic(paths[key], Table.from_records(title, document[key], units).to_csv())
 
 
 def _command(args) -> str:

@@ -46,6 +46,19 @@ class Table:
     columns: tuple
     rows: tuple
 
+    @classmethod
+    def from_records(cls, title: str, records: list, units: dict | None = None) -> "Table":
+        """A table from a list of dicts (the JSON rows of a report), one column per key.
+
+        ``units`` maps a key to its unit (e.g. ``{"target_hz": "Hz"}``); a list value is joined
+        with ``"; "``.
+        """
+        units = units or {}
+        keys = list(records[0]) if records else []
+        rows = tuple(tuple("; ".join(map(str, r[k])) if isinstance(r[k], list) else r[k]
+                           for k in keys) for r in records)
+        return cls(title, tuple((k, units.get(k, "")) for k in keys), rows)
+
     def headers(self) -> list:
         """``"name [unit]"`` per column."""
         return [f"{n} [{u}]" if u else n for n, u in self.columns]
