@@ -41,6 +41,9 @@ class Analysis:
         Powerplant and chassis together (12 dof; None without a chassis).
     tra : TRAResult
         Torque roll axis of the grounded powerplant (eqs. 26–27).
+    operating_point : str or None
+        The load case at whose equilibrium the mounts' dynamic rates were taken (mounts with
+        rate curves, ``docs/loads.md``); None for linear mounts, whose rates are the file's.
     """
 
     vehicle: Vehicle
@@ -49,6 +52,7 @@ class Analysis:
     blocked_chassis: ModalResult | None
     coupled: ModalResult | None
     tra: TRAResult
+    operating_point: str | None = None
 
     @property
     def systems(self) -> dict:
@@ -64,19 +68,38 @@ class Analysis:
         return analysis_document(self)
 
 
-def analyze(problem: Problem | Vehicle) -> Analysis:
+def analyze(problem: Problem | Vehicle, operating_point: str | None = None) -> Analysis:
     """Modal analysis of the three systems and the TRA of the powerplant.
 
     Parameters
     ----------
     problem : Problem or Vehicle
         A loaded problem file (:func:`mountopt.load_problem`) or a vehicle built in Python.
+    operating_point : str, optional
+        With rate curves (``docs/loads.md``): the load case whose equilibrium gives the dynamic
+        rates (default ``[loads] modes_at``, ``"curb"``). Ignored for linear mounts, whose
+        analysis is always at the file's rates.
 
     Returns
     -------
     Analysis
     """
     vehicle = problem.vehicle if isinstance(problem, Problem) else problem
+    from .loads.operating import is_nonlinear
+
+    if is_nonlinear(vehicle):
+        from .loads.operating import vehicle_at_case
+        from .loads.settings import default_settings, read_load_settings
+
+        settings = (read_load_settings(problem) if isinstance(problem, Problem)
+                    else default_settings())
+        name = operating_point or settings.modes_at
+        vehicle, _ = vehicle_at_case(vehicle, settings.case_or_error(name))
+        return _analyze_vehicle(vehicle, name)
+    return _analyze_vehicle(vehicle, None)
+
+
+def _analyze_vehicle(vehicle: Vehicle, operating_point: str | None) -> Analysis:
     matrices = vehicle_matrices(vehicle)
     names = vehicle.conventions.mode_names
     grounded = modal_analysis(matrices.system("grounded"), names)
@@ -85,4 +108,4 @@ def analyze(problem: Problem | Vehicle) -> Analysis:
         blocked = modal_analysis(matrices.system("blocked_chassis"), names)
         coupled = modal_analysis(matrices.system("coupled"), names)
     tra = tra_analysis(matrices.K_e, matrices.M_e, vehicle.conventions.torque_axis, grounded)
-    return Analysis(vehicle, matrices, grounded, blocked, coupled, tra)
+    return Analysis(vehicle, matrices, grounded, blocked, coupled, tra, operating_point)

@@ -29,3 +29,6 @@ def hz_from_rad_s(omega):
 def rad_s_from_hz(frequency):
     """Convert a frequency [Hz] to an angular frequency [rad/s]."""
     return 2.0 * math.pi * frequency
+
+G0 = 9.80665
+"""Standard gravity [m/s²]; the unit of the load cases' ``acceleration_g``."""

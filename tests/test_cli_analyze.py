@@ -166,7 +166,8 @@ def _documented_paths(repo_root) -> set:
 def test_json_keys_are_stable_and_documented(capsys, with_chassis, repo_root):
     _, out, _ = _run(capsys, "analyze", str(with_chassis), "--json", "-")
     found = _key_paths(json.loads(out))
-    assert found == _documented_paths(repo_root)
+    # operating_point is written only for mounts with rate curves (tests/test_loads_cli.py).
+    assert found == _documented_paths(repo_root) - {"operating_point"}
     # The stable top level, verbatim: adding is allowed, renaming or removing is not.
     assert {"schema", "mountopt_version", "problem", "conventions", "systems", "tra",
             "systems.<system>.frequencies_hz", "systems.<system>.labels",

@@ -19,6 +19,8 @@ __all__ = ["main", "COMMANDS"]
 
 COMMANDS = {
     "analyze": ("mountopt.cli.analyze", "modal, energy and TRA analysis of a problem file"),
+    "loads": ("mountopt.cli.loads", "static load cases on the mount rate curves: equilibrium, "
+                                    "deflections, forces, margins"),
     "identify": ("mountopt.cli.identify", "model updating: identify parameters from target frequencies"),
     "solve": ("mountopt.cli.solve", "optimise the mount layout ([optimize]) with IPOPT, verified"),
     "reproduce": ("mountopt.cli.reproduce", "regenerate results/paper/ (Tables 3-4, Figures 4-9)"),

@@ -32,12 +32,13 @@ from ..model.bodies import (
 )
 from ..model.kinematics import euler_rotation
 from ..units import DEG, MM, N_PER_MM, N_S_PER_MM
+from .characteristics import CHARACTERISTIC_KEYS, read_characteristic
 from .validate import MISSING, FileReader
 
 __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
 
 CORE_SECTIONS = ("meta", "conventions", "powerplant", "mounts", "chassis")
-EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize")
+EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize", "loads", "load_cases")
 """Sections kept as raw tables here and validated by the layer that uses them."""
 
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
@@ -133,6 +134,9 @@ def parse_problem(data: dict, source: str = "<dict>", default_name: str = "probl
     _check_support(reader, vehicle)
     sections = {name: data[name] for name in EXTENSION_SECTIONS if name in data}
     for name, value in sections.items():
+        if name == "load_cases":  # an array of tables, read by mountopt.loads.settings
+            reader.table_list(value, name)
+            continue
         reader.table(value, name, value.keys() if isinstance(value, dict) else ())
     return Problem(vehicle=vehicle, sections=sections, source=source)
 
@@ -233,12 +237,12 @@ def _read_damping(reader, value, key):
 
 def _read_mount(reader, value, key, conventions, index) -> Mount:
     allowed = ("name", "position_mm", "euler_deg", "euler_sequence", "direction_cosines",
-               "stiffness_N_per_mm", "damping_N_s_per_mm", "loss_factor")
-    reader.table(value, key, allowed, required=("position_mm", "stiffness_N_per_mm"))
+               "stiffness_N_per_mm", "damping_N_s_per_mm", "loss_factor") + CHARACTERISTIC_KEYS
+    reader.table(value, key, allowed, required=("position_mm",))
     name = reader.string(value.get("name", str(index + 1)), f"{key}.name")
     position = reader.vector(value["position_mm"], f"{key}.position_mm") * MM
-    stiffness = reader.vector(value["stiffness_N_per_mm"], f"{key}.stiffness_N_per_mm",
-                              minimum=0.0) * N_PER_MM
+    # stiffness_N_per_mm, or the rate curves (io/characteristics.py, docs/loads.md).
+    characteristic, stiffness = read_characteristic(reader, value, key, name)
     damping, loss = _read_damping(reader, value, key)
     has_euler, has_dcm = "euler_deg" in value, "direction_cosines" in value
     if has_euler == has_dcm:
@@ -253,7 +257,7 @@ def _read_mount(reader, value, key, conventions, index) -> Mount:
         angles = reader.vector(value["euler_deg"], f"{key}.euler_deg") * DEG
         return Mount(name=name, position=position, rotation=euler_rotation(sequence, angles),
                      stiffness=stiffness, damping=damping, loss_factor=loss,
-                     euler_angles=angles, euler_sequence=sequence)
+                     euler_angles=angles, euler_sequence=sequence, characteristic=characteristic)
     if "euler_sequence" in value:
         raise reader.error(f"{key}.euler_sequence", value["euler_sequence"],
                            "euler_sequence only applies with euler_deg")
@@ -262,7 +266,7 @@ def _read_mount(reader, value, key, conventions, index) -> Mount:
     if problem:
         raise reader.error(f"{key}.direction_cosines", value["direction_cosines"], problem)
     return Mount(name=name, position=position, rotation=rotation, stiffness=stiffness,
-                 damping=damping, loss_factor=loss)
+                 damping=damping, loss_factor=loss, characteristic=characteristic)
 
 
 def _read_chassis(reader, value, conventions) -> Chassis:

@@ -28,6 +28,8 @@ __all__ = [
     "sqrt",
     "dot",
     "quadratic_form",
+    "where",
+    "lookup",
 ]
 
 
@@ -138,3 +140,46 @@ def dot(u, v):
 def quadratic_form(u, W):
     """``uᵀ W u`` for a vector ``u`` and a matrix ``W``."""
     return dot(u, matmul(W, u))
+
+
+# --- added for the mount characteristics (mountopt.model.curves) ---------------------------------
+def where(condition, if_true, if_false):
+    """Elementwise ``if_true`` where ``condition`` holds, else ``if_false``.
+
+    NumPy: :func:`numpy.where`. CasADi: ``if_else``, whose derivative is the derivative of the
+    branch taken, so a piecewise function keeps exact derivatives.
+    """
+    if is_symbolic(condition, if_true, if_false):
+        return _casadi().if_else(condition, if_true, if_false)
+    return np.where(condition, if_true, if_false)
+
+
+def lookup(value, breaks, columns):
+    """The entries of ``columns`` for the interval of ``value`` among ``breaks``.
+
+    With ``n`` increasing ``breaks``, interval ``j`` (``0 ≤ j ≤ n``) is the number of breaks
+    ``≤ value``; each column has ``n + 1`` entries, one per interval.
+
+    Parameters
+    ----------
+    value : float, array or casadi expression
+    breaks : (n,) array
+    columns : sequence of (n + 1,) arrays
+
+    Returns
+    -------
+    list
+        One selected entry (or array of entries) per column. NumPy: a binary search; CasADi: a
+        chain of ``if_else``, so a function built from the entries has exact derivatives.
+    """
+    if is_symbolic(value):
+        ca = _casadi()
+        selected = []
+        for column in columns:
+            entry = ca.DM(float(column[-1]))
+            for k in range(len(breaks) - 1, -1, -1):
+                entry = ca.if_else(value < float(breaks[k]), float(column[k]), entry)
+            selected.append(entry)
+        return selected
+    index = np.searchsorted(breaks, value, side="right")
+    return [np.asarray(column)[index] for column in columns]

@@ -20,6 +20,7 @@ from ..conventions import (
     DOF_KEYS,
 )
 from ..errors import ModelError
+from .curves import MountCharacteristic
 from .kinematics import euler_rotation
 
 __all__ = [
@@ -165,6 +166,10 @@ class Mount:
         vary them; None when Π was given as direction cosines.
     euler_sequence : str or None
         Sequence of ``euler_angles``.
+    characteristic : MountCharacteristic or None
+        Static force–deflection law per local axis (:mod:`mountopt.model.curves`), used by the
+        load cases (:mod:`mountopt.loads`). None: linear at ``stiffness``, dynamic = static. On a
+        tabulated axis ``stiffness`` holds the dynamic rate at δ = 0.
     """
 
     name: str
@@ -175,8 +180,13 @@ class Mount:
     loss_factor: float = 0.0
     euler_angles: np.ndarray | None = None
     euler_sequence: str | None = None
+    characteristic: MountCharacteristic | None = None
 
     def __post_init__(self):
+        if self.characteristic is not None and not isinstance(self.characteristic,
+                                                              MountCharacteristic):
+            raise ModelError(f"mount {self.name!r}: characteristic must be a "
+                             "MountCharacteristic or None.")
         object.__setattr__(self, "position", _frozen_array(self.position, (3,), "position"))
         rotation = _frozen_array(self.rotation, (3, 3), "rotation")
         problem = rotation_problem(rotation)

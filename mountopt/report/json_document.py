@@ -37,7 +37,7 @@ def analysis_document(analysis) -> dict:
     vehicle = analysis.vehicle
     conv = vehicle.conventions
     tra = analysis.tra
-    return {
+    document = {
         "schema": SCHEMA,
         "mountopt_version": __version__,
         "problem": vehicle.name,
@@ -58,6 +58,10 @@ def analysis_document(analysis) -> dict:
             "energy_fraction_percent": 100.0 * float(tra.energy_fraction),
         },
     }
+    if getattr(analysis, "operating_point", None) is not None:
+        # The load case whose equilibrium gave the dynamic rates (mounts with rate curves).
+        document["operating_point"] = analysis.operating_point
+    return document
 
 
 def _finite(value):

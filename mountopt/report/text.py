@@ -42,6 +42,9 @@ def format_analysis(analysis) -> str:
         f"  conventions: Euler {conv.euler_sequence}, products of inertia "
         f"'{conv.product_of_inertia}', torque axis {np.round(conv.torque_axis, 4).tolist()}",
     ]
+    if getattr(analysis, "operating_point", None) is not None:
+        lines.append(f"  mount rates: dynamic rates at the equilibrium of load case "
+                     f"'{analysis.operating_point}' (docs/loads.md)")
     for name, result in analysis.systems.items():
         lines += ["", _TITLES[name]]
         lines += _frequency_table(result)

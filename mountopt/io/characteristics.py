@@ -1,0 +1,139 @@
+"""The mount-characteristic keys of ``[[mounts]]``: rate curves, dynamic/static factor, limits.
+
+Read into a :class:`~mountopt.model.curves.MountCharacteristic` (SI). The keys and their meaning
+are in ``docs/problem-format.md`` ("Mount characteristics") and ``docs/loads.md``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.curves import AXES, AxisLaw, MountCharacteristic, curve_problem
+from ..units import MM, N_PER_MM
+from .validate import MISSING, FileReader
+
+__all__ = ["CHARACTERISTIC_KEYS", "read_characteristic"]
+
+CHARACTERISTIC_KEYS = ("curves", "dynamic_to_static", "preload_offset_mm", "travel_limit_mm",
+                       "force_limit_N")
+"""Optional keys of a ``[[mounts]]`` entry read here."""
+
+_CURVE_KEYS = ("stiffness_N_per_mm", "deflection_mm", "force_N")
+
+
+def _per_axis(reader: FileReader, value, key: str, **bounds) -> np.ndarray:
+    """A number for every axis, or a list of three."""
+    if isinstance(value, list):
+        return reader.vector(value, key, **bounds)
+    return np.full(3, reader.number(value, key, **bounds))
+
+
+def _limits(reader: FileReader, value, key: str, unit: float) -> np.ndarray:
+    limits = reader.vector(value, key, allow_inf=True)
+    if np.any(limits <= 0.0):
+        raise reader.error(key, value, "expected three limits > 0 (u, v, w; inf = no limit)")
+    return limits * unit
+
+
+def _axis_law(reader: FileReader, value, key: str, mount: str, axis: str, factor: float,
+              offset: float) -> AxisLaw:
+    reader.table(value, key, _CURVE_KEYS)
+    where = f"mount '{mount}', axis {axis}"
+    if "stiffness_N_per_mm" in value:
+        if "deflection_mm" in value or "force_N" in value:
+            raise reader.error(f"{key}.stiffness_N_per_mm", value["stiffness_N_per_mm"],
+                               f"{where}: give either stiffness_N_per_mm (linear) or "
+                               "deflection_mm and force_N (a curve), not both")
+        rate = reader.number(value["stiffness_N_per_mm"], f"{key}.stiffness_N_per_mm",
+                             minimum=0.0)
+        return AxisLaw.linear(rate * N_PER_MM, factor, offset)
+    for name in ("deflection_mm", "force_N"):
+        if name not in value:
+            raise reader.error(f"{key}.{name}", MISSING,
+                               f"{where}: a curve needs deflection_mm and force_N (or give "
+                               "stiffness_N_per_mm for a linear axis)")
+    if not isinstance(value["deflection_mm"], list) or not isinstance(value["force_N"], list):
+        bad = "deflection_mm" if not isinstance(value["deflection_mm"], list) else "force_N"
+        raise reader.error(f"{key}.{bad}", value[bad], f"{where}: expected a list of numbers")
+    n = len(value["deflection_mm"])
+    deflection = reader.vector(value["deflection_mm"], f"{key}.deflection_mm", length=n)
+    if len(value["force_N"]) != n:
+        raise reader.error(f"{key}.force_N", value["force_N"],
+                           f"{where}: expected {n} forces, one per deflection "
+                           f"(got {len(value['force_N'])})")
+    force = reader.vector(value["force_N"], f"{key}.force_N", length=n)
+    problem = curve_problem(deflection, force)
+    if problem is not None:
+        index, which, reason = problem
+        bad_key = f"{which}_mm" if which == "deflection" else f"{which}_N"
+        point = "" if index is None else f"point {index}: "
+        raise reader.error(f"{key}.{bad_key}", value[bad_key], f"{where}: {point}{reason} "
+                           "(deflection_mm in mm, force_N in N)")
+    if offset == 0.0 and not np.any((deflection == 0.0) & (force == 0.0)):
+        raise reader.error(f"{key}.deflection_mm", value["deflection_mm"],
+                           f"{where}: the curve must pass through the origin (a point "
+                           "deflection 0 mm, force 0 N) unless preload_offset_mm is declared "
+                           "for this axis")
+    return AxisLaw.tabulated(deflection * MM, force, factor, offset)
+
+
+def read_characteristic(reader: FileReader, value, key: str, mount: str):
+    """The characteristic of one ``[[mounts]]`` entry, and its reference dynamic rates.
+
+    Parameters
+    ----------
+    reader : FileReader
+    value : dict
+        The ``[[mounts]]`` entry (already checked for unknown keys).
+    key : str
+        Its key path, e.g. ``"mounts[0]"``.
+    mount : str
+        Its name, for messages.
+
+    Returns
+    -------
+    tuple
+        ``(characteristic, stiffness)``: a MountCharacteristic or None (no characteristic key
+        given: the mount is linear at ``stiffness_N_per_mm``), and the local dynamic rates at
+        δ = 0 [N/m] that the Mount holds.
+    """
+    given = [name for name in CHARACTERISTIC_KEYS if name in value]
+    has_curves = "curves" in value
+    if has_curves and "stiffness_N_per_mm" in value:
+        raise reader.error(f"{key}.stiffness_N_per_mm", value["stiffness_N_per_mm"],
+                           f"mount '{mount}': with curves, give every axis in curves (a "
+                           "linear axis as curves.u = {stiffness_N_per_mm = …}), not "
+                           "stiffness_N_per_mm")
+    if not has_curves and "stiffness_N_per_mm" not in value:
+        raise reader.error(f"{key}.stiffness_N_per_mm", MISSING,
+                           "this key is required (or give curves for u, v and w)")
+    stiffness = None
+    if not has_curves:
+        stiffness = reader.vector(value["stiffness_N_per_mm"], f"{key}.stiffness_N_per_mm",
+                                  minimum=0.0) * N_PER_MM
+    if not given:
+        return None, stiffness
+    factors = np.ones(3)
+    if "dynamic_to_static" in value:
+        factors = _per_axis(reader, value["dynamic_to_static"], f"{key}.dynamic_to_static",
+                            exclusive_minimum=0.0)
+    offsets = np.zeros(3)
+    if "preload_offset_mm" in value:
+        offsets = reader.vector(value["preload_offset_mm"], f"{key}.preload_offset_mm") * MM
+    limits = {}
+    if "travel_limit_mm" in value:
+        limits["travel_limit"] = _limits(reader, value["travel_limit_mm"],
+                                         f"{key}.travel_limit_mm", MM)
+    if "force_limit_N" in value:
+        limits["force_limit"] = _limits(reader, value["force_limit_N"], f"{key}.force_limit_N",
+                                        1.0)
+    if has_curves:
+        curves = reader.table(value["curves"], f"{key}.curves", AXES, required=AXES)
+        axes = tuple(_axis_law(reader, curves[a], f"{key}.curves.{a}", mount, a, factors[i],
+                               offsets[i]) for i, a in enumerate(AXES))
+    else:
+        axes = tuple(AxisLaw.linear(stiffness[i], factors[i], offsets[i]) for i in range(3))
+    characteristic = MountCharacteristic(axes, **limits)
+    if stiffness is None:
+        stiffness = characteristic.reference_dynamic_rates()
+    return characteristic, stiffness
