@@ -175,3 +175,57 @@ def test_analyze_reports_the_operating_point(capsys, shipped_path):
     assert status == 0 and json.loads(out)["operating_point"] == "curb"
     status, out, _ = _run(capsys, "analyze", str(shipped_path))
     assert "dynamic rates at the equilibrium of load case 'curb'" in out
+
+
+def test_a_problem_with_curves_round_trips_through_the_writer(shipped_path):
+    import tomllib
+
+    from mountopt.io.toml_writer import dumps_problem
+
+    problem = mountopt.load_problem(shipped_path)
+    again = mountopt.parse_problem(tomllib.loads(dumps_problem(problem.vehicle, problem.sections)))
+    # Every number of the shipped file has fewer than 12 significant digits: bit-identical.
+    assert mountopt.analyze_loads(again).to_dict()["rows"] == \
+        mountopt.analyze_loads(problem).to_dict()["rows"]
+    for a, b in zip(problem.vehicle.mounts, again.vehicle.mounts):
+        for la, lb in zip(a.characteristic.axes, b.characteristic.axes):
+            assert la.is_linear == lb.is_linear
+            assert la.dynamic_to_static == lb.dynamic_to_static
+        np.testing.assert_array_equal(a.characteristic.travel_limit, b.characteristic.travel_limit)
+
+
+def test_a_linear_axis_follows_the_mounts_stiffness(shipped_path):
+    """The optimiser's rate variables change Mount.stiffness; a linear axis must follow it."""
+    import dataclasses
+
+    from mountopt.loads.cases import preset_case
+    from mountopt.loads.equilibrium import solve_case
+
+    v = mountopt.load_problem(shipped_path).vehicle
+    ltr = v.mount("LTR")
+    stiffer = v.replace_mount("LTR", stiffness=np.array([ltr.stiffness[0], 50e3, 50e3]))
+    lateral = solve_case(stiffer, preset_case("cornering_plus_y_1g")).mount("LTR")
+    # The file's rate is dynamic: static = 50 N/mm / dynamic_to_static (1.2 for the LTR).
+    assert lateral.force[1] == pytest.approx(50e3 / 1.2 * lateral.deflection[1], rel=1e-14)
+    assert lateral.dynamic_rate[1] == 50e3
+    assert dataclasses.replace(ltr).characteristic.axes[1].dynamic_rate == 0.0
+
+
+def test_the_documented_mount_and_case_examples_are_valid(repo_root, paper_problem_path):
+    """The toml blocks of docs/loads.md and the mount example of docs/problem-format.md."""
+    import re
+    import tomllib
+
+    fence = re.compile(r"```(\w+)\n(.*?)```", re.S)
+    base = tomllib.loads(paper_problem_path("4cyl").read_text(encoding="utf-8"))
+    loads_md = (repo_root / "docs" / "loads.md").read_text(encoding="utf-8")
+    blocks = [body for lang, body in fence.findall(loads_md) if lang == "toml"]
+    mount = tomllib.loads(blocks[0])["mounts"][0]
+    problem_md = (repo_root / "docs" / "problem-format.md").read_text(encoding="utf-8")
+    format_mount = tomllib.loads(next(body for lang, body in fence.findall(problem_md)
+                                      if lang == "text" and "[mounts.curves.u]" in body))
+    cases = tomllib.loads(blocks[2])
+    for extra in (mount, format_mount["mounts"][0]):
+        data = {**base, "mounts": base["mounts"][:2] + [extra], **cases}
+        loads = mountopt.analyze_loads(mountopt.parse_problem(data, source="docs"))
+        assert [eq.case.name for eq in loads.equilibria] == ["curb", "bump_3g", "pothole_rh"]

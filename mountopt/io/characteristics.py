@@ -12,7 +12,7 @@ from ..model.curves import AXES, AxisLaw, MountCharacteristic, curve_problem
 from ..units import MM, N_PER_MM
 from .validate import MISSING, FileReader
 
-__all__ = ["CHARACTERISTIC_KEYS", "read_characteristic"]
+__all__ = ["CHARACTERISTIC_KEYS", "read_characteristic", "characteristic_entries"]
 
 CHARACTERISTIC_KEYS = ("curves", "dynamic_to_static", "preload_offset_mm", "travel_limit_mm",
                        "force_limit_N")
@@ -137,3 +137,48 @@ def read_characteristic(reader: FileReader, value, key: str, mount: str):
     if stiffness is None:
         stiffness = characteristic.reference_dynamic_rates()
     return characteristic, stiffness
+
+
+def characteristic_entries(mount, round_to) -> dict:
+    """The ``[[mounts]]`` keys of a mount's characteristic, for writing a problem file.
+
+    Parameters
+    ----------
+    mount : Mount
+    round_to : callable
+        Rounds a list of numbers for the file (the writer's significant digits).
+
+    Returns
+    -------
+    dict
+        ``stiffness_N_per_mm`` or ``curves``, and the factor, offset and limits that differ from
+        their defaults; ``{"stiffness_N_per_mm": …}`` alone for a mount without a characteristic.
+    """
+    found = mount.characteristic
+    rates = round_to(mount.stiffness / N_PER_MM)
+    if found is None:
+        return {"stiffness_N_per_mm": rates}
+    entries: dict = {}
+    if found.is_linear:
+        entries["stiffness_N_per_mm"] = rates
+    else:
+        curves = {}
+        for a, (axis, law) in enumerate(zip(AXES, found.axes)):
+            if law.is_linear:
+                curves[axis] = {"stiffness_N_per_mm": rates[a]}
+            else:
+                curves[axis] = {"deflection_mm": round_to(law.deflection / MM),
+                                "force_N": round_to(law.force)}
+        entries["curves"] = curves
+    factors = [law.dynamic_to_static for law in found.axes]
+    if any(f != 1.0 for f in factors):
+        entries["dynamic_to_static"] = (factors[0] if len(set(factors)) == 1
+                                        else round_to(factors))
+    offsets = np.array([law.preload_offset for law in found.axes])
+    if np.any(offsets != 0.0):
+        entries["preload_offset_mm"] = round_to(offsets / MM)
+    if np.any(np.isfinite(found.travel_limit)):
+        entries["travel_limit_mm"] = [float(v) for v in found.travel_limit / MM]
+    if np.any(np.isfinite(found.force_limit)):
+        entries["force_limit_N"] = [float(v) for v in found.force_limit]
+    return entries

@@ -20,11 +20,12 @@ no convergence within the iteration limit, or a singular tangent stiffness.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.curves import AXES, MountCharacteristic, piece_polynomial
+from ..model.curves import AXES, AxisLaw, MountCharacteristic, piece_polynomial
 from ..model.kinematics import transfer_matrix
 from ..units import MM
 from .cases import LoadCase, generalized_load
@@ -54,10 +55,20 @@ _SMALLEST_STEP = 2.0**-40
 
 
 def characteristic_of(mount) -> MountCharacteristic:
-    """The mount's characteristic; linear at its ``stiffness`` when it has none."""
-    if mount.characteristic is not None:
-        return mount.characteristic
-    return MountCharacteristic.linear(mount.stiffness)
+    """The mount's characteristic; linear at its ``stiffness`` when it has none.
+
+    A linear axis always takes its rate from ``Mount.stiffness`` (which the optimiser's rate
+    variables change), with the characteristic's dynamic-to-static factor and preload offset.
+    """
+    found = mount.characteristic
+    if found is None:
+        return MountCharacteristic.linear(mount.stiffness)
+    if all(law.is_linear and law.dynamic_rate == k or not law.is_linear
+           for law, k in zip(found.axes, mount.stiffness)):
+        return found
+    axes = tuple(AxisLaw.linear(k, law.dynamic_to_static, law.preload_offset) if law.is_linear
+                 else law for law, k in zip(found.axes, mount.stiffness))
+    return dataclasses.replace(found, axes=axes)
 
 
 @dataclass(frozen=True)

@@ -27,8 +27,13 @@ COLUMNS = (
 """The columns of a table row: key and unit."""
 
 
+def _margin(value, unit):
+    """A margin in the engineer's unit; None when there is no limit."""
+    return None if math.isinf(value) else float(value / unit)
+
+
 def table_rows(equilibria) -> list[dict]:
-    """One row per case, mount and axis (engineer's units; inf margins: no limit)."""
+    """One row per case, mount and axis (engineer's units; a margin is None without a limit)."""
     rows = []
     for eq in equilibria:
         for state in eq.mounts:
@@ -39,8 +44,8 @@ def table_rows(equilibria) -> list[dict]:
                     "force_N": float(state.force[a]),
                     "static_rate_N_per_mm": float(state.rate[a] / N_PER_MM),
                     "dynamic_rate_N_per_mm": float(state.dynamic_rate[a] / N_PER_MM),
-                    "travel_margin_mm": float(state.travel_margin[a] / MM),
-                    "force_margin_N": float(state.force_margin[a]),
+                    "travel_margin_mm": _margin(state.travel_margin[a], MM),
+                    "force_margin_N": _margin(state.force_margin[a], 1.0),
                     "within_curve": axis not in state.beyond_table,
                 })
     return rows
@@ -79,15 +84,16 @@ def _exceeded(eq) -> list[str]:
 
 
 def _worst(eq, what, unit):
-    value = min(float(np.min(getattr(s, what))) for s in eq.mounts)
-    return value / unit
+    return _margin(min(float(np.min(getattr(s, what))) for s in eq.mounts), unit)
 
 
 def _number(value, digits=1) -> str:
     if isinstance(value, bool):
         return "yes" if value else "NO"
+    if value is None:
+        return "—"
     if isinstance(value, float):
-        return "—" if math.isinf(value) else f"{value:.{digits}f}"
+        return f"{value:.{digits}f}"
     return str(value)
 
 
@@ -134,7 +140,7 @@ def format_csv(equilibria) -> str:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow([key for key, _ in COLUMNS])
     for row in table_rows(equilibria):
-        writer.writerow(["" if isinstance(row[k], float) and math.isinf(row[k])
+        writer.writerow(["" if row[k] is None
                          else (f"{row[k]:.10g}" if isinstance(row[k], float) else row[k])
                          for k, _ in COLUMNS])
     return buffer.getvalue()
