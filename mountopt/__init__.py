@@ -13,6 +13,8 @@ The model objects (:class:`Vehicle`, :class:`Mount`, …) are immutable and SI t
 
 from importlib import import_module as _import_module
 
+from ._version import __version__
+
 # The public names are imported on first use (PEP 562), so that ``import mountopt.cli`` costs
 # almost nothing: the command line handles SIGINT from its first line on (no traceback from an
 # interrupted ``import numpy``), and ``mountopt --help`` stays fast.
@@ -39,8 +41,6 @@ def __getattr__(name: str):
 def __dir__():
     return sorted(set(globals()) | set(_EXPORTS))
 
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Analysis",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .api import Analysis, _analyze_vehicle
+from .analysis.run import Analysis, analyze_vehicle
 from .io.problem_file import Problem
 from .loads.equilibrium import Equilibrium, solve_cases
 from .loads.operating import operating_vehicle
@@ -105,6 +105,6 @@ def analyze_loads(problem: Problem | Vehicle, cases=None, modes_at: str | None =
         chosen.insert(0, modes_case)
     equilibria = solve_cases(vehicle, chosen)
     at = next(eq for eq in equilibria if eq.case is modes_case)
-    modal = _analyze_vehicle(operating_vehicle(vehicle, at), name) if at.ok else None
+    modal = analyze_vehicle(operating_vehicle(vehicle, at), name) if at.ok else None
     return LoadsAnalysis(vehicle=vehicle, settings=settings, equilibria=equilibria,
                          modes_at=name, modal=modal)

@@ -177,7 +177,7 @@ def format_markdown(equilibria, title: str = "Load cases") -> str:
 def loads_document(equilibria, problem_name: str, modes_at: str | None = None,
                    modal: dict | None = None) -> dict:
     """The JSON-ready document of ``mountopt loads`` (schema ``mountopt.loads/1``)."""
-    from .. import __version__
+    from .._version import __version__
 
     return {
         "schema": SCHEMA, "mountopt_version": __version__, "problem": problem_name,
