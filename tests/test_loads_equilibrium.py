@@ -23,6 +23,7 @@ from loads_helpers import monotone_curves
 import mountopt
 from mountopt.loads.cases import PRESETS, LoadCase, PointLoad, generalized_load, preset_case
 from mountopt.loads.equilibrium import (
+    characteristic_of,
     restoring_force,
     solve_case,
     solve_cases,
@@ -180,7 +181,9 @@ def random_curve_vehicles(draw):
     for m in problem.vehicle.mounts:
         axes = tuple(AxisLaw.tabulated(*draw(monotone_curves()),
                                        dynamic_to_static=1.2) for _ in range(3))
-        mounts.append(dataclasses.replace(m, characteristic=MountCharacteristic(axes)))
+        laws = MountCharacteristic(axes)
+        mounts.append(dataclasses.replace(m, characteristic=laws,
+                                          stiffness=laws.reference_dynamic_rates()))
     g = draw(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3))
     torque = draw(st.floats(-1500.0, 1500.0))
     return problem.vehicle.with_mounts(mounts), LoadCase(name="random",
@@ -269,3 +272,21 @@ def test_drive_torque_from_the_engine(shipped):
     assert first.drive_torque == pytest.approx(160.0 * 3.73 * 4.06 * 0.90, rel=1e-14)
     assert settings.case("full_load_reverse").drive_torque == pytest.approx(
         -160.0 * 3.55 * 4.06 * 0.90, rel=1e-14)
+
+
+def test_a_rate_on_a_curve_axis_scales_the_whole_curve(shipped):
+    """The optimiser's rate variable on a tabulated axis acts as a curve scale (rubber hardness)."""
+    v = shipped.vehicle
+    rhm = v.mount("RHM")
+    assert characteristic_of(rhm) is rhm.characteristic  # the file's curves: scale 1 exactly
+    harder = v.replace_mount("RHM", stiffness=rhm.stiffness * np.array([1.0, 1.0, 1.5]))
+    law = characteristic_of(harder.mount("RHM")).axes[2]
+    assert law.scale == pytest.approx(1.5, rel=1e-15)
+    base = rhm.characteristic.axes[2]
+    d = np.linspace(-0.011, 0.009, 30)
+    np.testing.assert_allclose(law.force_at(d), 1.5 * base.force_at(d), rtol=1e-14, atol=1e-9)
+    curb = solve_case(harder, preset_case("curb")).mount("RHM")
+    assert curb.force[2] == pytest.approx(float(1.5 * base.force_at(curb.deflection[2])),
+                                          rel=1e-12)
+    assert curb.dynamic_rate[2] == pytest.approx(
+        1.3 * 1.5 * float(base.rate_at(curb.deflection[2])), rel=1e-12)

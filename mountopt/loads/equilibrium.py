@@ -55,20 +55,26 @@ _SMALLEST_STEP = 2.0**-40
 
 
 def characteristic_of(mount) -> MountCharacteristic:
-    """The mount's characteristic; linear at its ``stiffness`` when it has none.
+    """The mount's characteristic, following its ``stiffness``; linear at it when it has none.
 
-    A linear axis always takes its rate from ``Mount.stiffness`` (which the optimiser's rate
-    variables change), with the characteristic's dynamic-to-static factor and preload offset.
+    ``Mount.stiffness`` is what the optimiser's rate variables change. A linear axis takes its
+    rate from it (with the characteristic's dynamic-to-static factor and preload offset); a
+    tabulated axis is scaled by ``stiffness / table_rate``, so that a rate variable on it scales
+    the whole curve, as a harder rubber does (scale 1 for the file's own curve, exactly).
     """
     found = mount.characteristic
     if found is None:
         return MountCharacteristic.linear(mount.stiffness)
-    if all(law.is_linear and law.dynamic_rate == k or not law.is_linear
-           for law, k in zip(found.axes, mount.stiffness)):
+    axes = []
+    for law, k in zip(found.axes, mount.stiffness):
+        if law.is_linear:
+            axes.append(law if law.dynamic_rate == k else
+                        AxisLaw.linear(k, law.dynamic_to_static, law.preload_offset))
+        else:
+            axes.append(law.scaled(float(k) / law.table_rate))
+    if all(a is b for a, b in zip(axes, found.axes)):
         return found
-    axes = tuple(AxisLaw.linear(k, law.dynamic_to_static, law.preload_offset) if law.is_linear
-                 else law for law, k in zip(found.axes, mount.stiffness))
-    return dataclasses.replace(found, axes=axes)
+    return dataclasses.replace(found, axes=tuple(axes))
 
 
 @dataclass(frozen=True)

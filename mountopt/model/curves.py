@@ -146,6 +146,9 @@ class AxisLaw:
         Dynamic rate / static tangent rate (≥ 1 for rubber; 1 by default).
     preload_offset : float [m]
         ``s0``: the curve's deflection at the model's δ = 0.
+    scale : float [-]
+        Tabulated axis: multiplies the whole curve (forces, rates, energy), the way a harder
+        rubber scales a mount's curve; 1 for the table as measured. See :meth:`scaled`.
     """
 
     dynamic_rate: float | None = None
@@ -153,6 +156,7 @@ class AxisLaw:
     force: np.ndarray | None = None
     dynamic_to_static: float = 1.0
     preload_offset: float = 0.0
+    scale: float = 1.0
     slopes: np.ndarray | None = field(default=None, repr=False, compare=False)
     _pieces: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
@@ -163,6 +167,9 @@ class AxisLaw:
             raise ModelError("preload_offset must be finite.")
         object.__setattr__(self, "dynamic_to_static", float(self.dynamic_to_static))
         object.__setattr__(self, "preload_offset", float(self.preload_offset))
+        if not np.isfinite(self.scale) or self.scale <= 0.0:
+            raise ModelError(f"a curve scale must be > 0, got {self.scale!r}.")
+        object.__setattr__(self, "scale", float(self.scale))
         if (self.dynamic_rate is None) == (self.deflection is None):
             raise ModelError("an axis law is either linear (dynamic_rate) or tabulated "
                              "(deflection, force), not both or neither.")
@@ -189,10 +196,11 @@ class AxisLaw:
                    preload_offset=preload_offset)
 
     @classmethod
-    def tabulated(cls, deflection, force, dynamic_to_static=1.0, preload_offset=0.0) -> "AxisLaw":
-        """A tabulated axis through the points ``(deflection [m], force [N])``."""
+    def tabulated(cls, deflection, force, dynamic_to_static=1.0, preload_offset=0.0,
+                  scale=1.0) -> "AxisLaw":
+        """A tabulated axis through the points ``(deflection [m], force [N])`` × ``scale``."""
         return cls(deflection=deflection, force=force, dynamic_to_static=dynamic_to_static,
-                   preload_offset=preload_offset)
+                   preload_offset=preload_offset, scale=scale)
 
     @property
     def is_linear(self) -> bool:
@@ -205,6 +213,32 @@ class AxisLaw:
         if not self.is_linear:
             raise ModelError("a tabulated axis has no single static rate; use rate_at(δ).")
         return self.dynamic_rate / self.dynamic_to_static
+
+    @property
+    def table_rate(self) -> float:
+        """Dynamic rate at δ = 0 of the table as measured (scale 1) [N/m]; linear: its rate.
+
+        A mount's ``stiffness`` on a tabulated axis is ``scale × table_rate``: the rate
+        variables of the optimiser scale the whole curve (:func:`mountopt.loads.equilibrium.
+        characteristic_of`).
+        """
+        if self.is_linear:
+            return self.dynamic_rate
+        return self.dynamic_to_static * float(piece_polynomial(
+            "rate", *self._slice(self.preload_offset, self._pieces)))
+
+    def _slice(self, z, pieces):
+        origin, a, b, c, d, e = bk.lookup(z, self.breaks, pieces)
+        return z - origin, a, b, c, d, e
+
+    def scaled(self, scale: float) -> "AxisLaw":
+        """The same axis with the table scaled by ``scale`` (absolute, not relative)."""
+        if self.is_linear:
+            raise ModelError("a linear axis is scaled through its rate, not a curve scale.")
+        if scale == self.scale:
+            return self
+        return AxisLaw.tabulated(self.deflection, self.force, self.dynamic_to_static,
+                                 self.preload_offset, scale=scale)
 
     @property
     def table_range(self) -> tuple[float, float]:
@@ -235,7 +269,10 @@ class AxisLaw:
             (``e`` continuous; 0 at the first point, or at z = 0 when linear).
         """
         if self._pieces is not None:
-            return self._pieces
+            if self.scale == 1.0:
+                return self._pieces
+            origin, *rest = self._pieces
+            return (origin, *(self.scale * column for column in rest))
         if self.is_linear:
             zero, rate = np.zeros(2), np.full(2, self.static_rate)
             return zero, zero, rate, zero, zero, zero
@@ -341,5 +378,6 @@ class MountCharacteristic:
         return all(a.is_linear for a in self.axes)
 
     def reference_dynamic_rates(self) -> np.ndarray:
-        """Dynamic rates at δ = 0 [N/m]: a linear axis's rate, a curve's at its preload offset."""
-        return np.array([float(a.dynamic_rate_at(0.0)) for a in self.axes])
+        """Dynamic rates at δ = 0 [N/m]: a linear axis's rate, a curve's ``scale × table_rate``."""
+        return np.array([a.dynamic_rate if a.is_linear else a.table_rate * a.scale
+                         for a in self.axes])
