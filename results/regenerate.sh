@@ -13,5 +13,8 @@ if [[ "${1:-}" == "--with-identify" ]]; then
 fi
 mountopt solve problems/paper-4cyl-tra.toml --quiet          # results/paper-4cyl-tra/
 mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/
+mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cyl-tra/
+mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
+mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
 mountopt reproduce --quiet                                   # results/paper/

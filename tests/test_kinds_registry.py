@@ -54,9 +54,12 @@ def _overrides(cls, base, name) -> bool:
     return getattr(cls, name) is not getattr(base, name)
 
 
-def test_the_shipped_problem_uses_every_registered_kind(every_kind):
-    assert {kind_of(c).kind for c in every_kind.constraints} == set(CONSTRAINT_KINDS)
-    assert {o.kind for o in every_kind.objectives} == set(OBJECTIVE_KINDS)
+def test_the_shipped_problem_uses_every_registered_kind(every_kind, repo_root):
+    # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead.
+    loads = design_problem(load_problem(repo_root / "problems" / "loads-4cyl-tra.toml"))
+    used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints}
+    assert used == set(CONSTRAINT_KINDS)
+    assert {o.kind for o in every_kind.objectives + loads.objectives} == set(OBJECTIVE_KINDS)
 
 
 @pytest.mark.parametrize("name", sorted(CONSTRAINT_KINDS))

@@ -229,3 +229,19 @@ def test_the_documented_mount_and_case_examples_are_valid(repo_root, paper_probl
         data = {**base, "mounts": base["mounts"][:2] + [extra], **cases}
         loads = mountopt.analyze_loads(mountopt.parse_problem(data, source="docs"))
         assert [eq.case.name for eq in loads.equilibria] == ["curb", "bump_3g", "pothole_rh"]
+
+
+def test_a_scaled_curve_is_written_scaled(shipped_path):
+    import tomllib
+
+    from mountopt.io.toml_writer import dumps_problem
+
+    problem = mountopt.load_problem(shipped_path)
+    rhm = problem.vehicle.mount("RHM")
+    harder = problem.vehicle.replace_mount("RHM", stiffness=rhm.stiffness * [1.0, 1.0, 1.25])
+    again = mountopt.parse_problem(tomllib.loads(dumps_problem(harder, problem.sections)))
+    # The written curve carries the scale: the same forces, and the rate at rest is the mount's.
+    np.testing.assert_allclose(again.vehicle.mount("RHM").characteristic.axes[2].force,
+                               1.25 * rhm.characteristic.axes[2].force, rtol=1e-11)
+    np.testing.assert_allclose(again.vehicle.mount("RHM").stiffness, harder.mount("RHM").stiffness,
+                               rtol=1e-11)

@@ -32,6 +32,13 @@ def convexity_problems(problem: DesignProblem) -> list[str]:
     an entry is named by its file key (0-based, as in the TOML array) and its title.
     """
     found = []
+    curved = [m.name for m in problem.space.base.mounts
+              if m.characteristic is not None and not m.characteristic.is_linear]
+    if curved:
+        # docs/loads.md: with rate curves the modes are those at the curb equilibrium, whose
+        # tangent rates move with the rates; nothing is linear in the stiffnesses any more.
+        found.append(f"the rate curves of mounts {curved} (the modes at the curb equilibrium "
+                     "are not linear in the stiffnesses)")
     for i, c in enumerate(problem.constraints):
         why = kind_of(c).convex_refusal(c, problem)
         if why is not None:

@@ -53,7 +53,7 @@ def design_problem(problem: Problem) -> DesignProblem:
     space = _space(reader, problem, section)
     constraints = _constraints(reader, problem, section)
     objectives = tuple(
-        _objective(reader, entry, f"optimize.objectives[{i}]")
+        _objective(reader, entry, f"optimize.objectives[{i}]", problem)
         for i, entry in enumerate(reader.table_list(section.get("objectives", []),
                                                     "optimize.objectives"))
     )
@@ -252,7 +252,7 @@ def _constraints(reader, problem, section) -> tuple:
     return tuple(constraints)
 
 
-def _objective(reader, entry, key) -> Objective:
+def _objective(reader, entry, key, problem) -> Objective:
     extra = tuple(sorted({k for kind in OBJECTIVE_KINDS.values() for k in kind.keys}))
     reader.table(entry, key, ("kind", "weight") + extra, required=("kind",))
     kind = OBJECTIVE_KINDS[reader.choice(entry["kind"], f"{key}.kind", tuple(OBJECTIVE_KINDS))]
@@ -262,4 +262,5 @@ def _objective(reader, entry, key) -> Objective:
             takes = [k.kind for k in OBJECTIVE_KINDS.values() if name in k.keys]
             raise reader.error(f"{key}.{name}", entry[name],
                                f"{name} applies to {' and '.join(takes)}")
-    return Objective(kind=kind.kind, weight=weight, **kind.parse(reader, entry, key))
+    return Objective(kind=kind.kind, weight=weight,
+                     **kind.parse_in_problem(reader, problem, entry, key))

@@ -82,11 +82,18 @@ class Objective:
     weight : float
     order : int or None
         Coupling order N for ``chassis_response`` (None: exact response, eq. 14).
+    case : LoadCase or None
+        The load case of ``load_travel`` (``docs/loads.md``).
+    mounts, axes : tuple
+        The mounts (names; empty: all) and local axes (0, 1, 2 for u, v, w) of ``load_travel``.
     """
 
     kind: str
     weight: float = 1.0
     order: int | None = None
+    case: object = field(default=None, compare=False)
+    mounts: tuple = ()
+    axes: tuple = ()
 
 
 @dataclass(frozen=True)

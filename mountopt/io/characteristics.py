@@ -167,8 +167,11 @@ def characteristic_entries(mount, round_to) -> dict:
             if law.is_linear:
                 curves[axis] = {"stiffness_N_per_mm": rates[a]}
             else:
+                # The rate on a curve axis scales the whole curve (docs/loads.md): the file
+                # gets the scaled curve, whose own rate at rest is then the mount's.
+                scale = float(mount.stiffness[a]) / law.table_rate
                 curves[axis] = {"deflection_mm": round_to(law.deflection / MM),
-                                "force_N": round_to(law.force)}
+                                "force_N": round_to(law.force * scale)}
         entries["curves"] = curves
     factors = [law.dynamic_to_static for law in found.axes]
     if any(f != 1.0 for f in factors):

@@ -30,6 +30,7 @@ __all__ = [
     "quadratic_form",
     "where",
     "lookup",
+    "absolute",
 ]
 
 
@@ -185,3 +186,8 @@ def lookup(value, breaks, columns):
         return selected
     index = np.searchsorted(breaks, value, side="right")
     return [np.asarray(column)[index] for column in columns]
+
+
+def absolute(a):
+    """Elementwise ``|a|``."""
+    return _casadi().fabs(a) if is_symbolic(a) else np.abs(a)

@@ -30,6 +30,8 @@ from ..design.spec import DesignProblem
 from ..symbolic import symbolic_matrices
 from ..verify import objective_scales
 from ..verify.quantities import chassis_excitation_scale
+from ..loads.cases import generalized_load
+from . import loads
 from . import modal as md
 from . import response as rs
 from .builder import NLPBuilder, StartContext
@@ -186,6 +188,14 @@ class _Formulation:
         self.x = ca.DM(lower) + ca.DM(width) * self.z
         self.fields = self.space.field_values(self.x)
         self.sym = symbolic_matrices(self.vehicle, self.fields)
+        # Load cases on the rate curves (nlp/loads.py): the equilibria read the mounts' own
+        # terms (positions, Π, stiffness as the rate variables give it); with rate curves the
+        # assembly then takes the dynamic rates at the curb equilibrium, as the analysis does.
+        self._load_states = {}
+        self.load_terms = loads.mount_terms(self)
+        at_curb = loads.curb_stiffness(self)
+        if at_curb:
+            self.sym = symbolic_matrices(self.vehicle, {**self.fields, **at_curb})
         self._modal, self._labels, self._static = {}, {}, {}
         self._idle = None
         self._design_equations = []  # scaled equations in z alone: eq. (27) exactly, f_r = 0
@@ -276,6 +286,17 @@ class _Formulation:
 
     def tra_direction(self) -> np.ndarray:
         return self.q_tra
+
+    def load_case(self, case):
+        """The case's equilibrium block (variables and equations, once per case)."""
+        key = (case.name, generalized_load(self.vehicle, case).tobytes())
+        if key not in self._load_states:
+            self._load_states[key] = loads.load_state(self, case, self.load_terms)
+        return self._load_states[key]
+
+    def largest_travel(self, case, mounts, axes):
+        """``max |δ_a|`` in epigraph form: a variable t with ``−t ≤ δ_a ≤ t`` [m]."""
+        return loads.largest_travel(self, self.load_case(case), mounts, axes)
 
     def static_deflection(self, load: str, torque_N_m: float):
         return self.static(load, torque_N_m)

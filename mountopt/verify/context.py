@@ -151,6 +151,21 @@ class NumericContext:
         return qty.transmitted_force(self.vehicle, self.matrices, idle.frequency_hz,
                                      idle.torque_N_m)
 
+    # --- load cases on the rate curves (docs/loads.md) -------------------------------------------
+    def load_case(self, case) -> "NumericLoadState":
+        """The case's equilibrium by the verifier's own Newton solve (cached per case)."""
+        from ..loads.equilibrium import solve_case
+
+        cache = self.__dict__.setdefault("_load_cases", {})
+        if case.name not in cache:
+            cache[case.name] = NumericLoadState(self.vehicle, solve_case(self.vehicle, case))
+        return cache[case.name]
+
+    def largest_travel(self, case, mounts, axes) -> float:
+        """``max |δ_a|`` over the mounts and axes [m] (NaN when the case failed)."""
+        state = self.load_case(case)
+        return float(max(abs(state.deflection(n)[a]) for n in mounts for a in axes))
+
     # --- design vector and reductions --------------------------------------------------------
     def design_step(self) -> np.ndarray:
         space = self.problem.space
@@ -167,3 +182,34 @@ class NumericContext:
     @staticmethod
     def scalar(value) -> float:
         return float(value)
+
+
+class NumericLoadState:
+    """A load case's equilibrium as the kinds see it; every value is NaN when the case failed
+    (no equilibrium within the curves), so its rows fail the verifier, named."""
+
+    def __init__(self, vehicle, equilibrium):
+        from ..loads.equilibrium import characteristic_of
+
+        self.equilibrium = equilibrium
+        self.failure = equilibrium.failure
+        self._laws = {m.name: characteristic_of(m) for m in vehicle.mounts}
+
+    def _get(self, name: str, what: str) -> np.ndarray:
+        value = getattr(self.equilibrium.mount(name), what)
+        return value if self.failure is None else np.full(3, math.nan)
+
+    def deflection(self, name: str) -> np.ndarray:
+        return self._get(name, "deflection")
+
+    def force(self, name: str) -> np.ndarray:
+        return self._get(name, "force")
+
+    def dynamic_rate(self, name: str) -> np.ndarray:
+        return self._get(name, "dynamic_rate")
+
+    def travel_limit(self, name: str) -> np.ndarray:
+        return self._laws[name].travel_limit
+
+    def force_limit(self, name: str) -> np.ndarray:
+        return self._laws[name].force_limit

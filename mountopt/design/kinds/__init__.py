@@ -10,6 +10,7 @@ from . import chassis_response, transmitted_force  # noqa: F401, I001
 from . import frequency_band, mode_separation, energy_decoupling, tra_residual  # noqa: F401
 from . import tra_frequency, static_deflection, mount_deflection  # noqa: F401
 from . import baseline_distance, total_stiffness, chassis_coupling  # noqa: F401
+from . import load_deflection, load_force, load_margin, load_travel  # noqa: F401
 from .base import (
     CONSTRAINT_KINDS,
     OBJECTIVE_KINDS,
@@ -33,6 +34,9 @@ from .base import (
 from .chassis_coupling import ChassisCouplingLimit
 from .energy_decoupling import EnergyDecoupling
 from .frequency_band import FrequencyBand
+from .load_deflection import LoadDeflectionLimit
+from .load_force import LoadForceLimit
+from .load_margin import LoadMargin
 from .mode_separation import ModeSeparation
 from .mount_deflection import MountDeflectionLimit
 from .static_deflection import StaticDeflectionLimit
@@ -45,4 +49,5 @@ __all__ = [
     "kind_of", "objective_kind", "objective_table", "register", "registered", "row_label",
     "ChassisCouplingLimit", "EnergyDecoupling", "FrequencyBand", "ModeSeparation",
     "MountDeflectionLimit", "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit",
+    "LoadDeflectionLimit", "LoadForceLimit", "LoadMargin",
 ]

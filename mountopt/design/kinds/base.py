@@ -224,6 +224,11 @@ class ObjectiveKind:
         """Extra fields of :class:`~mountopt.design.spec.Objective` from the entry's own keys."""
         return {}
 
+    def parse_in_problem(self, reader, problem, entry: dict, key: str) -> dict:
+        """:meth:`parse` for a kind that needs the problem file too (a load case by name);
+        the parser calls this, which by default is :meth:`parse`."""
+        return self.parse(reader, entry, key)
+
     def key(self, objective) -> str:
         """The term's key in the verifier's ``terms`` (and the NLP's)."""
         return self.kind

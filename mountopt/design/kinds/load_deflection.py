@@ -1,0 +1,72 @@
+"""``load_deflection``: each listed mount's local deflection under a load case, on its rate
+curves, within ±limit along u, v, w (``docs/loads.md``).
+
+The deflection is that of the case's static equilibrium ``R(q) = F`` (the verifier: its own
+Newton solve; the NLP: q as variables with the equilibrium equations). Not convex: refused by
+the stiffness SDP.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...model.curves import AXES
+from ...units import MM
+from . import load_fields
+from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+
+__all__ = ["LoadDeflectionLimit"]
+
+
+@dataclass(frozen=True)
+class LoadDeflectionLimit(NamedConstraint):
+    """``|δ_a| ≤ limit_a`` for each listed mount under ``case``.
+
+    Attributes
+    ----------
+    case : LoadCase
+    mounts : tuple of str
+        Mount names (all when empty).
+    limits : tuple of 3 floats [m]
+        u, v, w (inf = free).
+    """
+
+    case: object
+    mounts: tuple
+    limits: tuple
+
+
+@register
+class LoadDeflectionKind(ConstraintKind):
+    kind = "load_deflection"
+    spec = LoadDeflectionLimit
+    keys = ("case", "mounts", "max_mm")
+    doc_keys = "`case` (a load case, docs/loads.md), `mounts` (default all), `max_mm = [u, v, w]`"
+    doc_meaning = ("each mount's local deflection at the case's static equilibrium on the rate "
+                   "curves within ±limit")
+
+    def parse(self, reader, problem, entry, key):
+        return LoadDeflectionLimit(case=load_fields.case(reader, problem, entry, key),
+                                   mounts=load_fields.mounts(reader, problem, entry, key),
+                                   limits=load_fields.axis_limits(reader, entry, key, "max_mm",
+                                                                  MM),
+                                   name=entry.get("name"))
+
+    def rows(self, c, ctx):
+        state = ctx.load_case(c.case)
+        rows = []
+        for name in c.mounts or ctx.mount_names():
+            delta = state.deflection(name)
+            for a, limit in enumerate(c.limits):
+                if math.isfinite(limit):
+                    rows.append(Row(row_label(c, f"mount {name} {AXES[a]} under {c.case.name}"),
+                                    delta[a] / MM, -limit / MM, limit / MM, "mm",
+                                    lambda a=a, limit=limit, delta=delta:
+                                    Posed(delta[a] / limit, -1.0, 1.0)))
+        return rows
+
+    def convex_refusal(self, c, problem):
+        return ("load_deflection: a deflection at a load case's equilibrium on the rate curves "
+                "is not convex in the stiffnesses (non-linear static limits are for the layout "
+                "stage)")
