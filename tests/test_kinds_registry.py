@@ -328,6 +328,13 @@ def test_bad_names_are_one_line_errors(repo_root, names, key, words):
     assert key in message and words in message and "\n" not in message
 
 
+def test_a_design_problem_refuses_repeated_names(repo_root):
+    design = design_problem(parse_problem(_paper_tra(repo_root, []), "p.toml"))
+    named = tuple(dataclasses.replace(c, name="same") for c in design.constraints[:2])
+    with pytest.raises(ValueError, match=r"repeated: \['same'\]"):
+        dataclasses.replace(design, constraints=named)
+
+
 def test_objective_kinds_are_found_by_name():
     assert objective_kind(Objective("total_stiffness")) is OBJECTIVE_KINDS["total_stiffness"]
     with pytest.raises(TypeError):
@@ -357,3 +364,16 @@ def test_no_stage_names_a_kind(repo_root):
             if by_class.search(line) or by_string.search(line):
                 offenders.append(f"{path.relative_to(repo_root)}:{number}: {line.strip()}")
     assert offenders == []
+
+
+def test_every_module_of_the_package_registers_a_kind():
+    import pkgutil
+
+    import mountopt.design.kinds as package
+
+    modules = {m.name for m in pkgutil.iter_modules(package.__path__)} - {"base", "fields",
+                                                                           "__main__"}
+    owners = {type(k).__module__.rsplit(".", 1)[1]
+              for k in (*CONSTRAINT_KINDS.values(), *OBJECTIVE_KINDS.values())}
+    assert modules == owners
+    assert list(CONSTRAINT_KINDS)[0] == "frequency_band"  # ordered by doc_order, not by name

@@ -25,6 +25,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--stage", choices=("layout", "stiffness", "alternate"),
                         help="optimisation stage (overrides [optimize] stage)")
     parser.add_argument("--quiet", action="store_true", help="no per-start progress on stderr")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="write no PNGs (frequencies.png, frf.png): the fastest solve")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -110,12 +112,13 @@ def run(args) -> int:
     output_folder(out)  # before the solve: never lose a run to a bad --out
     _refuse_what_the_stages_cannot_take(design)
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result, warnings)
+    write_solve_results(out, problem, design, result, warnings, plots=args.plots)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
         for c in result.verification.violated:
             print(f"  {c.title}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
-    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, frequencies.png, frf.png)")
+    pngs = ", frequencies.png, frf.png" if args.plots else ""
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md{pngs})")
     return 0 if result.status == "optimal" else 1

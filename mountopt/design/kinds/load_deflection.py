@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from ...model.curves import AXES
 from ...units import MM
-from . import load_fields
+from . import fields
 from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
 
 __all__ = ["LoadDeflectionLimit"]
@@ -40,6 +40,7 @@ class LoadDeflectionLimit(NamedConstraint):
 @register
 class LoadDeflectionKind(ConstraintKind):
     kind = "load_deflection"
+    doc_order = 90
     spec = LoadDeflectionLimit
     keys = ("case", "mounts", "max_mm")
     doc_keys = "`case` (a load case, docs/loads.md), `mounts` (default all), `max_mm = [u, v, w]`"
@@ -47,9 +48,9 @@ class LoadDeflectionKind(ConstraintKind):
                    "curves within ±limit")
 
     def parse(self, reader, problem, entry, key):
-        return LoadDeflectionLimit(case=load_fields.case(reader, problem, entry, key),
-                                   mounts=load_fields.mounts(reader, problem, entry, key),
-                                   limits=load_fields.axis_limits(reader, entry, key, "max_mm",
+        return LoadDeflectionLimit(case=fields.load_case(reader, problem, entry, key),
+                                   mounts=fields.mount_list(reader, problem, entry, key),
+                                   limits=fields.axis_limits(reader, entry, key, "max_mm",
                                                                   MM),
                                    name=entry.get("name"))
 

@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 
 from ...model.curves import AXES
-from . import load_fields
+from . import fields
 from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
 
 __all__ = ["LoadForceLimit"]
@@ -25,15 +25,16 @@ class LoadForceLimit(NamedConstraint):
 @register
 class LoadForceKind(ConstraintKind):
     kind = "load_force"
+    doc_order = 91
     spec = LoadForceLimit
     keys = ("case", "mounts", "max_N")
     doc_keys = "`case`, `mounts` (default all), `max_N = [u, v, w]`"
     doc_meaning = "each mount's local force at the case's equilibrium within ±limit"
 
     def parse(self, reader, problem, entry, key):
-        return LoadForceLimit(case=load_fields.case(reader, problem, entry, key),
-                              mounts=load_fields.mounts(reader, problem, entry, key),
-                              limits=load_fields.axis_limits(reader, entry, key, "max_N", 1.0),
+        return LoadForceLimit(case=fields.load_case(reader, problem, entry, key),
+                              mounts=fields.mount_list(reader, problem, entry, key),
+                              limits=fields.axis_limits(reader, entry, key, "max_N", 1.0),
                               name=entry.get("name"))
 
     def rows(self, c, ctx):

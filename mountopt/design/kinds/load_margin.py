@@ -16,7 +16,7 @@ import numpy as np
 from ...model import backend as bk
 from ...model.curves import AXES
 from ...units import MM
-from . import load_fields
+from . import fields
 from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
 
 __all__ = ["LoadMargin"]
@@ -35,6 +35,7 @@ class LoadMargin(NamedConstraint):
 @register
 class LoadMarginKind(ConstraintKind):
     kind = "load_margin"
+    doc_order = 92
     spec = LoadMargin
     keys = ("case", "mounts", "min_travel_mm", "min_force_N")
     doc_keys = "`case`, `mounts` (default all), `min_travel_mm` (0), `min_force_N` (0)"
@@ -45,7 +46,7 @@ class LoadMarginKind(ConstraintKind):
         travel = reader.number(entry.get("min_travel_mm", 0.0), f"{key}.min_travel_mm",
                                minimum=0.0) * MM
         force = reader.number(entry.get("min_force_N", 0.0), f"{key}.min_force_N", minimum=0.0)
-        names = load_fields.mounts(reader, problem, entry, key) or tuple(
+        names = fields.mount_list(reader, problem, entry, key) or tuple(
             m.name for m in problem.vehicle.mounts)
         limited = [m for m in names if problem.vehicle.mount(m).characteristic is not None]
         if not limited:
@@ -63,7 +64,7 @@ class LoadMarginKind(ConstraintKind):
                                            else f"{key}.min_force_N", margin,
                                            f"expected a margin below mount '{name}' "
                                            f"{what} on {AXES[a]}")
-        return LoadMargin(case=load_fields.case(reader, problem, entry, key), mounts=names,
+        return LoadMargin(case=fields.load_case(reader, problem, entry, key), mounts=names,
                           min_travel=travel, min_force=force, name=entry.get("name"))
 
     def rows(self, c, ctx):

@@ -8,21 +8,22 @@ stiffnesses: refused by the SDP.
 
 from __future__ import annotations
 
-from . import load_fields
+from . import fields
 from .base import ObjectiveKind, register
 
 
 @register
 class LoadTravelObjective(ObjectiveKind):
     kind = "load_travel"
+    doc_order = 90
     keys = ("case", "mounts", "axes")
     doc_term = ("`max |δ|` over the listed `mounts` (default all) and `axes` (default u, v, w) "
                 "at the equilibrium of load case `case` on the rate curves [m]")
 
     def parse_in_problem(self, reader, problem, entry, key):
-        return {"case": load_fields.case(reader, problem, entry, key),
-                "mounts": load_fields.mounts(reader, problem, entry, key),
-                "axes": load_fields.axes(reader, entry, key)}
+        return {"case": fields.load_case(reader, problem, entry, key),
+                "mounts": fields.mount_list(reader, problem, entry, key),
+                "axes": fields.axis_list(reader, entry, key)}
 
     def key(self, objective):
         return f"{self.kind}[{objective.case.name}]"
