@@ -245,3 +245,13 @@ def test_a_scaled_curve_is_written_scaled(shipped_path):
                                1.25 * rhm.characteristic.axes[2].force, rtol=1e-11)
     np.testing.assert_allclose(again.vehicle.mount("RHM").stiffness, harder.mount("RHM").stiffness,
                                rtol=1e-11)
+
+
+def test_identify_refuses_rate_curves_by_name(shipped_path, tmp_path):
+    from mountopt.identify.settings import read_settings
+
+    problem = mountopt.load_problem(shipped_path)
+    section = {"parameters": [{"field": "powerplant.mass", "bounds_kg": [100.0, 200.0]}],
+               "targets": [{"system": "grounded", "frequencies_hz": [5.0]}]}
+    with pytest.raises(mountopt.ProblemFileError, match="rate curves on mounts"):
+        read_settings(section, problem.vehicle, problem.reader())

@@ -154,3 +154,30 @@ def test_bad_load_constraints_are_one_line(repo_root, tmp_path, entry, words):
     with pytest.raises(mountopt.ProblemFileError) as error:
         design_problem(mountopt.load_problem(path))
     assert "\n" not in str(error.value) and words in str(error.value)
+
+
+def test_linear_kinds_on_rate_curves_match_the_verifier(shipped):
+    """With rate curves, every stage sees the vehicle linearised at curb: a linear static limit
+    and a stiffness objective agree between the NLP and the verifier too."""
+    import dataclasses
+
+    from mountopt.design import Objective
+    from mountopt.design.kinds import MountDeflectionLimit, StaticDeflectionLimit
+
+    _, design, _ = shipped
+    extra = (StaticDeflectionLimit(load="weight", limits=(np.inf, np.inf, 0.01, np.inf,
+                                                          np.inf, np.inf)),
+             MountDeflectionLimit(load="torque", mounts=("LTR",), limits=(0.02, np.inf, np.inf),
+                                  torque_N_m=500.0))
+    problem = dataclasses.replace(design, constraints=design.constraints + extra,
+                                  objectives=(Objective(kind="total_stiffness"),))
+    nlp = build_layout_nlp(problem)
+    x = 0.3 * design.space.lower + 0.7 * design.space.upper
+    w0, p = nlp.start(x)
+    values, terms = (np.array(v).ravel() for v in nlp.quantities(w0, p))
+    check = verify(problem, x)
+    table = {c.name: c for c in check.checks}
+    for row, value in zip(nlp.inequality_rows, values):
+        assert abs(value - table[row.name].value) <= PARITY * max(1.0, abs(value)), row.name
+    for key, value in zip(nlp.terms, terms):
+        assert value == pytest.approx(check.terms[key], rel=PARITY), key

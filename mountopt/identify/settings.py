@@ -196,6 +196,14 @@ def read_settings(section, vehicle: Vehicle, reader: FileReader) -> IdentifySett
     ProblemFileError
     """
     reader.table(section, "identify", _TOP_KEYS, required=("parameters", "targets"))
+    curved = [m.name for m in vehicle.mounts
+              if m.characteristic is not None and not m.characteristic.is_linear]
+    if curved:
+        # docs/loads.md: with rate curves the modes are those at the curb equilibrium, which
+        # model updating does not pose.
+        raise reader.error("identify", f"rate curves on mounts {curved}",
+                           "identification of a vehicle with mount rate curves is not "
+                           "supported; give linear rates (stiffness_N_per_mm)")
     product_sign = -1.0 if vehicle.conventions.product_of_inertia == "integral" else 1.0
     parameters = []
     for i, entry in enumerate(reader.table_list(section["parameters"], "identify.parameters",

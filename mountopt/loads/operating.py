@@ -34,10 +34,11 @@ def operating_vehicle(vehicle, equilibrium: Equilibrium):
     Returns
     -------
     Vehicle
-        Same geometry and characteristics; ``Mount.stiffness`` = dynamic rates at the
-        operating point (linear axes unchanged).
+        The linearisation: same geometry, ``Mount.stiffness`` = dynamic rates at the operating
+        point (linear axes unchanged, bit for bit), and no characteristics (its rates no longer
+        follow a curve; solve load cases on the vehicle itself).
     """
-    mounts = [dataclasses.replace(m, stiffness=state.dynamic_rate)
+    mounts = [dataclasses.replace(m, stiffness=state.dynamic_rate, characteristic=None)
               for m, state in zip(vehicle.mounts, equilibrium.mounts, strict=True)]
     return vehicle.with_mounts(mounts)
 

@@ -72,10 +72,20 @@ class NumericContext:
         ``problem.space.vehicle(x)``.
     analysis : Analysis
         The ordinary analysis of ``vehicle``.
+
+    Attributes
+    ----------
+    vehicle : Vehicle
+        The analysed vehicle: ``analysis.vehicle``, i.e. ``vehicle`` itself, or with rate curves
+        its linearisation at the curb equilibrium (the stiffnesses of the modes, the idle
+        response and the mount rows), as the NLP's symbolic assembly has it.
+    design_vehicle : Vehicle
+        ``vehicle`` as given, with its rate curves: the load cases are solved on it.
     """
 
     def __init__(self, problem, x, vehicle, analysis):
-        self.problem, self.x, self.vehicle, self.analysis = problem, x, vehicle, analysis
+        self.problem, self.x, self.analysis = problem, x, analysis
+        self.vehicle, self.design_vehicle = analysis.vehicle, vehicle
         self.matrices = analysis.matrices
 
     # --- modes ------------------------------------------------------------------------------
@@ -158,7 +168,8 @@ class NumericContext:
 
         cache = self.__dict__.setdefault("_load_cases", {})
         if case.name not in cache:
-            cache[case.name] = NumericLoadState(self.vehicle, solve_case(self.vehicle, case))
+            cache[case.name] = NumericLoadState(self.design_vehicle,
+                                                solve_case(self.design_vehicle, case))
         return cache[case.name]
 
     def largest_travel(self, case, mounts, axes) -> float:
