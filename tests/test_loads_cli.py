@@ -255,3 +255,11 @@ def test_identify_refuses_rate_curves_by_name(shipped_path, tmp_path):
                "targets": [{"system": "grounded", "frequencies_hz": [5.0]}]}
     with pytest.raises(mountopt.ProblemFileError, match="rate curves on mounts"):
         read_settings(section, problem.vehicle, problem.reader())
+
+
+def test_every_key_of_the_loads_document_is_documented(repo_root, shipped_path):
+    document = mountopt.analyze_loads(mountopt.load_problem(shipped_path)).to_dict()
+    text = (repo_root / "docs" / "loads.md").read_text(encoding="utf-8")
+    for keys in (document, document["cases"][0], document["rows"][0], document["modal"]):
+        for key in keys:
+            assert f"`{key}`" in text, key
