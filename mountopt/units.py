@@ -31,4 +31,5 @@ def rad_s_from_hz(frequency):
     return 2.0 * math.pi * frequency
 
 G0 = 9.80665
-"""Standard gravity [m/s²]; the unit of the load cases' ``acceleration_g``."""
+"""Standard gravity [m/s²]: the weight (along −Z of R) and the unit of the load cases'
+``acceleration_g``; defined here only."""

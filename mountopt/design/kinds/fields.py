@@ -15,7 +15,7 @@ from ...conventions import DOF_KEYS
 from ...io.validate import MISSING
 from ...loads.settings import read_load_settings
 from ...model.curves import AXES
-from ...units import DEG, MM
+from ...units import DEG, G0, MM
 from .base import ModeSelector
 
 __all__ = ["SYSTEMS", "SYSTEM_SIZES", "system", "mode", "band", "load", "limits", "mount_name",
@@ -26,8 +26,8 @@ SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 SYSTEM_SIZES = {"grounded": 6, "blocked_chassis": 6, "coupled": 12}
 """Number of modes of each system."""
 
-GRAVITY = 9.80665
-"""Standard gravity [m/s²]; the weight acts along −Z of R."""
+GRAVITY = G0
+"""Standard gravity [m/s²] (:data:`mountopt.units.G0`); the weight acts along −Z of R."""
 
 
 def system(reader, problem, entry, key) -> str:
