@@ -89,13 +89,18 @@ def main(argv=None) -> int:
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
+        for who in ("ours", "theirs"):
+            os.mkdir(os.path.join(scratch, who))
         for label, command, target in COMMANDS:
             if args.only and label not in args.only:
                 continue
-            command = [a.replace("{out}", scratch) for a in command]
-            ours = [sys.executable, "-m", "mountopt", *command]
+            # Separate output folders: a tree may refuse a folder the other one wrote.
+            mine_args = [a.replace("{out}", os.path.join(scratch, "ours")) for a in command]
+            their_args = [a.replace("{out}", os.path.join(scratch, "theirs")) for a in command]
+            ours = [sys.executable, "-m", "mountopt", *mine_args]
             if args.baseline is not None:
-                theirs = ours if _supports(args.baseline, command) else None
+                theirs = ([sys.executable, "-m", "mountopt", *their_args]
+                          if _supports(args.baseline, command) else None)
                 their_env = _env(args.baseline)
             else:
                 theirs, their_env = [sys.executable, "-c", "import numpy"], _env(REPO)
@@ -109,11 +114,11 @@ def main(argv=None) -> int:
                     if i == 0:
                         continue
                     (mine if who == "ours" else base).append((cpu, wall))
-                    if who == "ours":
-                        statuses.add(status)
-            row = {"command": label, "arguments": command, "target_cpu_s": target,
+                    statuses.add(status if who == "ours" else f"baseline {status}")
+            row = {"command": label, "arguments": mine_args, "target_cpu_s": target,
                    "cpu_s": [c for c, _ in mine], "wall_s": [w for _, w in mine],
-                   "baseline_cpu_s": [c for c, _ in base], "exit_status": sorted(statuses)}
+                   "baseline_cpu_s": [c for c, _ in base],
+                   "exit_status": sorted(map(str, statuses))}
             cpu_min, cpu_med = min(row["cpu_s"]), statistics.median(row["cpu_s"])
             wall_med = statistics.median(row["wall_s"])
             if base:
@@ -122,8 +127,8 @@ def main(argv=None) -> int:
             else:
                 b_min = b_med = None
                 b_text = "n/a | n/a"
-            last = (f"{b_med / cpu_med:.2f}×" if args.baseline and b_med else
-                    ", ".join(map(str, sorted(statuses))))
+            exits = ", ".join(sorted(map(str, statuses)))
+            last = f"{b_med / cpu_med:.2f}× (exit {exits})" if args.baseline and b_med else exits
             print(f"| {label} | {target if target is not None else '-'} | {cpu_min:.3f} | "
                   f"{cpu_med:.3f} | {wall_med:.3f} | {b_text} | {last} |", flush=True)
             rows.append(row)
