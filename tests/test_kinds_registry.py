@@ -325,6 +325,13 @@ def test_bad_names_are_one_line_errors(repo_root, names, key, words):
     assert key in message and words in message and "\n" not in message
 
 
+def test_a_design_problem_refuses_repeated_names(repo_root):
+    design = design_problem(parse_problem(_paper_tra(repo_root, []), "p.toml"))
+    named = tuple(dataclasses.replace(c, name="same") for c in design.constraints[:2])
+    with pytest.raises(ValueError, match=r"repeated: \['same'\]"):
+        dataclasses.replace(design, constraints=named)
+
+
 def test_objective_kinds_are_found_by_name():
     assert objective_kind(Objective("total_stiffness")) is OBJECTIVE_KINDS["total_stiffness"]
     with pytest.raises(TypeError):
@@ -342,15 +349,25 @@ def test_no_stage_names_a_kind(repo_root):
     names = "|".join(sorted({*CONSTRAINT_KINDS, *OBJECTIVE_KINDS}))
     by_string = re.compile(r"(==|!=|\bin [(\[{]).*[\"'](" + names + r")[\"']")
     package = repo_root / "mountopt"
-    # Known exception: io/plausibility.py warns about two kinds' raw file values (a min_percent
-    # given as a fraction, a deflection limit on a zero-stiffness axis) from the io layer, below
-    # design/ (it cannot import the registry); a `plausibility` facet of the kinds is the fix.
-    allowed = {package / "io" / "plausibility.py"}
+    # Plausibility slips of an entry are the kinds' own facet (design/plausibility.py asks it).
     offenders = []
     for path in sorted(package.rglob("*.py")):
-        if (package / "design" / "kinds") in path.parents or path in allowed:
+        if (package / "design" / "kinds") in path.parents:
             continue
         for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
             if by_class.search(line) or by_string.search(line):
                 offenders.append(f"{path.relative_to(repo_root)}:{number}: {line.strip()}")
     assert offenders == []
+
+
+def test_every_module_of_the_package_registers_a_kind():
+    import pkgutil
+
+    import mountopt.design.kinds as package
+
+    modules = {m.name for m in pkgutil.iter_modules(package.__path__)} - {"base", "fields",
+                                                                           "__main__"}
+    owners = {type(k).__module__.rsplit(".", 1)[1]
+              for k in (*CONSTRAINT_KINDS.values(), *OBJECTIVE_KINDS.values())}
+    assert modules == owners
+    assert list(CONSTRAINT_KINDS)[0] == "frequency_band"  # ordered by doc_order, not by name
