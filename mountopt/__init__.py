@@ -4,7 +4,9 @@ The public API, in the order of a design loop:
 
 * :func:`load_problem` reads a TOML problem file (``docs/problem-format.md``);
 * :func:`analyze` computes the modes of the grounded powerplant, the blocked chassis and the
-  coupled 12-dof vehicle, their kinetic-energy distribution, and the torque roll axis.
+  coupled 12-dof vehicle, their kinetic-energy distribution, and the torque roll axis;
+* :func:`analyze_loads` solves the static load cases on the mounts' rate curves
+  (``docs/loads.md``).
 
 The model objects (:class:`Vehicle`, :class:`Mount`, …) are immutable and SI throughout.
 """
@@ -24,6 +26,7 @@ _EXPORTS = {
     "Chassis": ".model.bodies", "Conventions": ".model.bodies", "Mount": ".model.bodies",
     "RigidBody": ".model.bodies", "Suspension": ".model.bodies", "Vehicle": ".model.bodies",
     "design_problem": ".solve_api", "solve": ".solve_api",
+    "LoadsAnalysis": ".loads_api", "analyze_loads": ".loads_api",
 }
 
 
@@ -43,6 +46,7 @@ __all__ = [
     "Analysis",
     "Chassis",
     "Conventions",
+    "LoadsAnalysis",
     "Mount",
     "MountoptError",
     "Problem",
@@ -51,6 +55,7 @@ __all__ = [
     "Suspension",
     "Vehicle",
     "analyze",
+    "analyze_loads",
     "design_problem",
     "load_problem",
     "parse_problem",

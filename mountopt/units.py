@@ -29,3 +29,7 @@ def hz_from_rad_s(omega):
 def rad_s_from_hz(frequency):
     """Convert a frequency [Hz] to an angular frequency [rad/s]."""
     return 2.0 * math.pi * frequency
+
+G0 = 9.80665
+"""Standard gravity [m/s²]: the weight (along −Z of R) and the unit of the load cases'
+``acceleration_g``; defined here only."""

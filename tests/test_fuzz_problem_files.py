@@ -173,6 +173,10 @@ def check_document(document, source: str = "<fuzz>"):
         plausibility_warnings(problem)
         analysis = analyze(problem)
         result = analysis.to_dict()
+        if "load_cases" in problem.sections or "loads" in problem.sections:
+            from mountopt.loads_api import analyze_loads
+
+            result = {"analysis": result, "loads": analyze_loads(problem).to_dict()}
         sections = problem.sections
         if "optimize" in sections:
             from mountopt.design import design_problem

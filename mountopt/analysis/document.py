@@ -39,7 +39,7 @@ def analysis_document(analysis) -> dict:
     vehicle = analysis.vehicle
     conv = vehicle.conventions
     tra = analysis.tra
-    return {
+    document = {
         "schema": SCHEMA,
         "mountopt_version": __version__,
         "problem": vehicle.name,
@@ -62,3 +62,7 @@ def analysis_document(analysis) -> dict:
         },
         "decoupling": analysis.decoupling.to_dict(),
     }
+    if getattr(analysis, "operating_point", None) is not None:
+        # The load case whose equilibrium gave the dynamic rates (mounts with rate curves).
+        document["operating_point"] = analysis.operating_point
+    return document

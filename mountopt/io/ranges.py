@@ -65,6 +65,11 @@ RANGES: tuple[tuple[str, Range], ...] = (
     ("value", Range("a ratio", 1e6, "")),
     ("tolerance", Range("a tolerance", 1e3, "")),
     ("tol", Range("a tolerance", 1e3, "")),
+    # Load cases and mount characteristics (docs/loads.md).
+    ("dynamic_to_static", Range("a dynamic-to-static factor", 1e2, "")),
+    ("ratio", Range("a gear or drive ratio", 1e3, "")),
+    ("efficiency", Range("an efficiency", 1.0, "")),
+    ("_g", Range("an acceleration", 1e3, "g")),
 )
 """Pattern (end of a key segment) → range."""
 

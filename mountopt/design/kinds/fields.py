@@ -12,18 +12,21 @@ import math
 import numpy as np
 
 from ...io.validate import MISSING
-from ...units import DEG, MM
+from ...loads.settings import read_load_settings
+from ...model.curves import AXES
+from ...units import DEG, G0, MM
 from .base import ModeSelector
 
 __all__ = ["SYSTEMS", "SYSTEM_SIZES", "system", "mode", "band", "load", "limits", "mount_name",
-           "possible_labels", "label_dofs", "static_load"]
+           "possible_labels", "label_dofs", "static_load", "load_case", "mount_list", "axis_list",
+           "axis_limits"]
 
 SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 SYSTEM_SIZES = {"grounded": 6, "blocked_chassis": 6, "coupled": 12}
 """Number of modes of each system."""
 
-GRAVITY = 9.80665
-"""Standard gravity [m/s²]; the weight acts along −Z of R."""
+GRAVITY = G0
+"""Standard gravity [m/s²] (:data:`mountopt.units.G0`); the weight acts along −Z of R."""
 
 
 def system(reader, problem, entry, key) -> str:
@@ -126,3 +129,41 @@ def mount_name(reader, problem, value, key) -> str:
 def dof_unit(dof: int) -> tuple:
     """``(unit, SI per unit)`` of a powerplant dof: mm for translations, deg for rotations."""
     return ("mm", MM) if dof < 3 else ("deg", DEG)
+
+
+# --- the load-case kinds (docs/loads.md) -------------------------------------------------------
+def load_case(reader, problem, entry, key):
+    """The :class:`LoadCase` named by ``case`` (required)."""
+    if "case" not in entry:
+        raise reader.error(f"{key}.case", MISSING, "name a load case (docs/loads.md)")
+    name = reader.string(entry["case"], f"{key}.case")
+    return read_load_settings(problem).case_or_error(name, reader.file, f"{key}.case")
+
+
+def mount_list(reader, problem, entry, key) -> tuple:
+    """``mounts`` (default: every mount)."""
+    return tuple(mount_name(reader, problem, n, f"{key}.mounts[{j}]")
+                 for j, n in enumerate(reader.string_list(entry.get("mounts", []),
+                                                          f"{key}.mounts")))
+
+
+def axis_list(reader, entry, key) -> tuple:
+    """``axes`` (default ``["u", "v", "w"]``): a subset of the local axes, as indices."""
+    names = reader.string_list(entry.get("axes", list(AXES)), f"{key}.axes")
+    for j, name in enumerate(names):
+        reader.choice(name, f"{key}.axes[{j}]", AXES)
+    if not names:
+        raise reader.error(f"{key}.axes", names, "expected at least one of ['u', 'v', 'w']")
+    return tuple(AXES.index(n) for n in names)
+
+
+def axis_limits(reader, entry, key, name: str, unit: float) -> tuple:
+    """``name = [u, v, w]`` (required; each > 0, inf = free), in SI."""
+    if name not in entry:
+        raise reader.error(f"{key}.{name}", MISSING, f"give {name} = [u, v, w]")
+    values = reader.vector(entry[name], f"{key}.{name}", allow_inf=True)
+    if any(v <= 0.0 for v in values):
+        raise reader.error(f"{key}.{name}", entry[name], "expected limits > 0 (inf = free)")
+    if all(math.isinf(v) for v in values):
+        raise reader.error(f"{key}.{name}", entry[name], "expected at least one finite limit")
+    return tuple(float(v) * unit for v in values)
