@@ -37,7 +37,7 @@ __all__ = [
     "ModeSelector", "NamedConstraint", "Row", "Posed", "Cone", "ConvexForm", "ConstraintKind",
     "ObjectiveKind", "CONSTRAINT_KINDS", "OBJECTIVE_KINDS", "register", "registered",
     "kind_of", "objective_kind", "constraint_title", "row_label", "frequency_row",
-    "constraint_table", "objective_table", "TWO_PI",
+    "constraint_table", "objective_table", "TWO_PI", "symmetric_axis_rows",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -338,6 +338,35 @@ def constraint_title(constraint, index: int) -> str:
 def row_label(constraint, label: str) -> str:
     """A row's name in tables: ``label``, prefixed by the constraint's ``name`` when it has one."""
     return f"{constraint.name}: {label}" if constraint.name else label
+
+
+def symmetric_axis_rows(c, label_of, values, limits, unit: str, scale: float = 1.0) -> list:
+    """``|value_a| ≤ limit_a`` per local axis a (u, v, w) with a finite limit, in ``unit``.
+
+    Parameters
+    ----------
+    c : NamedConstraint
+        Its ``name`` prefixes each row's label.
+    label_of : callable
+        ``label_of(a) -> str``: the row name of axis ``a`` (0, 1, 2).
+    values : sequence of 3 (float or casadi expression) [SI]
+    limits : sequence of 3 floats [SI]
+        inf leaves an axis free (no row).
+    unit : str
+        The unit the rows are shown in; ``scale`` is its size in SI (``MM`` for mm).
+
+    Returns
+    -------
+    list of Row
+        Posed by the NLP as ``value / limit ∈ [−1, 1]``.
+    """
+    rows = []
+    for a, limit in enumerate(limits):
+        if np.isfinite(limit):
+            rows.append(Row(row_label(c, label_of(a)), values[a] / scale, -limit / scale,
+                            limit / scale, unit,
+                            lambda a=a, limit=limit: Posed(values[a] / limit, -1.0, 1.0)))
+    return rows
 
 
 def frequency_row(label: str, frequency_hz, lo_hz: float, hi_hz: float, eigenvalue) -> Row:

@@ -8,13 +8,12 @@ the stiffness SDP.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ...model.curves import AXES
 from ...units import MM
 from . import fields
-from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+from .base import ConstraintKind, NamedConstraint, register, symmetric_axis_rows
 
 __all__ = ["LoadDeflectionLimit"]
 
@@ -56,16 +55,10 @@ class LoadDeflectionKind(ConstraintKind):
 
     def rows(self, c, ctx):
         state = ctx.load_case(c.case)
-        rows = []
-        for name in c.mounts or ctx.mount_names():
-            delta = state.deflection(name)
-            for a, limit in enumerate(c.limits):
-                if math.isfinite(limit):
-                    rows.append(Row(row_label(c, f"mount {name} {AXES[a]} under {c.case.name}"),
-                                    delta[a] / MM, -limit / MM, limit / MM, "mm",
-                                    lambda a=a, limit=limit, delta=delta:
-                                    Posed(delta[a] / limit, -1.0, 1.0)))
-        return rows
+        return [row for name in c.mounts or ctx.mount_names()
+                for row in symmetric_axis_rows(
+                    c, lambda a, name=name: f"mount {name} {AXES[a]} under {c.case.name}",
+                    state.deflection(name), c.limits, "mm", MM)]
 
     def convex_refusal(self, c, problem):
         return ("load_deflection: a deflection at a load case's equilibrium on the rate curves "

@@ -3,12 +3,11 @@ w (``docs/loads.md``). Not convex: refused by the stiffness SDP."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ...model.curves import AXES
 from . import fields
-from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+from .base import ConstraintKind, NamedConstraint, register, symmetric_axis_rows
 
 __all__ = ["LoadForceLimit"]
 
@@ -39,17 +38,10 @@ class LoadForceKind(ConstraintKind):
 
     def rows(self, c, ctx):
         state = ctx.load_case(c.case)
-        rows = []
-        for name in c.mounts or ctx.mount_names():
-            force = state.force(name)
-            for a, limit in enumerate(c.limits):
-                if math.isfinite(limit):
-                    rows.append(Row(row_label(c, f"mount {name} {AXES[a]} force under "
-                                                 f"{c.case.name}"),
-                                    force[a], -limit, limit, "N",
-                                    lambda a=a, limit=limit, force=force:
-                                    Posed(force[a] / limit, -1.0, 1.0)))
-        return rows
+        return [row for name in c.mounts or ctx.mount_names()
+                for row in symmetric_axis_rows(
+                    c, lambda a, name=name: f"mount {name} {AXES[a]} force under {c.case.name}",
+                    state.force(name), c.limits, "N")]
 
     def convex_refusal(self, c, problem):
         return ("load_force: a force at a load case's equilibrium on the rate curves is not "

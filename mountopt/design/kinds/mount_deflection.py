@@ -17,7 +17,7 @@ from ...model import backend as bk
 from ...model.kinematics import transfer_matrix
 from ...units import MM
 from . import fields
-from .base import ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+from .base import ConstraintKind, NamedConstraint, register, symmetric_axis_rows
 
 __all__ = ["MountDeflectionLimit", "mount_local_deflection"]
 
@@ -73,12 +73,9 @@ class MountDeflectionKind(ConstraintKind):
         for name in c.mounts or ctx.mount_names():
             local = mount_local_deflection(ctx.mount_rotation(name), ctx.mount_position(name),
                                            ctx.powerplant_cg(), d)
-            for j, (axis, limit) in enumerate(zip("uvw", c.limits)):
-                if math.isfinite(limit):
-                    rows.append(Row(row_label(c, f"mount {name} {axis} under {c.load}"),
-                                    local[j] / MM, -limit / MM, limit / MM, "mm",
-                                    lambda j=j, limit=limit, local=local:
-                                    Posed(local[j] / limit, -1.0, 1.0)))
+            rows += symmetric_axis_rows(
+                c, lambda a, name=name: f"mount {name} {'uvw'[a]} under {c.load}", local,
+                c.limits, "mm", MM)
         return rows
 
     def convex_refusal(self, c, problem):
