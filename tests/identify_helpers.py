@@ -75,3 +75,61 @@ def identify_data(free=None, targets=None, starts: int = 2, **settings) -> dict:
     data["identify"] = {"starts": starts, "seed": 3, "parameters": copy.deepcopy(free or FREE),
                         "targets": targets, **settings}
     return data
+
+
+PAPER_INPUT = REPO / "problems" / "identify" / "paper-6cyl-chassis.toml"
+PAPER_FILE = REPO / "problems" / "paper-6cyl.toml"
+
+
+def perturbed_paper_case(seed: int = 17, low: float = 0.05, high: float = 0.15):
+    """The 19-parameter synthetic case of issue 17: the shipped paper-6cyl identification.
+
+    The truth is the identified paper-6cyl chassis with every one of the 19 identified
+    parameters scaled by ``1 ± u``, ``u ~ U(low, high)`` (``numpy.random.default_rng(seed)``;
+    the sign is random, flipped where ``1 + u`` would leave the bounds). The targets are the
+    truth's 6 blocked-chassis and 12 coupled frequencies (NumPy analysis); the problem starts
+    from the nominal chassis with the shipped template's settings (6 starts, seed 1).
+
+    Returns
+    -------
+    data : dict
+        The problem file (nominal chassis, ``[identify]`` with the truth's frequencies).
+    truth : dict
+        Parameter name → true value in the engineer's unit.
+    """
+    import numpy as np
+
+    from mountopt.errors import ModelError
+    from mountopt.identify.nlp import parameter_values
+    from mountopt.identify.run import settings_of
+    from mountopt.model.fields import with_field_values
+
+    data = tomllib.loads(PAPER_INPUT.read_text(encoding="utf-8"))
+    data["chassis"] = tomllib.loads(PAPER_FILE.read_text(encoding="utf-8"))["chassis"]
+    problem = mountopt.parse_problem(data)
+    settings = settings_of(problem)
+    rng = np.random.default_rng(seed)
+    while True:  # redraw (same generator, so still deterministic) until the body is physical
+        truth_si = []
+        for p in settings.parameters:
+            u = rng.uniform(low, high)
+            sign = 1.0 if rng.uniform() < 0.5 else -1.0
+            value = p.start * (1.0 + sign * u)
+            if not min(p.lower, p.upper) <= value <= max(p.lower, p.upper):
+                value = p.start * (1.0 - sign * u)
+            truth_si.append(value)
+        truth_si = np.array(truth_si)
+        try:
+            vehicle = with_field_values(problem.vehicle,
+                                        parameter_values(problem.vehicle, settings, truth_si))
+            break
+        except ModelError:
+            continue
+    systems = mountopt.analyze(vehicle).systems
+    for target in data["identify"]["targets"]:
+        target["frequencies_hz"] = [float(f) for f in
+                                    systems[target["system"]].frequencies_hz]
+        target["source"] = f"synthetic: paper-6cyl chassis perturbed 5-15 %, seed {seed}"
+    truth = {p.name: float(v / p.scale) for p, v in zip(settings.parameters, truth_si,
+                                                          strict=True)}
+    return data, truth

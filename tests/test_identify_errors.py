@@ -88,10 +88,49 @@ def test_chassis_targets_need_a_chassis():
     assert "needs a [chassis]" in _settings_error(data)
 
 
-def test_missing_identify_section():
+def test_missing_identify_section_is_one_clear_line():
     data = identify_data()
     del data["identify"]
-    assert "an [identify] section is required" in _settings_error(data)
+    message = _settings_error(data)
+    # Issue 10 §5: it said "got None".
+    assert message == ("<dict>: key 'identify': got nothing (the key is missing); an "
+                       "[identify] section is required by mountopt identify (the unknowns and "
+                       "the target frequencies, see docs/identify.md)")
+
+
+def test_cli_missing_identify_section_names_the_file(write_problem, capsys):
+    data = identify_data()
+    del data["identify"]
+    path = write_problem(data, "no-identify.toml")
+    assert main(["identify", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(path) in err and "None" not in err
+
+
+@pytest.mark.parametrize("key, value, allowed", [
+    ("frequency_accuracy_percent", 0.0, "expected a number > 0.0"),
+    ("frequency_accuracy_percent", "half", "expected a number"),
+    ("determined_percent", 150.0, "expected a number ≤ 100.0"),
+])
+def test_bad_accuracy_settings(key, value, allowed):
+    data = identify_data()
+    data["identify"][key] = value
+    message = _settings_error(data)
+    assert f"key 'identify.{key}'" in message and allowed in message
+
+
+def test_iteration_limit_is_named_as_such(write_problem, capsys):
+    # Issue 10 §5: hitting max_iter used to say "targets not reached within the bounds".
+    data = identify_data(starts=1, max_iter=1)
+    result = identify(mountopt.parse_problem(data))
+    assert not result.success
+    assert result.best.start.return_status == "Maximum_Iterations_Exceeded"
+    message = result.failure_message()
+    assert message.startswith("IPOPT reached the iteration limit (identify.max_iter = 1 per run)")
+    assert "raise identify.max_iter" in message and "within the bounds" not in message
+    assert main(["identify", str(write_problem(data, "short.toml"))]) == 2
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.startswith("mountopt identify:")]
+    assert lines == [f"mountopt identify: error: {message}"]
 
 
 def test_unknown_ipopt_status_is_a_failure():
@@ -156,7 +195,7 @@ def test_cli_success_writes_an_analysable_file_with_provenance(tmp_path, write_p
     out = tmp_path / "identified.toml"
     assert main(["identify", str(path), "--out", str(out), "--starts", "1", "--seed", "5"]) == 0
     captured = capsys.readouterr()
-    assert "start 1/1: IPOPT" in captured.err  # progress per start
+    assert "start 1/1 (keep): IPOPT" in captured.err  # progress per start and strategy
     data = tomllib.loads(out.read_text(encoding="utf-8"))
     assert "identify" not in data
     provenance = data["meta"]["provenance"]

@@ -5,6 +5,7 @@ problems/identify/paper-*-chassis.toml`` (docs/identify.md); they are identified
 """
 
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +23,12 @@ from mountopt.reproduce.paper_data import TABLE4_COUPLED_HZ as TABLE4
 DOCUMENTED_MAX_ERROR = {"3cyl": 20.63, "4cyl": 10.74}
 
 
+REPO = Path(__file__).resolve().parents[1]
+
+
 def _errors(vehicle: str):
-    analysis = mountopt.analyze(mountopt.load_problem(f"problems/paper-{vehicle}.toml"))
+    # From the repository, whatever the working directory (issue 10 §1).
+    analysis = mountopt.analyze(mountopt.load_problem(REPO / f"problems/paper-{vehicle}.toml"))
     blocked = analysis.blocked_chassis.frequencies_hz
     coupled = analysis.coupled.frequencies_hz
     return (100 * (blocked / np.array(TABLE3_CHASSIS[vehicle]) - 1),

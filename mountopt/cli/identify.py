@@ -28,7 +28,8 @@ def add_arguments(parser) -> None:
 
 def _progress(check, total) -> None:
     s = check.start
-    print(f"start {s.index + 1}/{total}: IPOPT {s.return_status} ({s.iterations} it), "
+    print(f"start {s.index + 1}/{total} ({s.strategy}): IPOPT {s.return_status} "
+          f"({s.iterations} it), "
           f"largest error {check.max_error_percent:.3g} %"
           f"{', accepted' if check.accepted else ''}", file=sys.stderr, flush=True)
 

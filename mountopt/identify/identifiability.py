@@ -1,23 +1,33 @@
-"""What the target frequencies can pin down: SVD of the weighted residual Jacobian.
+"""What the target frequencies pin down: uncertainty of each parameter from the measurement accuracy.
 
-With ``J = ∂r/∂s`` the exact Jacobian of the weighted relative residuals with respect to the
-scaled parameters (each normalised to its bounds) at the identified point, ``J = U Σ Vᵀ``:
+At the identified point, with ``J = ∂r/∂s`` the exact Jacobian of the residuals (weighted,
+relative, in units of the measurement accuracy ``a``: ``r_i = w_i e_i / a``, see
+:mod:`mountopt.identify.nlp`) with respect to the scaled parameters ``s``:
 
-* the **singular values** σ_k say how strongly each parameter combination (column v_k of V)
-  moves the frequencies; a σ_k near zero is a combination the data cannot see;
-* the **weak share** of parameter p is ``Σ_{k: σ_k < 10⁻³ σ_max} V_pk²`` (0 to 1): how much of
-  the parameter lies in those invisible combinations;
-* the **1 % standard deviation** of parameter p is the linearised (Cramér–Rao) standard
-  deviation of the weighted least-squares estimate when every target frequency carries an
-  independent relative error of 1 %: ``cov(s) = 0.01² B Bᵀ`` with ``B = V Σ⁻¹ Uᵀ W`` (W the
-  weights); it is given in the engineer's unit and as a fraction of the bound range.
-
-Parameters resting on a bound (scaled distance < 10⁻⁴) are held by the bound, not by the
-data: their columns are left out of the SVD and their verdict is ``"at bound"``. For the others,
-with the standard deviation counted over the visible directions (``std_visible``, as a fraction
-of the bound range) and the weak share: ``"determined"`` when both are ≤ 0.05, ``"weak"`` when
-both are ≤ 0.5, else ``"not determined"`` (mostly invisible, or a 1 % error in the frequencies
-moves it across half its plausible range).
+* each free parameter is measured *relative to its own value*: ``q_j = Δp_j / ref_j`` with
+  ``ref_j = max(|p_j|, 0.1 · max(|lower_j|, |upper_j|))`` (the floor keeps a coordinate near
+  the origin, such as a centre of gravity at ``y = 0``, from being measured against zero);
+  ``J_q = J · diag(ref_j / (upper_j − lower_j))`` is the *scaled Jacobian*;
+* every target frequency carries an independent relative error of standard deviation ``a``
+  (``identify.frequency_accuracy_percent``; ``a / w`` for a target of weight ``w``), so the
+  residuals ``r_a = J_q q`` are in units of one standard deviation. The bounds are a uniform
+  prior (standard deviation ``span / √12``), which keeps a direction the data do not see at
+  the spread the bounds allow instead of infinity. The linearised posterior covariance is
+  ``cov(q) = (J_qᵀ J_q + P)⁻¹``, ``P = diag(12 ref_j² / span_j²)``; the **standard deviation**
+  of parameter j is ``√cov_jj`` of its reference value (also given from the data alone,
+  ``std_data``: infinite when the parameter touches the null space of ``J_q``, singular values
+  at or below :data:`NULL` σ_max);
+* **verdict**: *determined* when that standard deviation is at most
+  ``identify.determined_percent`` (1 % by default) of the value, *not determined* otherwise;
+  *fixed by the bounds* when the bounds alone (their prior) already meet the threshold; *at
+  bound* when the parameter rests on a bound (scaled distance < :data:`AT_BOUND`): the bound
+  holds it, not the data, and its column leaves the analysis;
+* **undetermined directions**: from the SVD ``J_q = U Σ Vᵀ``, the right singular vectors along
+  which the data alone leave a standard deviation ``1 / σ_k`` above the threshold (the null
+  space included). Each is named by its members, e.g. "front
+  suspension.y +1, rear suspension.y −0.98": moving the parameters so leaves every frequency
+  unchanged to first order, within the accuracy. For a direction of two members, the
+  orthogonal combination (their weighted sum) is reported with its own standard deviation.
 """
 
 from __future__ import annotations
@@ -26,23 +36,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ParameterIdentifiability", "Identifiability", "identifiability",
-           "DETERMINED", "WEAK"]
+__all__ = ["ParameterIdentifiability", "Direction", "Identifiability", "identifiability",
+           "NULL", "AT_BOUND", "MEMBER", "REFERENCE_FLOOR"]
 
-DETERMINED = 0.05
-"""Largest 1 % standard deviation, as a fraction of the bound range, of a determined parameter."""
+NULL = 1e-9
+"""σ_k / σ_max of the scaled Jacobian at or below which a direction is null (infinite std).
 
-WEAK = 0.5
-"""Largest one of a weakly determined parameter."""
-
-_INVISIBLE = 1e-3
-"""σ_k / σ_max below which a direction counts as invisible in the weak share."""
-
-NOISE = 0.01
-"""Relative frequency error [-] the standard deviations are quoted for."""
+The eigenvalue derivatives are exact to round-off (about 1e-12 relative here), so a singular
+value 1e-9 of the largest is one that the data cannot distinguish from zero.
+"""
 
 AT_BOUND = 1e-4
 """Scaled distance to a bound below which a parameter counts as resting on it."""
+
+MEMBER = 0.2
+"""A parameter takes part in a direction when its coefficient is at least this share of the
+largest coefficient of the direction (both in relative parameter changes)."""
+
+REFERENCE_FLOOR = 0.1
+"""Share of the larger bound magnitude below which a value is not used as its own reference."""
 
 
 @dataclass(frozen=True)
@@ -52,53 +64,107 @@ class ParameterIdentifiability:
     Attributes
     ----------
     name : str
+    reference : float [engineer's unit]
+        The value the uncertainty is relative to: ``max(|value|, 0.1 max(|lower|, |upper|))``.
     std : float [engineer's unit]
-        Standard deviation for 1 % frequency errors (inf when the parameter has a component
-        along a direction the data cannot see at all).
-    std_visible : float [engineer's unit]
-        The same, counting only the visible directions (σ_k ≥ 10⁻³ σ_max).
-    std_fraction_of_range : float [-]
-        ``std_visible`` as a fraction of the bound range.
-    weak_share : float [-]
+        Standard deviation of the estimate for the stated measurement accuracy (inf along a
+        null direction; 0 at a bound, where the bound holds it).
+    std_percent : float [%]
+        ``100 std / reference``.
+    std_data_percent : float [%]
+        The same from the targets alone, without the bounds' prior (inf along a null
+        direction).
     at_bound : bool
     verdict : str
+        ``"determined"``, ``"fixed by the bounds"``, ``"not determined"`` or ``"at bound"``.
     """
 
     name: str
+    reference: float
     std: float
-    std_visible: float
-    std_fraction_of_range: float
-    weak_share: float
+    std_percent: float
+    std_data_percent: float
     at_bound: bool
     verdict: str
 
 
 @dataclass(frozen=True)
-class Identifiability:
-    """SVD of the weighted Jacobian and the per-parameter indicators.
+class Direction:
+    """A combination of relative parameter changes that the targets do not fix.
 
     Attributes
     ----------
+    std_percent : float [%]
+        Standard deviation along the (unit) direction from the targets alone, ``100 / σ_k``
+        (inf: null space, no frequency changes along it).
+    coefficients : dict
+        Member parameter name → coefficient of its relative change, the largest one +1.
+    fixed : dict or None
+        For a two-member direction: the orthogonal combination of the two (their weighted
+        sum), name → coefficient, largest +1; None otherwise.
+    fixed_std_percent : float or None [%]
+        Standard deviation of that combination (as written, largest coefficient 1), with the
+        bounds' prior.
+    threshold_percent : float [%]
+        The verdict's threshold, to say whether that combination is fixed.
+    """
+
+    std_percent: float
+    coefficients: dict
+    fixed: dict | None = None
+    fixed_std_percent: float | None = None
+    threshold_percent: float = 1.0
+
+    def describe(self) -> str:
+        """One line: which combination is not fixed (and, for two members, which one is)."""
+        move = ", ".join(f"{name} {c:+.2f}" for name, c in self.coefficients.items())
+        std = "null space" if not np.isfinite(self.std_percent) else \
+            f"std {self.std_percent:.3g} %"
+        text = f"not fixed ({std}): relative changes {move}"
+        if self.fixed is not None:
+            names = list(self.fixed)
+            verb = ("is fixed" if self.fixed_std_percent <= self.threshold_percent
+                    else "is not fixed either")
+            combination = " + ".join(f"{c:.2f}·{n}" for n, c in self.fixed.items()) \
+                .replace("+ -", "- ")
+            text += (f"; {combination} {verb} (std {self.fixed_std_percent:.3g} %), "
+                     f"the difference of {names[0]} and {names[1]} is not")
+        return text
+
+
+@dataclass(frozen=True)
+class Identifiability:
+    """Uncertainties, verdicts and undetermined directions at the identified point.
+
+    Attributes
+    ----------
+    accuracy_percent : float [%]
+        The stated measurement accuracy of each target frequency (one standard deviation).
+    determined_percent : float [%]
+        The verdict's threshold.
     singular_values : (k,) array [-]
-        Of ``∂r/∂s``, descending.
+        Of the scaled Jacobian ``J_q`` (residuals in accuracy units per relative change),
+        descending; a direction with ``σ < 100 / determined_percent`` is not fixed (unit
+        weights).
     condition : float
         σ_max / σ_min (inf when rank deficient).
     rank : int
-        Number of σ_k ≥ 10⁻³ σ_max.
-    directions : (n_free, n_free) array
-        V: combinations of the free parameters, one per column, in order of
-        ``singular_values``.
+        Number of singular values above :data:`NULL` σ_max.
     free : tuple of str
-        The parameters not resting on a bound (the columns of the SVD).
+        The parameters not resting on a bound.
     parameters : tuple of ParameterIdentifiability
+    directions : tuple of Direction
+        The combinations the data do not fix, least fixed first.
     """
 
+    accuracy_percent: float
+    determined_percent: float
     singular_values: np.ndarray
     condition: float
     rank: int
-    directions: np.ndarray
     free: tuple
     parameters: tuple
+    directions: tuple
 
     def verdict(self, name: str) -> str:
         """Verdict of the parameter called ``name``."""
@@ -107,84 +173,130 @@ class Identifiability:
                 return p.verdict
         raise KeyError(f"no parameter {name!r}")
 
+    def names(self, verdict: str) -> list:
+        """Names of the parameters with this verdict, in order."""
+        return [p.name for p in self.parameters if p.verdict == verdict]
 
-def identifiability(jacobian: np.ndarray, weights: np.ndarray, scaled: np.ndarray,
-                    parameters) -> Identifiability:
-    """Identifiability of the parameters at a point.
+
+def _reference(p, value_si: float) -> float:
+    """``max(|value|, 0.1 max(|lower|, |upper|))`` [SI]."""
+    return max(abs(value_si), REFERENCE_FLOOR * max(abs(p.lower), abs(p.upper)))
+
+
+def identifiability(jacobian: np.ndarray, scaled: np.ndarray, parameters,
+                    accuracy_percent: float,
+                    determined_percent: float) -> Identifiability:
+    """Uncertainty, verdict and undetermined directions of the parameters at a point.
 
     Parameters
     ----------
     jacobian : (m, n) array
-        ``∂r/∂s`` of the weighted residuals w.r.t. the scaled parameters.
-    weights : (m,) array
-        Weight of each residual (``r_i = w_i e_i``).
+        ``∂r/∂s``: residuals in units of the accuracy (``r_i = w_i e_i / a``, weights folded in)
+        w.r.t. the scaled parameters.
     scaled : (n,) array
-        The point, in scaled parameters (to flag bounds).
+        The point, in scaled parameters.
     parameters : sequence of Parameter
-        For names, ranges and units.
+        For names, bounds and units.
+    accuracy_percent : float [%]
+        One standard deviation of each target frequency's relative error.
+    determined_percent : float [%]
+        Threshold of the verdict *determined*.
     """
     scaled = np.asarray(scaled, dtype=float)
+    n_all = len(parameters)
+    values = np.array([p.from_scaled(s) for p, s in zip(parameters, scaled, strict=True)])
+    refs = np.array([_reference(p, v) for p, v in zip(parameters, values, strict=True)])
     at_bound = (scaled < AT_BOUND) | (scaled > 1.0 - AT_BOUND)
-    # A parameter resting on a bound is held by the bound, not by the data: leave its column
-    # out, so that the directions the data must pin down are those of the free parameters.
-    J = np.asarray(jacobian, dtype=float)[:, ~at_bound]
     free = np.flatnonzero(~at_bound)
-    n = J.shape[1]
-    std_scaled_full = np.zeros(len(parameters))
-    std_scaled_visible = np.zeros(len(parameters))
-    weak_share = np.zeros(len(parameters))
-    sigma, V = np.zeros(0), np.zeros((n, 0))
+    spans = np.array([p.upper - p.lower for p in parameters])
+    # ∂r/∂q with q = Δp / ref: the scaled Jacobian over the free parameters.
+    Jq = np.asarray(jacobian, dtype=float)[:, free] * (refs[free] / spans[free])[None, :]
+    threshold = determined_percent / 100.0
+    n = free.size
+    std_rel = np.zeros(n_all)
+    std_data = np.zeros(n_all)
+    prior_rel = np.zeros(n_all)
+    sigma = np.zeros(0)
+    directions = []
     if n:
-        U, sigma, Vt = np.linalg.svd(J, full_matrices=True)
+        # Posterior covariance with the bounds as a uniform prior (std = span / √12).
+        prior = (spans[free] / np.sqrt(12.0)) / refs[free]
+        prior_rel[free] = prior
+        cov = np.linalg.inv(Jq.T @ Jq + np.diag(prior ** -2.0))
+        cov = 0.5 * (cov + cov.T)
+        std_rel[free] = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        # The data alone: SVD of the scaled Jacobian, null directions give an infinite std.
+        U, sigma, Vt = np.linalg.svd(Jq, full_matrices=True)
         V = Vt.T
-        s_max = float(sigma[0]) if sigma.size else 0.0
         full = np.zeros(n)
         full[: sigma.size] = sigma
-        # Round-off level (or beyond the number of residuals): unbounded standard deviation.
-        finite = full > max(s_max, 1e-300) * 1e-12
-        visible = full >= _INVISIBLE * max(s_max, 1e-300)
-        w = np.asarray(weights, dtype=float)
-
-        def spread(mask):
-            k = int(np.sum(mask))
-            UtW = U[:, :k].T * w[None, :]
-            VD = V[:, :k] / full[:k][None, :]
-            return NOISE * np.sqrt(np.maximum(np.einsum("pi,ij,pj->p", VD, UtW @ UtW.T, VD),
-                                              0.0))
-
-        unbounded = np.any(np.abs(V[:, ~finite]) > 1e-8, axis=1)
-        std_scaled_full[free] = np.where(unbounded, np.inf, spread(finite))
-        std_scaled_visible[free] = spread(visible)
-        weak_share[free] = np.sum(V[:, ~visible] ** 2, axis=1)
+        s_max = max(float(full.max()), 1e-300)
+        finite = full > NULL * s_max
+        null = V[:, ~finite]
+        touches_null = np.any(np.abs(null) > 1e-8, axis=1)
+        spread = np.sum((V[:, finite] / full[finite][None, :]) ** 2, axis=1)
+        std_data[free] = np.where(touches_null, np.inf, np.sqrt(spread))
+        names = [parameters[j].name for j in free]
+        for k in range(n):
+            if finite[k] and full[k] * threshold >= 1.0:
+                continue
+            std = 1.0 / full[k] if finite[k] else np.inf
+            directions.append(_direction(std, V[:, k], names, cov, threshold))
     rows = []
     for j, p in enumerate(parameters):
-        fraction = float(std_scaled_visible[j])
+        percent = 100.0 * float(std_rel[j])
+        data_percent = 100.0 * float(std_data[j])
         if at_bound[j]:
             verdict = "at bound"
-        elif weak_share[j] > WEAK or fraction > WEAK:
+        elif percent > determined_percent:
             verdict = "not determined"
-        elif weak_share[j] > DETERMINED or fraction > DETERMINED:
-            verdict = "weak"
+        elif 100.0 * float(prior_rel[j]) <= determined_percent:
+            verdict = "fixed by the bounds"
         else:
             verdict = "determined"
+        unit = abs(p.scale)
         rows.append(ParameterIdentifiability(
-            name=p.name,
-            std=float(std_scaled_full[j]) * (p.upper - p.lower) / abs(p.scale),
-            std_visible=fraction * (p.upper - p.lower) / abs(p.scale),
-            std_fraction_of_range=fraction,
-            weak_share=float(weak_share[j]),
-            at_bound=bool(at_bound[j]),
-            verdict=verdict,
-        ))
+            name=p.name, reference=float(refs[j] / unit), std=float(std_rel[j] * refs[j] / unit),
+            std_percent=percent, std_data_percent=data_percent, at_bound=bool(at_bound[j]),
+            verdict=verdict))
     full = np.zeros(n)
     full[: sigma.size] = sigma
     s_max = float(full.max()) if n else 0.0
     condition = float(s_max / full.min()) if n and full.min() > 0.0 else float("inf")
     return Identifiability(
+        accuracy_percent=float(accuracy_percent),
+        determined_percent=float(determined_percent),
         singular_values=sigma,
         condition=condition,
-        rank=int(np.sum(full >= _INVISIBLE * s_max)) if s_max > 0 else 0,
+        rank=int(np.sum(full > NULL * s_max)) if s_max > 0 else 0,
         free=tuple(parameters[j].name for j in free),
-        directions=V,
         parameters=tuple(rows),
+        directions=tuple(directions),
     )
+
+
+def _leading(vector: np.ndarray) -> int:
+    """Index of the largest |entry|, the first one on a tie (round-off aside)."""
+    size = np.abs(vector)
+    return int(np.flatnonzero(size >= (1.0 - 1e-9) * size.max())[0])
+
+
+def _direction(std: float, vector: np.ndarray, names: list, cov: np.ndarray,
+               threshold: float) -> Direction:
+    """Name a unit direction of relative changes by its members."""
+    v = vector / vector[_leading(vector)]
+    members = [i for i in np.argsort(-np.round(np.abs(v), 9), kind="stable")
+               if abs(v[i]) >= MEMBER]
+    coefficients = {names[i]: float(v[i]) for i in members}
+    fixed = fixed_std = None
+    if len(members) == 2:
+        a, b = members
+        u = np.zeros_like(vector)
+        u[a], u[b] = v[b], -v[a]  # orthogonal to the direction within the pair's plane
+        u = u / np.linalg.norm(u)
+        fixed_std = float(np.sqrt(max(u @ cov @ u, 0.0)))
+        scale = u[_leading(u)]
+        fixed = {names[i]: float(u[i] / scale) for i in (a, b)}
+        fixed_std = 100.0 * fixed_std / abs(scale)
+    return Direction(std_percent=100.0 * std, coefficients=coefficients, fixed=fixed,
+                     fixed_std_percent=fixed_std, threshold_percent=100.0 * threshold)

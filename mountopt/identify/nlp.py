@@ -3,18 +3,23 @@
 Unknowns are the *scaled* parameters ``s ∈ [0, 1]ⁿ`` (each normalised to its bounds, so that
 IPOPT sees numbers of order one whatever the units). For every target frequency ``f*_i`` of a
 system, matched to the i-th mode of that system in ascending order (sorted matching, see
-``docs/identify.md``), the residual is relative and weighted,
+``docs/identify.md``), the residual is relative, weighted and counted in units of
+:data:`RESIDUAL_UNIT` ``u`` (0.5 %, a typical modal-test accuracy),
 
-    r_i(s) = w_i (f_i(s) − f*_i) / f*_i,        f_i = √λ_i / 2π,
+    r_i(s) = w_i (f_i(s) − f*_i) / (u f*_i),        f_i = √λ_i / 2π,
 
 with ``λ`` the generalized eigenvalues of the system's ``(K, M)`` built by
 :func:`mountopt.symbolic.symbolic_matrices` (the assembly of eqs. 1–13 shared with the analysis).
-The objective is ``½ ‖r‖²`` under the bound constraints ``0 ≤ s ≤ 1``.
+The objective is ``½ ‖r‖²`` under the bound constraints ``0 ≤ s ≤ 1``: of order one when the
+misfit is of the order of a measurement accuracy. ``u`` is a fixed unit, not the stated
+accuracy ``identify.frequency_accuracy_percent``, so that the fit does not depend on what is
+said about the data (only the uncertainties do, :mod:`mountopt.identify.identifiability`).
 
 Derivatives are exact: ``∂λ/∂(K, M)`` from :func:`mountopt.symbolic.generalized_eigenvalues`
 (eigenvector formula, no finite differences), chained by CasADi's algorithmic differentiation.
 The Hessian given to IPOPT is the Gauss–Newton matrix ``JᵀJ`` of the exact Jacobian (positive
-semi-definite, exact at a zero residual) or, on request, IPOPT's limited-memory approximation.
+semi-definite, exact at a zero residual) plus a small Levenberg term (:data:`LEVENBERG`), or, on
+request, IPOPT's limited-memory approximation.
 """
 
 from __future__ import annotations
@@ -31,7 +36,31 @@ from ..model.fields import field_value
 from ..symbolic import generalized_eigenvalues, symbolic_matrices
 from .settings import IdentifySettings
 
-__all__ = ["map_status", "StartResult", "ResidualModel", "build_model", "solve_start"]
+__all__ = ["map_status", "StartResult", "ResidualModel", "build_model", "solve_start",
+           "LEVENBERG", "MU_INIT", "RESIDUAL_UNIT"]
+
+RESIDUAL_UNIT = 0.005
+"""Relative frequency error [-] that is one unit of the NLP's residuals (0.5 %)."""
+
+LEVENBERG = 1e-10
+"""Levenberg term added to the Gauss–Newton Hessian, ``JᵀJ + ε I`` with ``ε = LEVENBERG / u²``.
+
+In relative-residual units (``u = 1``) it damps only steps along directions whose singular
+value is below about ``√1e-10 = 1e-5`` per unit of scaled parameter, that is directions along
+which the frequencies do not move (a family of exact fits): without it, IPOPT's step along such
+a direction of a near-singular ``JᵀJ`` is unbounded and throws an exact fit away.
+"""
+
+EXPLORE_TOL = 1e-2
+"""Factor on ``tol`` for the ``"explore"`` runs, whose objective is in relative units: 1e-10 at
+the default ``tol`` (1e-8), the tolerance of every run before issue 17."""
+
+MU_INIT = 1e-8
+"""IPOPT's initial barrier parameter (IPOPT's default is 0.1).
+
+The objective is ½χ², which vanishes at an exact fit: a barrier of 0.1 would outweigh it and
+pull every start towards the middle of the bounds, losing a start near a solution (issue 17).
+"""
 
 def map_status(return_status: str) -> str:
     """IPOPT ``return_status`` → ``"converged"``, ``"infeasible"`` or ``"failed"``.
@@ -63,6 +92,9 @@ class StartResult:
     iterations : int
     objective : float
         ``½ ‖r‖²`` at the end point, as evaluated by CasADi.
+    strategy : str
+        ``"keep"`` or ``"explore"`` (:meth:`ResidualModel.solver`): every start is solved
+        both ways.
     """
 
     index: int
@@ -72,6 +104,7 @@ class StartResult:
     status: str
     iterations: int
     objective: float
+    strategy: str = "keep"
 
 
 def parameter_symbols(vehicle: Vehicle, settings: IdentifySettings, values):
@@ -116,7 +149,8 @@ class ResidualModel:
     Attributes
     ----------
     residuals : casadi.Function
-        ``s ↦ r`` (scaled parameters to weighted relative residuals).
+        ``s ↦ r`` (scaled parameters to weighted relative residuals in units of the
+        :data:`RESIDUAL_UNIT`).
     jacobian : casadi.Function
         ``s ↦ ∂r/∂s``.
     frequencies : casadi.Function
@@ -144,7 +178,7 @@ class ResidualModel:
                 # fmax guards √ at a free (zero-stiffness) mode; the bounds keep λ > 0 otherwise.
                 f = ca.sqrt(ca.fmax(lam[int(i)], 1e-12)) / (2.0 * np.pi)
                 freqs.append(f)
-                residuals.append(w * (f - f_star) / f_star)
+                residuals.append(w * (f - f_star) / (RESIDUAL_UNIT * f_star))
         r = ca.vertcat(*residuals)
         J = ca.jacobian(r, s)
         self.constraints = _physical_inertia(matrices, s)
@@ -152,29 +186,46 @@ class ResidualModel:
         self.jacobian = ca.Function("identify_jacobian", [s], [J])
         self.frequencies = ca.Function("identify_frequencies", [s], [ca.vertcat(*freqs)])
         self._r, self._J = r, J
+        self._levenberg = LEVENBERG / RESIDUAL_UNIT**2
 
-    def solver(self, resume: bool = False) -> ca.Function:
+    def solver(self, kind: str = "keep") -> ca.Function:
         """The IPOPT solver of ``min ½‖r(s)‖²``, ``0 ≤ s ≤ 1``.
 
         Parameters
         ----------
-        resume : bool
-            A solver to resume from an end point: it does not push the start away from the
-            bounds (IPOPT's default ``bound_push`` would move a fit that rests on a bound into
-            another basin) and starts with a small barrier parameter.
+        kind : {"keep", "explore", "resume"}
+            ``"keep"``: barrier parameter :data:`MU_INIT` and no IPOPT scaling (the problem is
+            scaled by construction: parameters to their bounds, residuals to
+            :data:`RESIDUAL_UNIT`, so ``tol`` is a tolerance on ``Jᵀr`` in those units); a
+            start near a solution stays there. ``"explore"``: IPOPT's default barrier (0.1)
+            and gradient-based scaling, whose central path pulls the start towards the middle
+            of the bounds; from a start far from any solution it often reaches a better basin.
+            ``"resume"``: as ``"keep"``, and it does not push the start away from the bounds
+            (IPOPT's default ``bound_push`` would move a fit that rests on a bound into
+            another basin).
         """
         st = self.settings
         s, r, J, g = self.symbol, self._r, self._J, self.constraints
+        if kind not in ("keep", "explore", "resume"):
+            raise ValueError(f"kind must be 'keep', 'explore' or 'resume', not {kind!r}")
         ipopt = {"print_level": 0, "sb": "yes", "max_iter": st.max_iter, "tol": st.tol,
                  "acceptable_tol": max(1e3 * st.tol, 1e-8)}
-        if resume:
-            ipopt.update({"bound_push": 1e-10, "bound_frac": 1e-10, "mu_init": 1e-8})
+        if kind == "explore":
+            # IPOPT sees the objective in relative units (½‖e‖²), as with its default barrier.
+            ipopt.update({"obj_scaling_factor": RESIDUAL_UNIT**2,
+                          "tol": st.tol * EXPLORE_TOL,
+                          "acceptable_tol": max(1e3 * st.tol * EXPLORE_TOL, 1e-8)})
+        else:
+            ipopt.update({"mu_init": MU_INIT, "nlp_scaling_method": "none"})
+        if kind == "resume":
+            ipopt.update({"bound_push": 1e-10, "bound_frac": 1e-10})
         opts = {"print_time": False, "ipopt": ipopt}
         if st.hessian == "gauss-newton":
             # Gauss–Newton: the constraints are linear in s, so they add nothing to the Hessian.
             lam_f = ca.MX.sym("lam_f")
             lam_g = ca.MX.sym("lam_g", g.numel(), 1)
-            hess = ca.triu(lam_f * ca.mtimes(J.T, J))
+            gn = ca.mtimes(J.T, J) + self._levenberg * ca.MX.eye(s.numel())
+            hess = ca.triu(lam_f * gn)
             opts["hess_lag"] = ca.Function("nlp_hess_l", [s, ca.MX.sym("p", 0, 1), lam_f, lam_g],
                                            [hess], ["x", "p", "lam_f", "lam_g"],
                                            ["triu_hess_gamma_x_x"])
@@ -206,48 +257,56 @@ def build_model(vehicle: Vehicle, settings: IdentifySettings) -> ResidualModel:
 
 
 def solve_start(solver: ca.Function, index: int, scaled_start: np.ndarray,
-                resume: ca.Function | None = None, restarts: int = 2) -> StartResult:
+                resume: ca.Function | None = None, restarts: int = 2,
+                strategy: str = "keep") -> StartResult:
     """Run IPOPT from one scaled start point and map its status.
 
-    A start that ends without converging (stalled, iteration limit, failed step) is resumed
-    from its end point with ``resume`` (:meth:`ResidualModel.solver` with ``resume=True``), at
+    A run that ends without converging (stalled, iteration limit, failed step) is resumed from
+    its end point with ``resume`` (:meth:`ResidualModel.solver` with ``kind="resume"``), at
     most ``restarts`` times: IPOPT's barrier starts afresh, which often gets a stalled
-    least-squares fit going. The status reported is the last run's; ``iterations`` counts all.
+    least-squares fit going. The status reported is the kept run's; ``iterations`` counts all.
 
     Parameters
     ----------
     solver : casadi.Function
-        From :meth:`ResidualModel.solver`.
+        From :meth:`ResidualModel.solver` (``"keep"`` or ``"explore"``).
     index : int
     scaled_start : (n,) array [-]
     resume : casadi.Function, optional
         Solver for the resumed runs (none without it).
     restarts : int
+    strategy : str
+        The solver's kind, recorded in the result.
     """
-    n = scaled_start.size
+    start = np.asarray(scaled_start, dtype=float)
+    n = start.size
     ng = solver.size1_in("lbg")
-    point, iterations = np.asarray(scaled_start, dtype=float), 0
-    best = None
-    for run in range(1 + (restarts if resume is not None else 0)):
-        solve = solver if run == 0 else resume
+    iterations = 0
+
+    def run(solve, point):
+        nonlocal iterations
         solution = solve(x0=point, lbx=np.zeros(n), ubx=np.ones(n), lbg=np.zeros(ng),
                          ubg=np.full(ng, np.inf))
-        stats = solve.stats()  # the run just made (a resumed run has its own stats)
-        return_status = str(stats.get("return_status", "unknown"))
+        stats = solve.stats()  # the run just made (each solver has its own stats)
         iterations += int(stats.get("iter_count", 0))
-        point = np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0)
-        result = (float(solution["f"]), point, return_status)
-        # Keep the run with the lowest objective (a resumed run could wander off).
-        if best is None or result[0] <= best[0] or map_status(return_status) == "converged":
-            best = result
-        if map_status(return_status) == "converged":
+        return (float(solution["f"]), np.clip(np.array(solution["x"]).ravel(), 0.0, 1.0),
+                str(stats.get("return_status", "unknown")))
+
+    best = run(solver, start)
+    for _ in range(restarts if resume is not None else 0):
+        if map_status(best[2]) == "converged":
             break
+        result = run(resume, best[1])
+        # Keep the run with the lowest objective (a resumed run could wander off).
+        if result[0] <= best[0] or map_status(result[2]) == "converged":
+            best = result
     return StartResult(
         index=index,
-        scaled_start=np.asarray(scaled_start, dtype=float).copy(),
+        scaled_start=start.copy(),
         scaled=best[1],
         return_status=best[2],
         status=map_status(best[2]),
         iterations=iterations,
         objective=best[0],
+        strategy=strategy,
     )

@@ -63,10 +63,10 @@ def _parameter_rows(result: IdentificationResult) -> list[dict]:
             "upper": _f(max(p.lower / p.scale, p.upper / p.scale)),
             "start": _f(p.start / p.scale),
             "scaled": _f(scaled),
-            "std_for_1_percent": _f(q.std),
-            "std_visible_for_1_percent": _f(q.std_visible),
-            "std_fraction_of_range": _f(q.std_fraction_of_range),
-            "weak_share": _f(q.weak_share, 6),
+            "reference": _f(q.reference),
+            "std": _f(q.std),
+            "std_percent": _f(q.std_percent, 6),
+            "std_data_percent": _f(q.std_data_percent, 6),
             "at_bound": q.at_bound,
             "verdict": q.verdict,
         })
@@ -88,7 +88,6 @@ def identify_document(result: IdentificationResult) -> dict:
     from .. import __version__
 
     st = result.settings
-    ident = result.identifiability
     return {
         "schema": SCHEMA,
         "mountopt_version": __version__,
@@ -100,20 +99,15 @@ def identify_document(result: IdentificationResult) -> dict:
         "hessian": st.hessian,
         "seed": st.seed,
         "best_start": result.best.start.index,
+        "best_strategy": result.best.start.strategy,
         **_summary(result),
         "residuals": residual_rows(result),
         "parameters": _parameter_rows(result),
-        "identifiability": {
-            "singular_values": [_f(v) for v in ident.singular_values],
-            "condition": _f(ident.condition),
-            "rank": ident.rank,
-            "free_parameters": list(ident.free),
-            "parameters_count": len(st.parameters),
-            "targets_count": st.n_targets,
-        },
+        "identifiability": _identifiability_document(result),
         "starts": [
             {
                 "index": c.start.index,
+                "strategy": c.start.strategy,
                 "ipopt_status": c.start.return_status,
                 "status": c.start.status,
                 "iterations": c.start.iterations,
@@ -127,21 +121,53 @@ def identify_document(result: IdentificationResult) -> dict:
     }
 
 
+def _direction_document(d) -> dict:
+    return {
+        "std_percent": _f(d.std_percent, 6),
+        "coefficients": {k: _f(v, 4) for k, v in d.coefficients.items()},
+        "fixed": None if d.fixed is None else {k: _f(v, 4) for k, v in d.fixed.items()},
+        "fixed_std_percent": None if d.fixed_std_percent is None else _f(d.fixed_std_percent, 6),
+        "text": d.describe(),
+    }
+
+
+def _identifiability_document(result: IdentificationResult) -> dict:
+    st = result.settings
+    ident = result.identifiability
+    return {
+        "frequency_accuracy_percent": ident.accuracy_percent,
+        "determined_percent": ident.determined_percent,
+        "singular_values": [_f(v) for v in ident.singular_values],
+        "condition": _f(ident.condition),
+        "rank": ident.rank,
+        "free_parameters": list(ident.free),
+        "parameters_count": len(st.parameters),
+        "targets_count": st.n_targets,
+        "determined": ident.names("determined"),
+        "not_determined": ident.names("not determined"),
+        "at_bound": ident.names("at bound"),
+        "undetermined_directions": [_direction_document(d) for d in ident.directions],
+    }
+
+
 def format_identification(result: IdentificationResult) -> str:
     """Readable report: starts, residual per frequency, parameters and identifiability."""
     st = result.settings
     summary = _summary(result)
     lines = [f"mountopt identify '{result.problem.name}': {len(st.parameters)} parameters, "
-             f"{st.n_targets} target frequencies, {len(result.checks)} starts (seed {st.seed}), "
-             f"Hessian {st.hessian}"]
+             f"{st.n_targets} target frequencies, {st.starts} starts (seed {st.seed}), each "
+             f"solved two ways, Hessian {st.hessian}"]
     lines += ["", "Starts (IPOPT status, then the NumPy re-check)",
-              f"  {'#':>3}  {'IPOPT return_status':<36} {'it':>5}  {'max |err| %':>11}  accepted"]
+              f"  {'#':>3}  {'run':<8}{'IPOPT return_status':<36} {'it':>5}  {'max |err| %':>11}"
+              f"  accepted"]
     for c in result.checks:
-        lines.append(f"  {c.start.index:>3}  {c.start.return_status:<36} {c.start.iterations:>5}"
+        lines.append(f"  {c.start.index:>3}  {c.start.strategy:<8}{c.start.return_status:<36}"
+                     f" {c.start.iterations:>5}"
                      f"  {c.max_error_percent:11.4f}  {'yes' if c.accepted else 'no'}"
                      + (f"  ({c.problem})" if c.problem else ""))
     verdict = "accepted" if result.success else "NOT accepted: " + result.failure_message()
-    lines += ["", f"Best: start {result.best.start.index}, {verdict}"]
+    lines += ["", f"Best: start {result.best.start.index} ({result.best.start.strategy}), "
+                  f"{verdict}"]
     if summary["max_abs_error_percent"] is not None:
         lines.append(f"  largest |error| {summary['max_abs_error_percent']:.4f} %, "
                      f"rms {summary['rms_error_percent']:.4f} % "
@@ -154,22 +180,29 @@ def format_identification(result: IdentificationResult) -> str:
                      f"{row['identified_hz']:11.3f}{row['error_percent']:9.3f}  {row['label']}"
                      f"{flag}")
     ident = result.identifiability
-    lines += ["", "Parameters and identifiability (std: 1-sigma for 1 % errors on every "
-                  "frequency, over the directions the data sees; weak: share in the directions "
-                  "it does not see; docs/identify.md)",
+    lines += ["", f"Parameters and identifiability (std: one standard deviation for a "
+                  f"{ident.accuracy_percent:g} % accuracy of every frequency, relative to the "
+                  f"value; determined when ≤ {ident.determined_percent:g} %; docs/identify.md)",
               f"  {'parameter':<34}{'value':>11} {'unit':<6}{'bounds':>21}{'std':>11}"
-              f"{'std/range':>10}{'weak':>7}  verdict"]
+              f"{'std %':>10}  verdict"]
     for row in _parameter_rows(result):
         bounds = f"[{row['lower']:.6g}, {row['upper']:.6g}]"
-        std = f"{row['std_visible_for_1_percent']:.3g}"
-        frac = f"{row['std_fraction_of_range']:.3g}"
+        std = "-" if row["at_bound"] else f"{row['std']:.3g}"
+        percent = "-" if row["at_bound"] else f"{row['std_percent']:.3g}"
         lines.append(f"  {row['name']:<34}{row['value']:11.5g} {row['unit']:<6}{bounds:>21}"
-                     f"{std:>11}{frac:>10}{row['weak_share']:7.2f}  {row['verdict']}")
+                     f"{std:>11}{percent:>10}  {row['verdict']}")
     sv = ", ".join(f"{v:.3g}" for v in ident.singular_values)
-    lines += ["", f"  singular values of the weighted Jacobian (scaled parameters): {sv}",
-              f"  rank {ident.rank} of {len(ident.free)} free parameters (σ ≥ 1e-3 σ_max; "
-              f"{len(st.parameters) - len(ident.free)} rest on a bound), condition "
+    lines += ["", f"  singular values of the scaled Jacobian (residuals in accuracy units per "
+                  f"relative parameter change): {sv}",
+              f"  rank {ident.rank} of {len(ident.free)} free parameters "
+              f"({len(st.parameters) - len(ident.free)} rest on a bound), condition "
               f"{ident.condition:.3g}"]
+    if ident.directions:
+        lines += ["", f"Combinations the targets do not fix (std > {ident.determined_percent:g} "
+                      f"% along the direction; coefficients of relative changes)"]
+        lines += [f"  {i + 1}. {d.describe()}" for i, d in enumerate(ident.directions)]
+    else:
+        lines += ["", "  Every combination of the free parameters is fixed by the targets."]
     return "\n".join(lines) + "\n"
 
 
@@ -196,11 +229,28 @@ def _provenance(result: IdentificationResult, command: str) -> dict:
         "input": result.problem.source,
         "parameters": [p.name for p in result.settings.parameters],
         "seed": result.settings.seed,
-        "starts": len(result.checks),
+        "starts": result.settings.starts,
         "best_start": result.best.start.index,
+        "best_strategy": result.best.start.strategy,
         "max_abs_error_percent": _f(summary["max_abs_error_percent"], 4),
         "rms_error_percent": _f(summary["rms_error_percent"], 4),
         "targets": targets,
+        "identifiability": _identifiability_provenance(result),
+    }
+
+
+def _identifiability_provenance(result: IdentificationResult) -> dict:
+    """Verdicts, uncertainties and undetermined combinations, for ``[meta.provenance]``."""
+    ident = result.identifiability
+    return {
+        "frequency_accuracy_percent": ident.accuracy_percent,
+        "determined_percent": ident.determined_percent,
+        "determined": ident.names("determined"),
+        "not_determined": ident.names("not determined"),
+        "at_bound": ident.names("at bound"),
+        "std_percent": {p.name: _f(p.std_percent, 4) for p in ident.parameters
+                        if not p.at_bound and np.isfinite(p.std_percent)},
+        "undetermined_directions": [d.describe() for d in ident.directions],
     }
 
 

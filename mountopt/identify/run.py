@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..api import analyze
-from ..errors import ModelError, SolverError
+from ..errors import ModelError, ProblemFileError, SolverError
 from ..io.problem_file import Problem
+from ..io.validate import MISSING
 from ..model.bodies import Vehicle
 from ..model.fields import with_field_values
 from .identifiability import Identifiability, identifiability
@@ -44,7 +45,8 @@ class StartCheck:
     errors_percent : (m,) array [%]
         ``100 (f − f*) / f*``.
     objective : float
-        ``½ ‖r‖²`` recomputed from the NumPy frequencies.
+        ``½ ‖r‖²`` recomputed from the NumPy frequencies (residuals in units of the
+        :data:`~mountopt.identify.nlp.RESIDUAL_UNIT`, as the NLP's).
     problem : str
         Why the end point is not a physical vehicle ("" if it is).
     accepted : bool
@@ -113,15 +115,21 @@ class IdentificationResult:
             return ""
         b = self.best
         tol = self.settings.tolerance_percent
-        where = f"best of {len(self.checks)} starts: start {b.start.index}"
+        where = (f"best of {self.settings.starts} starts: start {b.start.index} "
+                 f"({b.start.strategy})")
         if b.problem:
             return f"no physical solution ({where} gives {b.problem})"
         ipopt = f"IPOPT {b.start.return_status}"
-        if b.max_error_percent > tol:
-            return (f"targets not reached within the bounds: {where} ({ipopt}) leaves a "
-                    f"largest frequency error of {b.max_error_percent:.3g} % > tolerance "
-                    f"{tol:g} %")
-        return f"IPOPT did not converge: {where} ended with {ipopt} ({b.start.status})"
+        if b.start.status != "converged":
+            if b.start.return_status == "Maximum_Iterations_Exceeded":
+                return (f"IPOPT reached the iteration limit (identify.max_iter = "
+                        f"{self.settings.max_iter} per run): {where} stopped after "
+                        f"{b.start.iterations} iterations with a largest frequency error of "
+                        f"{b.max_error_percent:.3g} %; raise identify.max_iter or add starts")
+            return (f"IPOPT did not converge: {where} ended with {ipopt} "
+                    f"({b.start.status}), largest frequency error {b.max_error_percent:.3g} %")
+        return (f"targets not reached within the bounds: {where} ({ipopt}) leaves a largest "
+                f"frequency error of {b.max_error_percent:.3g} % > tolerance {tol:g} %")
 
 
 class IdentificationFailed(SolverError):
@@ -134,15 +142,16 @@ class IdentificationFailed(SolverError):
 
 def settings_of(problem: Problem) -> IdentifySettings:
     """The validated ``[identify]`` section of a problem (raises if absent or invalid)."""
-    reader = problem.reader()
     if "identify" not in problem.sections:
-        raise reader.error("identify", None, "an [identify] section is required (see "
-                                             "docs/identify.md)")
+        raise ProblemFileError(problem.source, "identify", MISSING,
+                               "an [identify] section is required by mountopt identify (the "
+                               "unknowns and the target frequencies, see docs/identify.md)")
+    reader = problem.reader()
     return read_settings(problem.sections["identify"], problem.vehicle, reader)
 
 
 def _check(vehicle: Vehicle, settings: IdentifySettings, start, values) -> tuple:
-    from .nlp import parameter_values
+    from .nlp import RESIDUAL_UNIT, parameter_values
 
     n = settings.n_targets
     try:
@@ -159,7 +168,7 @@ def _check(vehicle: Vehicle, settings: IdentifySettings, start, values) -> tuple
         e = (f - target.frequencies_hz) / target.frequencies_hz
         freqs.append(f)
         errors.append(100.0 * e)
-        residuals.append(target.weights * e)
+        residuals.append(target.weights * e / RESIDUAL_UNIT)
     errors = np.concatenate(errors)
     r = np.concatenate(residuals)
     accepted = (start.status == "converged"
@@ -208,7 +217,7 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
     """
     import dataclasses
 
-    from .nlp import build_model, solve_start
+    from .nlp import RESIDUAL_UNIT, build_model, solve_start
 
     settings = settings_of(problem)
     if starts is not None:
@@ -219,31 +228,38 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
         raise problem.reader().error("identify.starts", settings.starts, "expected at least 1")
     vehicle = problem.vehicle
     model = build_model(vehicle, settings)
-    solver, resume = model.solver(), model.solver(resume=True)
+    solvers = {"keep": model.solver("keep"), "explore": model.solver("explore")}
+    resume = model.solver("resume")
     params = settings.parameters
     first = np.array([p.to_scaled(p.start) for p in params])
     rng = np.random.default_rng(settings.seed)
     points = [first] + [rng.uniform(0.0, 1.0, len(params)) for _ in range(settings.starts - 1)]
     checks, found = [], {}
     for index, point in enumerate(points):
-        try:
-            start = solve_start(solver, index, point, resume)
-        except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
-            from .nlp import StartResult
+        for strategy, solver in solvers.items():
+            try:
+                start = solve_start(solver, index, point, resume, strategy=strategy)
+            except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
+                from .nlp import StartResult
 
-            start = StartResult(index, point, point, f"error: {' '.join(str(exc).split())[:120]}",
-                                "failed", -1, float("inf"))
-        values = np.array([p.from_scaled(s) for p, s in zip(params, start.scaled)])
-        check, candidate, analysis = _check(vehicle, settings, start, values)
-        checks.append(check)
-        found[index] = (candidate, analysis)
-        if progress is not None:
-            progress(check, len(points))
-    best = min(checks, key=lambda c: (not c.accepted, c.objective, c.start.index))
-    candidate, analysis = found[best.start.index]
-    weights = np.concatenate([t.weights for t in settings.targets])
-    ident = identifiability(np.array(model.jacobian(best.start.scaled)), weights,
-                            best.start.scaled, params)
+                start = StartResult(index, point, point,
+                                    f"error: {' '.join(str(exc).split())[:120]}", "failed", -1,
+                                    float("inf"), strategy)
+            values = np.array([p.from_scaled(s) for p, s in zip(params, start.scaled)])
+            check, candidate, analysis = _check(vehicle, settings, start, values)
+            checks.append(check)
+            found[len(checks) - 1] = (candidate, analysis)
+            if progress is not None:
+                progress(check, len(points))
+    order = min(range(len(checks)), key=lambda k: (not checks[k].accepted,
+                                                    checks[k].objective, k))
+    best = checks[order]
+    candidate, analysis = found[order]
+    # The Jacobian in units of the stated accuracy a: r_a = r · u / a.
+    jacobian = np.array(model.jacobian(best.start.scaled)) * (
+        RESIDUAL_UNIT / (settings.frequency_accuracy_percent / 100.0))
+    ident = identifiability(jacobian, best.start.scaled, params, settings.frequency_accuracy_percent,
+                            settings.determined_percent)
     labels, close = ((), ())
     if analysis is not None:
         labels, close = _matched_labels(analysis, settings)

@@ -54,7 +54,7 @@ UNITS = {
 """Engineer's unit of each attribute: suffix of the ``bounds_*`` / ``start_*`` keys, SI factor."""
 
 _TOP_KEYS = ("parameters", "targets", "starts", "seed", "tolerance_percent", "hessian",
-             "max_iter", "tol", "notes")
+             "max_iter", "tol", "notes", "frequency_accuracy_percent", "determined_percent")
 _PARAMETER_KEYS = ("name", "field", "fields", "components", "factors")
 _TARGET_KEYS = ("system", "frequencies_hz", "modes", "weights", "weight", "source")
 
@@ -145,8 +145,16 @@ class IdentifySettings:
     max_iter : int
         IPOPT iteration limit per start.
     tol : float
-        IPOPT convergence tolerance.
+        IPOPT convergence tolerance, on the residuals in units of the measurement accuracy
+        (``docs/identify.md``).
     notes : str
+    frequency_accuracy_percent : float [%]
+        One standard deviation of the relative measurement error of every target frequency
+        (independent errors). It scales the residuals of the NLP and sets each parameter's
+        uncertainty (:mod:`mountopt.identify.identifiability`).
+    determined_percent : float [%]
+        A parameter is *determined* when its standard deviation is at most this share of its
+        own value.
     """
 
     parameters: tuple
@@ -156,8 +164,10 @@ class IdentifySettings:
     tolerance_percent: float = 1.0
     hessian: str = "gauss-newton"
     max_iter: int = 200
-    tol: float = 1e-10
+    tol: float = 1e-8
     notes: str = ""
+    frequency_accuracy_percent: float = 0.5
+    determined_percent: float = 1.0
 
     @property
     def lower(self) -> np.ndarray:
@@ -225,6 +235,10 @@ def read_settings(section, vehicle: Vehicle, reader: FileReader) -> IdentifySett
         kwargs["tol"] = reader.number(section["tol"], "identify.tol", exclusive_minimum=0.0)
     if "notes" in section:
         kwargs["notes"] = reader.string(section["notes"], "identify.notes")
+    for key in ("frequency_accuracy_percent", "determined_percent"):
+        if key in section:
+            kwargs[key] = reader.number(section[key], f"identify.{key}",
+                                        exclusive_minimum=0.0, maximum=100.0)
     return IdentifySettings(parameters=tuple(parameters), targets=targets, **kwargs)
 
 
