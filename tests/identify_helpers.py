@@ -78,13 +78,30 @@ def identify_data(free=None, targets=None, starts: int = 2, **settings) -> dict:
 
 
 PAPER_INPUT = REPO / "problems" / "identify" / "paper-6cyl-chassis.toml"
-PAPER_FILE = REPO / "problems" / "paper-6cyl.toml"
+
+PAPER_6CYL_CHASSIS = {
+    "mass_kg": 1179.9349784935616,
+    "cg_mm": [-1341.31784365, 11.599311365, 281.672363765],
+    "inertia_kg_m2": {"xx": 540.204145281, "yy": 1820.26711271, "zz": 2360.47103714},
+    "suspensions": [
+        {"name": "FL", "position_mm": [-99.9984675397, 698.779633692, 149.999092389],
+         "stiffness_N_per_mm": [20.0001323072, 94.9139219895, 139.582056407]},
+        {"name": "FR", "position_mm": [-99.9984675397, -698.779633692, 149.999092389],
+         "stiffness_N_per_mm": [20.0001323072, 94.9139219895, 139.582056407]},
+        {"name": "RL", "position_mm": [-2899.9871977, 799.999776502, 39.2439790935],
+         "stiffness_N_per_mm": [293.821872562, 106.604129591, 151.249594368]},
+        {"name": "RR", "position_mm": [-2899.9871977, -799.999776502, 39.2439790935],
+         "stiffness_N_per_mm": [293.821872562, 106.604129591, 151.249594368]},
+    ],
+}
+"""The paper-6cyl chassis as identified before issue 17 (largest error 0.92 %), kept here so
+that the synthetic case does not move when ``problems/paper-6cyl.toml`` is regenerated."""
 
 
-def perturbed_paper_case(seed: int = 17, low: float = 0.05, high: float = 0.15):
+def perturbed_paper_case(seed: int = 0, low: float = 0.05, high: float = 0.15):
     """The 19-parameter synthetic case of issue 17: the shipped paper-6cyl identification.
 
-    The truth is the identified paper-6cyl chassis with every one of the 19 identified
+    The truth is the nominal chassis :data:`PAPER_6CYL_CHASSIS` with every one of the 19 identified
     parameters scaled by ``1 ± u``, ``u ~ U(low, high)`` (``numpy.random.default_rng(seed)``;
     the sign is random, flipped where ``1 + u`` would leave the bounds). The targets are the
     truth's 6 blocked-chassis and 12 coupled frequencies (NumPy analysis); the problem starts
@@ -105,7 +122,7 @@ def perturbed_paper_case(seed: int = 17, low: float = 0.05, high: float = 0.15):
     from mountopt.model.fields import with_field_values
 
     data = tomllib.loads(PAPER_INPUT.read_text(encoding="utf-8"))
-    data["chassis"] = tomllib.loads(PAPER_FILE.read_text(encoding="utf-8"))["chassis"]
+    data["chassis"] = copy.deepcopy(PAPER_6CYL_CHASSIS)
     problem = mountopt.parse_problem(data)
     settings = settings_of(problem)
     rng = np.random.default_rng(seed)

@@ -154,7 +154,8 @@ class Identifiability:
         The parameters not resting on a bound.
     parameters : tuple of ParameterIdentifiability
     directions : tuple of Direction
-        The combinations the data do not fix, least fixed first.
+        The combinations the data do not fix, in the order of the singular values (the best
+        fixed first, the null space last).
     """
 
     accuracy_percent: float
