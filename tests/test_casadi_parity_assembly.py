@@ -201,12 +201,13 @@ def test_paper_6cyl_with_suspensions_rotated_keeps_the_full_matrix(paper_problem
     K_c = np.array(out[BLOCKS.index("K_c")])
     gap = np.linalg.norm(K_c - numeric.K_c) / np.linalg.norm(numeric.K_c)
     assert gap <= PARITY
-    # The off-diagonal entries are there to keep: the diagonal alone is far off.
+    # The off-diagonal entries are there to keep: the diagonal alone is far off (3.4 % on the
+    # chassis identified in issue 17, whose x and y rates differ less than the earlier one's).
     diagonal_only = dataclasses.replace(vehicle, chassis=Chassis(vehicle.chassis.body, tuple(
         dataclasses.replace(s, stiffness=np.diag(np.diag(s.stiffness)))
         for s in vehicle.chassis.suspensions)))
     lost = vehicle_matrices(diagonal_only).K_c
-    assert np.linalg.norm(lost - numeric.K_c) / np.linalg.norm(numeric.K_c) > 0.05
+    assert np.linalg.norm(lost - numeric.K_c) / np.linalg.norm(numeric.K_c) > 0.02
 
 
 def test_a_free_suspension_diagonal_keeps_the_off_diagonal_entries(paper_problem_path):

@@ -19,8 +19,9 @@ from mountopt.reproduce.paper_data import TABLE4_COUPLED_HZ as TABLE4
 
 # Largest |error| [%] over the 18 frequencies, as documented in docs/identify.md. The 3- and
 # 4-cylinder printed powerplants do not reproduce Table 3 (grounded), so no chassis reaches
-# their powerplant-dominated coupled modes: these are documented deviations, pinned to ±0.01 %.
-DOCUMENTED_MAX_ERROR = {"3cyl": 20.63, "4cyl": 10.74}
+# their powerplant-dominated coupled modes: these are documented deviations, pinned to ±0.01 %
+# (code's own output; the issue-17 identification moved the 3-cylinder from 20.63 to 20.77 %).
+DOCUMENTED_MAX_ERROR = {"3cyl": 20.77, "4cyl": 10.74}
 
 
 REPO = Path(__file__).resolve().parents[1]

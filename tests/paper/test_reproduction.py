@@ -42,8 +42,9 @@ def test_figure4_spectral_radius_peaks_inside_3_16_hz(document, vehicle):
 
 # Figure 5: onset of ‖D‖_F < 1 [Hz], measured on the identified chassis (paper: about 30, 22,
 # 22 Hz). Pinned to ±0.05 Hz: the grid step is 5 mHz, and the onset moves by tenths of a Hz
-# whenever the identified chassis changes.
-ONSET_HZ = {"3cyl": 23.36, "4cyl": 22.94, "6cyl": 20.22}
+# whenever the identified chassis changes (code's own output, re-pinned after the issue-17
+# identification: 3-cyl 23.36 → 22.43 Hz, 6-cyl 20.22 → 19.71 Hz).
+ONSET_HZ = {"3cyl": 22.43, "4cyl": 22.94, "6cyl": 19.71}
 
 
 @pytest.mark.parametrize("vehicle", ["3cyl", "4cyl", "6cyl"])
