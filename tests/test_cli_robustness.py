@@ -64,10 +64,14 @@ def _one_error_line(err: str) -> str:
 # --- signals ---------------------------------------------------------------------------------
 
 @posix_only
-def test_sigint_during_start_up_is_one_line_and_status_130(six):
+@pytest.mark.parametrize("delay", [0.0, 0.005, 0.02, 0.05])
+def test_sigint_during_start_up_is_one_line_and_status_130(six, delay):
+    # Start-up: numpy is being loaded (its C extension is mapped), then the delay [s] moves the
+    # interrupt through the imports (numpy's own, which can turn it into an ImportError, and
+    # importlib's lock callbacks, where Python would print and drop it).
     child = _mountopt("analyze", six)
-    # Start-up: numpy is being loaded (its C extension is mapped), no analysis has run yet.
     _wait_for(lambda: _loaded(child.pid, "numpy"), "numpy to load")
+    time.sleep(delay)
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=TIMEOUT)
     assert child.returncode == 130, err
@@ -153,6 +157,7 @@ def test_transliteration_covers_every_character_the_reports_print():
 
 # --- refusals before any computation ------------------------------------------------------------
 
+@pytest.mark.slow  # one coupling run with its six plots
 def test_analyze_coupling_refuses_a_folder_mountopt_did_not_write(tmp_path, repo_root, capsys):
     demo = repo_root / "problems" / "demo-4cyl-chassis.toml"
     victim = tmp_path / "victim"
