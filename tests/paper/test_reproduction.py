@@ -51,7 +51,7 @@ ONSET_HZ = {"3cyl": 22.43, "4cyl": 22.94, "6cyl": 19.71}
 PAPER_ONSET_HZ = {"3cyl": 30.0, "4cyl": 22.0, "6cyl": 22.0}
 # The documented deviation from it (REPRODUCTION.md summary, docs/paper-deviations.md
 # "Figure 5"): onset − paper [Hz] and 100 (onset / paper − 1) rounded to the percent.
-ONSET_DEVIATION = {"3cyl": (-6.64, -22), "4cyl": (+0.94, +4), "6cyl": (-1.78, -8)}
+ONSET_DEVIATION = {"3cyl": (-7.57, -25), "4cyl": (+0.94, +4), "6cyl": (-2.29, -10)}
 
 
 @pytest.mark.parametrize("vehicle", ["3cyl", "4cyl", "6cyl"])
