@@ -5,6 +5,7 @@ problems/identify/paper-*-chassis.toml`` (docs/identify.md); they are identified
 """
 
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,12 +19,17 @@ from mountopt.reproduce.paper_data import TABLE4_COUPLED_HZ as TABLE4
 
 # Largest |error| [%] over the 18 frequencies, as documented in docs/identify.md. The 3- and
 # 4-cylinder printed powerplants do not reproduce Table 3 (grounded), so no chassis reaches
-# their powerplant-dominated coupled modes: these are documented deviations, pinned to ±0.01 %.
-DOCUMENTED_MAX_ERROR = {"3cyl": 20.63, "4cyl": 10.74}
+# their powerplant-dominated coupled modes: these are documented deviations, pinned to ±0.01 %
+# (code's own output; the issue-17 identification moved the 3-cylinder from 20.63 to 20.77 %).
+DOCUMENTED_MAX_ERROR = {"3cyl": 20.77, "4cyl": 10.74}
+
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _errors(vehicle: str):
-    analysis = mountopt.analyze(mountopt.load_problem(f"problems/paper-{vehicle}.toml"))
+    # From the repository, whatever the working directory (issue 10 §1).
+    analysis = mountopt.analyze(mountopt.load_problem(REPO / f"problems/paper-{vehicle}.toml"))
     blocked = analysis.blocked_chassis.frequencies_hz
     coupled = analysis.coupled.frequencies_hz
     return (100 * (blocked / np.array(TABLE3_CHASSIS[vehicle]) - 1),
