@@ -37,7 +37,8 @@ class _Progress:
     def __call__(self, check, total) -> None:
         s = check.start
         self.report(s.index + 1, total,
-                    f"start {s.index + 1}/{total}: IPOPT {s.return_status} ({s.iterations} it), "
+                    f"start {s.index + 1}/{total} ({s.strategy}): IPOPT {s.return_status} "
+                    f"({s.iterations} it), "
                     f"largest error {check.max_error_percent:.3g} %"
                     f"{', accepted' if check.accepted else ''}")
 
