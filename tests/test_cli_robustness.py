@@ -29,9 +29,17 @@ posix_only = pytest.mark.skipif(os.name != "posix" or not Path("/proc/self/maps"
                                 reason="needs POSIX signals and /proc")
 
 
+def _default_sigint() -> None:
+    """In the child before exec: SIGINT back to its default. A shell that starts a job in the
+    background (``cmd &``, nohup, some CI runners) ignores SIGINT in it, Python then keeps it
+    ignored, and the interrupt these tests send would never arrive."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _mountopt(*args, **kwargs) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "mountopt", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint, **kwargs)
 
 
 def _wait_for(condition, what: str, timeout: float = TIMEOUT) -> None:
@@ -98,7 +106,7 @@ def test_a_signal_while_staging_leaves_no_staging_folder(tmp_path, signum, statu
     (out / RESULTS_MARKER).write_text("")
     (out / "old.txt").write_text("previous run")
     child = subprocess.Popen([sys.executable, "-c", _STAGING_CHILD, str(out)],
-                             stderr=subprocess.PIPE, text=True)
+                             stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
 
     def staging_has_files():
         hidden = [p for p in tmp_path.iterdir() if p.name.startswith(".results.")]
