@@ -290,3 +290,32 @@ def test_a_rate_on_a_curve_axis_scales_the_whole_curve(shipped):
                                           rel=1e-12)
     assert curb.dynamic_rate[2] == pytest.approx(
         1.3 * 1.5 * float(base.rate_at(curb.deflection[2])), rel=1e-12)
+
+
+def test_a_stiff_snubber_converges_at_round_off(repo_root):
+    """A rod whose snubber is 1,000× stiffer than its free travel (20 N over 2 mm, then
+    2e4 N per 0.001 mm): the tangent stiffness spans six decades, so the residual stalls at
+    ε·cond(K_t) ≈ 1e-12, just above TOLERANCE; the solve must call that converged (the Newton
+    correction is then a few ulps of q), not a failure. Found by review (was exit 1)."""
+    import tomllib
+
+    from mountopt.loads.equilibrium import ROUND_OFF_TOLERANCE, TOLERANCE
+
+    data = tomllib.loads((repo_root / "problems" / SHIPPED).read_text(encoding="utf-8"))
+    rod = next(m for m in data["mounts"] if m["name"] == "LTR")
+    rod["curves"]["u"] = {"deflection_mm": [-14.0, -2.0, -1.999, 0.0, 1.999, 2.0, 14.0],
+                          "force_N": [-2e6, -2e4, -20.0, 0.0, 20.0, 2e4, 2e6]}
+    problem = mountopt.parse_problem(data, source="stiff-snubber.toml")
+    v = problem.vehicle
+    found = solve_cases(v, read_load_settings(problem).cases)
+    assert all(f.ok for f in found), [f.failure for f in found]
+    assert max(f.residual for f in found) > TOLERANCE  # the stall this test is about happens
+    for f in found:
+        F = f.load
+        R = restoring_force(v, f.displacement)
+        # The balance the issue asks for (1e-10 relative): ROUND_OFF_TOLERANCE is 1e-9 of the
+        # force scale at most, and measured here ≤ 4e-12.
+        assert np.max(np.abs(F - R)) <= 1e-10 * np.max(np.abs(F)), f.case.name
+        assert f.residual <= ROUND_OFF_TOLERANCE
+    # in the snubber: past the knee at 1.999 mm, where the rate jumps 1,000-fold
+    assert max(abs(f.mount("LTR").deflection[0]) for f in found) > 1.999 * MM

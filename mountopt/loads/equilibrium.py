@@ -33,6 +33,7 @@ from .cases import LoadCase, generalized_load
 __all__ = [
     "TOLERANCE",
     "MAX_ITERATIONS",
+    "ROUND_OFF_TOLERANCE",
     "MountState",
     "Equilibrium",
     "characteristic_of",
@@ -49,6 +50,13 @@ TOLERANCE = 1e-12
 
 MAX_ITERATIONS = 100
 """Newton iterations before the solve is reported as not converged."""
+
+ROUND_OFF_TOLERANCE = 1e-9
+"""Also converged when the Newton correction is at the round-off of ``q`` (a few ulps) and the
+relative residual is at most this: with a stiff snubber the tangent stiffness spans several
+decades and the residual stalls at ``ε·cond(K_t)`` (1e-12 to 1e-11 seen), just above
+:data:`TOLERANCE`; more iterations cannot lower it, and 1e-9 of the force scale is far below any
+physical force."""
 
 _ARMIJO = 1e-4
 _SMALLEST_STEP = 2.0**-40
@@ -127,7 +135,8 @@ class Equilibrium:
     iterations : int
         Newton iterations taken.
     converged : bool
-        The residual reached :data:`TOLERANCE`.
+        The residual reached :data:`TOLERANCE`, or stalled at round-off below
+        :data:`ROUND_OFF_TOLERANCE` (the Newton correction a few ulps of ``q``).
     failure : str or None
         Why the case failed (None when it did not): names the mount and axis.
     """
@@ -274,12 +283,14 @@ def solve_equilibrium(vehicle, load, case: LoadCase | None = None,
     _, force, rate, energy = laws.evaluate(q)
     failure = None
     iterations = 0
+    converged = False
     while True:
         terms = L.T * force  # column i: axis i's contribution to R
         residual_vector = F - terms.sum(axis=1)
         scale = max(float(np.max(np.abs(F))), float(np.max(np.abs(terms))))
         residual = float(np.max(np.abs(residual_vector))) / (scale if scale > 0.0 else 1.0)
         if residual <= tolerance:
+            converged = True
             break
         if iterations >= max_iterations:
             failure = (f"no equilibrium within {max_iterations} Newton iterations "
@@ -292,6 +303,10 @@ def solve_equilibrium(vehicle, load, case: LoadCase | None = None,
             step = None
         if step is None or not np.all(np.isfinite(step)):
             failure = "the tangent stiffness is singular: the mounts cannot hold the powerplant"
+            break
+        if (residual <= ROUND_OFF_TOLERANCE
+                and np.max(np.abs(step)) <= 8.0 * np.finfo(float).eps * np.max(np.abs(q))):
+            converged = True  # the residual has stalled at round-off (ROUND_OFF_TOLERANCE)
             break
         merit = float(energy.sum() - F @ q)
         magnitude = float(np.abs(energy).sum() + abs(F @ q))
@@ -316,7 +331,7 @@ def solve_equilibrium(vehicle, load, case: LoadCase | None = None,
     if failure is None:
         failure = _beyond_table(vehicle, states)
     return Equilibrium(case=case, load=F, displacement=q, mounts=states, residual=residual,
-                       iterations=iterations, converged=residual <= tolerance, failure=failure)
+                       iterations=iterations, converged=converged, failure=failure)
 
 
 def _beyond_table(vehicle, states) -> str | None:
