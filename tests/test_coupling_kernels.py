@@ -128,3 +128,24 @@ def test_lapack_path_equals_naive_loop(monkeypatch, demo):
 def test_spectral_radius_of_rejects_a_non_square_stack():
     with pytest.raises(ValueError, match="square"):
         kernels.spectral_radius_of(np.zeros((3, 6, 5)))
+
+
+def test_a_numba_that_does_not_import_falls_back_to_lapack(monkeypatch):
+    """numba installed but broken (found by review: 'Numba needs NumPy 2.3 or less'): the
+    automatic choice gives LAPACK's values; an explicit COMPILED = True raises the ImportError."""
+    from mountopt.coupling import kernels
+
+    def broken():
+        raise ImportError("Numba needs NumPy 2.3 or less")
+
+    rng = np.random.default_rng(3)
+    X = rng.standard_normal((4, 6, 6)) + 1j * rng.standard_normal((4, 6, 6))
+    monkeypatch.setattr(kernels, "_kernel", broken)
+    monkeypatch.setattr(kernels, "compiled_available", lambda: True)
+    monkeypatch.setattr(kernels, "COMPILED_MIN_MATRICES", 1)
+    monkeypatch.setattr(kernels, "COMPILED", None)
+    expected = np.abs(np.linalg.eigvals(X)).max(axis=1)
+    assert np.array_equal(kernels.spectral_radius_of(X), expected)  # the same LAPACK call
+    monkeypatch.setattr(kernels, "COMPILED", True)
+    with pytest.raises(ImportError, match="Numba needs"):
+        kernels.spectral_radius_of(X)

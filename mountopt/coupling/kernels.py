@@ -142,5 +142,11 @@ def spectral_radius_of(X: np.ndarray, eigvals=np.linalg.eigvals) -> np.ndarray:
     if X.ndim != 3 or X.shape[1] != X.shape[2]:
         raise ValueError(f"expected a stack of square matrices (n_f, n, n), got {X.shape}")
     if _use_compiled(X):
-        return spectral_radius_compiled(X, eigvals=eigvals)[0]
+        try:
+            return spectral_radius_compiled(X, eigvals=eigvals)[0]
+        except ImportError:
+            # numba is installed but does not import (e.g. built for another NumPy): the
+            # automatic choice falls back to LAPACK; an explicit COMPILED = True says why.
+            if COMPILED is True:
+                raise
     return spectral_radius_lapack(X, eigvals)
