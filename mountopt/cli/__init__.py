@@ -21,6 +21,8 @@ COMMANDS = {
     "analyze": ("mountopt.cli.analyze", "modal, energy and TRA analysis of a problem file"),
     "identify": ("mountopt.cli.identify", "model updating: identify parameters from target frequencies"),
     "solve": ("mountopt.cli.solve", "optimise the mount layout ([optimize]) with IPOPT, verified"),
+    "tolerance": ("mountopt.cli.tolerance", "tolerance analysis: certified ranges, Monte Carlo, "
+                  "reliability, Sobol, sensitivities ([tolerances])"),
     "reproduce": ("mountopt.cli.reproduce", "regenerate results/paper/ (Tables 3-4, Figures 4-9)"),
 }
 """Subcommand name → (module, one-line help)."""

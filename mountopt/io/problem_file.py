@@ -37,7 +37,7 @@ from .validate import MISSING, FileReader
 __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
 
 CORE_SECTIONS = ("meta", "conventions", "powerplant", "mounts", "chassis")
-EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize")
+EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize", "tolerances")
 """Sections kept as raw tables here and validated by the layer that uses them."""
 
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")

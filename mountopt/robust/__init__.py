@@ -1,0 +1,5 @@
+"""Robust design against production scatter: tolerance analysis (docs/robust.md).
+
+NumPy/SciPy only (SALib, optional, for the Sobol indices). The entry point is
+:func:`mountopt.robust.run.tolerance_analysis`.
+"""

@@ -1,0 +1,228 @@
+"""The rate certificate and the position/angle outer bound (docs/robust.md).
+
+* :func:`certified_ranges`: every sorted natural frequency of every system over the rate box,
+  exactly, from the two vertices ``k_lo`` and ``k_hi`` (Courant–Fischer: each sorted eigenvalue
+  of ``(K, M)`` is non-decreasing in every rate).
+* :func:`weyl_bound`: a certified bound ``ε ≥ ‖ΔK̃‖₂`` over the position/angle (and rate) box
+  of the grounded system, so ``λ_i ∈ [λ_i(k_lo) − ε, λ_i(k_hi) + ε]`` (Weyl's inequality).
+* :func:`geometry_worst_case`: attained extremes of every grounded frequency over the whole
+  box, by batched sampling and L-BFGS-B refinement, with the gap to the outer bound.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..analysis.run import analyze
+from ..units import hz_from_rad_s
+from .batch import batched_modes, grounded_stiffness, nominal, rotation_vectors, whitening
+
+__all__ = ["perturbed_vehicle", "CertifiedRange", "certified_ranges", "weyl_bound",
+           "WorstCase", "geometry_worst_case", "unpack"]
+
+
+def perturbed_vehicle(vehicle, rate_factor, position_delta=None, angle=None):
+    """The vehicle with every mount's rates, positions and angles perturbed.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    rate_factor : (n, 3) array [-]
+        ``k = k₀ (1 + rate_factor)``.
+    position_delta : (n, 3) array [m], optional
+    angle : (n, 3) array [rad], optional
+        Rotation about the mount's local axes, ``Π' = exp([α]×) Π``.
+    """
+    mounts = []
+    for i, m in enumerate(vehicle.mounts):
+        changes = {"stiffness": m.stiffness * (1.0 + np.asarray(rate_factor[i]))}
+        if position_delta is not None:
+            changes["position"] = m.position + position_delta[i]
+        if angle is not None and np.any(angle[i] != 0.0):
+            changes.update(rotation=rotation_vectors(angle[i]) @ m.rotation, euler_angles=None,
+                           euler_sequence=None)
+        mounts.append(dataclasses.replace(m, **changes))
+    return dataclasses.replace(vehicle, mounts=tuple(mounts))
+
+
+def unpack(u: np.ndarray, n_mounts: int):
+    """A flat parameter vector (or stack) of the box → (rates, positions, angles), each
+    ``(..., n, 3)`` (order of :meth:`Tolerances.lower`)."""
+    u = np.asarray(u, dtype=float).reshape(u.shape[:-1] + (n_mounts, 9))
+    return u[..., 0:3], u[..., 3:6], u[..., 6:9]
+
+
+@dataclass(frozen=True)
+class CertifiedRange:
+    """The exact range of every sorted frequency of one system over the rate box.
+
+    Attributes
+    ----------
+    system : str
+    nominal_hz, lower_hz, upper_hz : (n,) arrays [Hz]
+        Nominal frequencies and the certified range ``[f_i(k_lo), f_i(k_hi)]``.
+    labels_nominal, labels_lower, labels_upper : tuple of str
+        Dominant-energy labels at the nominal rates and at the two vertices.
+    """
+
+    system: str
+    nominal_hz: np.ndarray
+    lower_hz: np.ndarray
+    upper_hz: np.ndarray
+    labels_nominal: tuple
+    labels_lower: tuple
+    labels_upper: tuple
+
+    @property
+    def label_changes(self) -> list:
+        """Mode indices (0-based) whose label differs between the vertices or the nominal."""
+        return [i for i, (a, b, c) in enumerate(zip(self.labels_nominal, self.labels_lower,
+                                                    self.labels_upper)) if not a == b == c]
+
+    def to_dict(self) -> dict:
+        return {"system": self.system, "nominal_hz": self.nominal_hz.tolist(),
+                "lower_hz": self.lower_hz.tolist(), "upper_hz": self.upper_hz.tolist(),
+                "labels_nominal": list(self.labels_nominal),
+                "labels_lower": list(self.labels_lower),
+                "labels_upper": list(self.labels_upper),
+                "label_changes": [i + 1 for i in self.label_changes]}
+
+
+def certified_ranges(vehicle, tolerances) -> dict:
+    """Exact range of every sorted natural frequency over the rate box: two evaluations.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    tolerances : Tolerances
+
+    Returns
+    -------
+    dict
+        System name → :class:`CertifiedRange` (every system the vehicle has).
+    """
+    base = analyze(vehicle)
+    lo = analyze(perturbed_vehicle(vehicle, tolerances.rate_lo))
+    hi = analyze(perturbed_vehicle(vehicle, tolerances.rate_hi))
+    out = {}
+    for name, modal in base.systems.items():
+        out[name] = CertifiedRange(name, modal.frequencies_hz, lo.systems[name].frequencies_hz,
+                                   hi.systems[name].frequencies_hz, modal.labels,
+                                   lo.systems[name].labels, hi.systems[name].labels)
+    return out
+
+
+def weyl_bound(vehicle, tolerances) -> float:
+    """A certified ``ε ≥ max ‖K̃(box point) − K̃(same rates, nominal geometry)‖₂`` [rad²/s²].
+
+    ``K̃ = W K W``, ``W = M^{-1/2}`` of the grounded system. Per mount, with ``A = T W`` and
+    ``G = Πᵀ diag(k) Π``: ``‖ΔA‖ ≤ |δ|₂ ‖W_rot‖₂``, ``‖ΔG‖ ≤ 2 k_max · 2 sin(|α|₂/2)`` and
+    ``‖A'ᵀG'A' − AᵀGA‖ ≤ k_max ‖ΔA‖ (2‖A‖ + ‖ΔA‖) + ‖A‖² ‖ΔG‖`` (docs/robust.md).
+    """
+    nom = nominal(vehicle)
+    W = whitening(nom.M)
+    w_rot = np.linalg.norm(W[3:, :], 2)
+    eps = 0.0
+    for i in range(len(vehicle.mounts)):
+        r = nom.positions[i] - nom.cg
+        x, y, z = r
+        T = np.hstack([np.eye(3), np.array([[0.0, z, -y], [-z, 0.0, x], [y, -x, 0.0]])])
+        a_norm = np.linalg.norm(T @ W, 2)
+        k_max = float(np.max(nom.stiffness[i] * (1.0 + tolerances.rate_hi[i])))
+        d_a = np.linalg.norm(tolerances.position[i]) * w_rot
+        d_pi = 2.0 * np.sin(min(np.linalg.norm(tolerances.angle[i]), np.pi) / 2.0)
+        d_g = 2.0 * k_max * d_pi
+        eps += k_max * d_a * (2.0 * a_norm + d_a) + a_norm**2 * d_g
+    return float(eps)
+
+
+@dataclass(frozen=True)
+class WorstCase:
+    """Extremes of every grounded frequency over the whole box (rates, positions, angles).
+
+    Attributes
+    ----------
+    found_lower_hz, found_upper_hz : (6,) arrays [Hz]
+        Attained extremes (sampling and L-BFGS-B from several starts): the true extreme is at
+        or beyond them.
+    bound_lower_hz, bound_upper_hz : (6,) arrays [Hz]
+        Certified outer bound (rate vertices widened by Weyl's ``ε``).
+    epsilon : float [rad²/s²]
+    samples : int
+        Box points evaluated by the sampling stage.
+    """
+
+    found_lower_hz: np.ndarray
+    found_upper_hz: np.ndarray
+    bound_lower_hz: np.ndarray
+    bound_upper_hz: np.ndarray
+    epsilon: float
+    samples: int
+
+    @property
+    def gap_hz(self) -> np.ndarray:
+        """Largest gap between the outer bound and the attained extreme, per mode [Hz]."""
+        return np.maximum(self.found_lower_hz - self.bound_lower_hz,
+                          self.bound_upper_hz - self.found_upper_hz)
+
+    def to_dict(self) -> dict:
+        return {"found_lower_hz": self.found_lower_hz.tolist(),
+                "found_upper_hz": self.found_upper_hz.tolist(),
+                "bound_lower_hz": self.bound_lower_hz.tolist(),
+                "bound_upper_hz": self.bound_upper_hz.tolist(),
+                "gap_hz": self.gap_hz.tolist(), "epsilon_rad2_s2": self.epsilon,
+                "samples": self.samples}
+
+
+def _hz(lam):
+    return hz_from_rad_s(np.sqrt(np.clip(lam, 0.0, None)))
+
+
+def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
+                        seed: int = 1) -> WorstCase:
+    """Attained and certified extremes of every grounded frequency over the whole box.
+
+    Sampling: the two rate vertices with random geometry and ``samples`` uniform points, in one
+    batch; then, for each mode and side, L-BFGS-B (bounded, from the ``starts`` best samples)
+    maximises or minimises λ_i.
+    """
+    nom = nominal(vehicle)
+    W = whitening(nom.M)
+    n = len(vehicle.mounts)
+    lo, hi = tolerances.lower(), tolerances.upper()
+    rng = np.random.default_rng(seed)
+    u = lo + (hi - lo) * rng.random((samples, lo.size))
+    u3 = u.reshape(samples, n, 9)  # a view: rate vertices with random geometry
+    u3[0::4, :, 0:3] = tolerances.rate_lo
+    u3[1::4, :, 0:3] = tolerances.rate_hi
+
+    def lams(points):
+        rates, pos, ang = unpack(points, n)
+        return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).eigenvalues
+
+    lam = lams(u)
+    found_lo, found_hi = lam.min(axis=0), lam.max(axis=0)
+    free = hi > lo
+    for i in range(lam.shape[1]):
+        for sign in (1.0, -1.0):  # +1: minimise λ_i, -1: maximise
+            order = np.argsort(sign * lam[:, i])[:starts]
+            for start in u[order]:
+                def f(z, start=start, i=i, sign=sign):
+                    p = start.copy()
+                    p[free] = z
+                    return sign * lams(p[None, :])[0, i]
+                res = minimize(f, start[free], method="L-BFGS-B",
+                               bounds=list(zip(lo[free], hi[free])), options={"maxiter": 30})
+                value = sign * res.fun
+                found_lo[i], found_hi[i] = min(found_lo[i], value), max(found_hi[i], value)
+    eps = weyl_bound(vehicle, tolerances)
+    rate_lo = lams(np.concatenate([tolerances.rate_lo, 0 * tolerances.position,
+                                   0 * tolerances.angle], 1).ravel()[None, :])[0]
+    rate_hi = lams(np.concatenate([tolerances.rate_hi, 0 * tolerances.position,
+                                   0 * tolerances.angle], 1).ravel()[None, :])[0]
+    return WorstCase(_hz(found_lo), _hz(found_hi), _hz(rate_lo - eps), _hz(rate_hi + eps), eps,
+                     samples)

@@ -1,0 +1,134 @@
+"""Monte Carlo over the tolerance box: batched grounded modes and KED, reliability of the
+``[optimize]`` constraints with a Wilson interval (docs/robust.md)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.run import analyze
+from ..verify.context import NumericContext
+from ..verify.verifier import _constraint_checks
+from .batch import batched_modes, grounded_stiffness, nominal, whitening
+from .certificate import perturbed_vehicle, unpack
+
+__all__ = ["draw", "wilson_interval", "GroundedSpread", "grounded_spread", "Reliability",
+           "reliability"]
+
+RATE_FLOOR = -0.99
+"""Lowest rate factor a normal draw is clipped to (a rate stays > 0; docs/robust.md)."""
+
+
+def draw(tolerances, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` points of the box's parameters (flat, :meth:`Tolerances.lower` order).
+
+    ``uniform``: uniform over the box. ``normal``: independent normals centred on the middle of
+    each interval, σ = ``sigma_fraction`` × half-width, rates clipped at :data:`RATE_FLOOR`.
+    """
+    lo, hi = tolerances.lower(), tolerances.upper()
+    if tolerances.distribution == "uniform":
+        u = lo + (hi - lo) * rng.random((n, lo.size))
+    else:
+        mid, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+        u = mid + tolerances.sigma_fraction * half * rng.standard_normal((n, lo.size))
+        rates = u.reshape(n, -1, 9)[:, :, 0:3]
+        np.maximum(rates, RATE_FLOOR, out=rates)
+    return u
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple:
+    """Wilson's score interval of a binomial proportion (95 % for the default ``z``)."""
+    if n <= 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass(frozen=True)
+class GroundedSpread:
+    """Sampled spread of the grounded frequencies and KED purities (``samples`` points).
+
+    Attributes
+    ----------
+    frequencies_hz : (S, 6) array [Hz]
+    dominant_percent : (S, 6) array [%]
+        KED purity (largest dof share) of each sorted mode.
+    """
+
+    frequencies_hz: np.ndarray
+    dominant_percent: np.ndarray
+
+    def summary(self) -> dict:
+        f, d = self.frequencies_hz, self.dominant_percent
+        return {"samples": int(f.shape[0]),
+                "frequency_min_hz": f.min(0).tolist(), "frequency_max_hz": f.max(0).tolist(),
+                "frequency_p05_hz": np.percentile(f, 5, axis=0).tolist(),
+                "frequency_p95_hz": np.percentile(f, 95, axis=0).tolist(),
+                "ked_worst_percent": d.min(0).tolist(),
+                "ked_p05_percent": np.percentile(d, 5, axis=0).tolist()}
+
+
+def grounded_spread(vehicle, tolerances, samples: int, seed: int = 1) -> GroundedSpread:
+    """Grounded frequencies and KED purity of ``samples`` draws, one batched eigen-solve."""
+    nom = nominal(vehicle)
+    u = draw(tolerances, samples, np.random.default_rng(seed))
+    rates, pos, ang = unpack(u, len(vehicle.mounts))
+    modes = batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, whitening(nom.M))
+    return GroundedSpread(modes.frequencies_hz, 100.0 * modes.dominant_share)
+
+
+@dataclass(frozen=True)
+class Reliability:
+    """Probability that every ``[optimize]`` constraint holds under the scatter.
+
+    Attributes
+    ----------
+    samples, successes : int
+    interval : (float, float)
+        Wilson 95 % interval of the probability.
+    failures_by_constraint : dict
+        Constraint title → number of samples at which one of its rows failed.
+    """
+
+    samples: int
+    successes: int
+    interval: tuple
+    failures_by_constraint: dict
+
+    @property
+    def probability(self) -> float:
+        return self.successes / self.samples
+
+    def to_dict(self) -> dict:
+        return {"samples": self.samples, "successes": self.successes,
+                "probability": self.probability, "interval_95": list(self.interval),
+                "interval_method": "Wilson score",
+                "failures_by_constraint": dict(self.failures_by_constraint)}
+
+
+def reliability(design, x, tolerances, samples: int | None = None,
+                seed: int | None = None) -> Reliability:
+    """Monte Carlo reliability of design ``x`` of a :class:`~mountopt.design.spec.DesignProblem`.
+
+    Each sample's vehicle (``design.space.vehicle(x)`` perturbed) is analysed and every
+    constraint's rows are checked by the verifier's own rows and tolerance.
+    """
+    samples = tolerances.samples if samples is None else samples
+    seed = tolerances.seed if seed is None else seed
+    base = design.space.vehicle(x)
+    u = draw(tolerances, samples, np.random.default_rng(seed))
+    rates, pos, ang = unpack(u, len(base.mounts))
+    ok, failures = 0, {}
+    for s in range(samples):
+        vehicle = perturbed_vehicle(base, rates[s], pos[s], ang[s])
+        checks = _constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
+        failed = {c.constraint for c in checks if not c.satisfied}
+        ok += not failed
+        for title in failed:
+            failures[title] = failures.get(title, 0) + 1
+    return Reliability(samples, ok, wilson_interval(ok, samples), failures)

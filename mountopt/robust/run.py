@@ -1,0 +1,157 @@
+"""``tolerance_analysis``: the whole tolerance study of a problem file (docs/robust.md).
+
+Certified frequency ranges under rate scatter (two evaluations), the position/angle outer bound
+with the attained worst case and their gap, the batched Monte Carlo spread of the grounded
+frequencies and KED, the reliability of every ``[optimize]`` constraint with its Wilson
+interval, Sobol indices (SALib) and exact local sensitivities.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ProblemFileError
+from .certificate import certified_ranges, geometry_worst_case
+from .montecarlo import grounded_spread, reliability
+from .sensitivity import sensitivities
+from .sobol import sobol_indices
+from .tolerances import Tolerances, read_tolerances
+
+__all__ = ["ToleranceReport", "tolerance_analysis"]
+
+
+@dataclass(frozen=True)
+class ToleranceReport:
+    """Everything ``mountopt tolerance`` reports (see :func:`tolerance_analysis`)."""
+
+    name: str
+    mount_names: list
+    tolerances: Tolerances
+    certified: dict
+    worst_case: object = None
+    spread: object = None
+    reliability: object = None
+    sobol: object = None
+    sensitivities: object = None
+    notes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        t = self.tolerances
+        out = {"problem": self.name,
+               "tolerances": {"rate_lo_percent": (100 * t.rate_lo).tolist(),
+                              "rate_hi_percent": (100 * t.rate_hi).tolist(),
+                              "position_mm": (1e3 * t.position).tolist(),
+                              "angle_deg": np.degrees(t.angle).tolist(),
+                              "distribution": t.distribution},
+               "certified_rate_ranges": {k: v.to_dict() for k, v in self.certified.items()},
+               "certificate_evaluations": 2, "notes": list(self.notes)}
+        if self.worst_case is not None:
+            out["geometry_worst_case_grounded"] = self.worst_case.to_dict()
+        if self.spread is not None:
+            out["monte_carlo_grounded"] = self.spread.summary()
+        if self.reliability is not None:
+            out["reliability"] = self.reliability.to_dict()
+        if self.sobol is not None:
+            out["sobol_grounded"] = self.sobol.to_dict()
+        if self.sensitivities is not None:
+            out["sensitivities_grounded"] = self.sensitivities.to_dict(self.mount_names)
+        return out
+
+    def text(self) -> str:
+        lines = [f"tolerance analysis of {self.name}", "",
+                 "certified frequency ranges under rate scatter (exact, 2 evaluations; per "
+                 "sorted mode index):"]
+        for system, c in self.certified.items():
+            lines.append(f"  {system}:")
+            for i, (f0, lo, hi) in enumerate(zip(c.nominal_hz, c.lower_hz, c.upper_hz)):
+                flag = "  (label changes over the box: " + " / ".join(
+                    dict.fromkeys((c.labels_lower[i], c.labels_nominal[i],
+                                   c.labels_upper[i]))) + ")" if i in c.label_changes else ""
+                lines.append(f"    mode {i + 1:2d} {c.labels_nominal[i]:<26} {f0:8.3f} Hz  in "
+                             f"[{lo:8.3f}, {hi:8.3f}]{flag}")
+        if self.worst_case is not None:
+            w = self.worst_case
+            lines += ["", "grounded modes over the whole box (rates, positions, angles): attained "
+                      "extremes (sampling + L-BFGS-B) and certified outer bound (Weyl):"]
+            for i in range(len(w.found_lower_hz)):
+                lines.append(f"    mode {i + 1}: attained [{w.found_lower_hz[i]:8.3f}, "
+                             f"{w.found_upper_hz[i]:8.3f}] Hz, bound [{w.bound_lower_hz[i]:8.3f}, "
+                             f"{w.bound_upper_hz[i]:8.3f}] Hz, gap {w.gap_hz[i]:.3f} Hz")
+        if self.spread is not None:
+            s = self.spread.summary()
+            lines += ["", f"Monte Carlo of the grounded modes ({s['samples']} samples, batched):"]
+            for i in range(len(s["frequency_min_hz"])):
+                lines.append(f"    mode {i + 1}: 5-95 % [{s['frequency_p05_hz'][i]:8.3f}, "
+                             f"{s['frequency_p95_hz'][i]:8.3f}] Hz, worst KED purity "
+                             f"{s['ked_worst_percent'][i]:6.2f} %")
+        if self.reliability is not None:
+            r = self.reliability
+            lo, hi = r.interval
+            lines += ["", f"reliability of the [optimize] constraints: {r.probability:.4f} "
+                      f"({r.successes}/{r.samples}; Wilson 95 % [{lo:.4f}, {hi:.4f}])"]
+            for title, count in r.failures_by_constraint.items():
+                lines.append(f"    {title}: fails in {count} samples")
+        if self.sobol is not None:
+            lines += ["", f"Sobol indices of the grounded frequencies (SALib, "
+                      f"{self.sobol.evaluations} evaluations):", self.sobol.table()]
+        if self.sensitivities is not None:
+            lines += ["", "exact local sensitivities of the grounded frequencies:",
+                      self.sensitivities.table(self.mount_names)]
+        for note in self.notes:
+            lines.append(f"note: {note}")
+        return "\n".join(lines)
+
+
+def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
+                       mc_samples: int = 100_000, reliability_samples: int | None = None,
+                       sobol_samples: int = 512, worst_case: bool = True,
+                       sobol: bool = True) -> ToleranceReport:
+    """The tolerance study of a loaded problem file.
+
+    Parameters
+    ----------
+    problem : Problem
+        :func:`mountopt.load_problem`; its ``[tolerances]`` section is read unless
+        ``tolerances`` is given.
+    tolerances : Tolerances, optional
+    mc_samples : int
+        Samples of the batched grounded Monte Carlo (0: none).
+    reliability_samples : int, optional
+        Samples of the reliability (default ``[tolerances] samples``; 0: none). Only with an
+        ``[optimize]`` section.
+    sobol_samples : int
+        SALib base samples N (``N (D + 2)`` evaluations).
+    worst_case, sobol : bool
+        Run the position/angle worst case (when the box has any) and the Sobol indices.
+
+    Returns
+    -------
+    ToleranceReport
+    """
+    vehicle = problem.vehicle
+    tol = tolerances if tolerances is not None else read_tolerances(problem)
+    if tol is None:
+        raise ProblemFileError(problem.source, "tolerances", None,
+                               "a [tolerances] section is needed (docs/robust.md)")
+    names = [m.name for m in vehicle.mounts]
+    notes = []
+    cert = certified_ranges(vehicle, tol)
+    if tol.has_geometry:
+        notes.append("position/angle scatter is not monotone: the certified ranges above cover "
+                     "rate scatter only; see the outer bound")
+    wc = geometry_worst_case(vehicle, tol, seed=tol.seed) if worst_case and tol.has_geometry \
+        else None
+    spread = grounded_spread(vehicle, tol, mc_samples, tol.seed) if mc_samples else None
+    rel = None
+    if "optimize" in problem.sections and reliability_samples != 0:
+        from ..design.parse import design_problem
+
+        design = design_problem(problem)
+        rel = reliability(design, design.space.baseline, tol, reliability_samples)
+    sob = None
+    if sobol and (tol.has_rates or tol.has_geometry):
+        sob = sobol_indices(vehicle, tol, sobol_samples, tol.seed)
+    return ToleranceReport(problem.name, names, tol, cert, wc, spread, rel, sob,
+                           sensitivities(vehicle), notes)
