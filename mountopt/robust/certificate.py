@@ -207,7 +207,7 @@ def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 
     lam = lams(u)
     found_lo, found_hi = lam.min(axis=0), lam.max(axis=0)
     free = hi > lo
-    for i in range(lam.shape[1]):
+    for i in range(lam.shape[1] if free.any() else 0):
         for sign in (1.0, -1.0):  # +1: minimise λ_i, -1: maximise
             order = np.argsort(sign * lam[:, i])[:starts]
             for start in u[order]:
