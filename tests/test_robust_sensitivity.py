@@ -48,6 +48,13 @@ def test_sensitivity_table_matches_finite_differences(data, random_layout):
     zero = np.zeros((n, 3))
     fd_pos = (f(zero, pos) - f(zero, -pos)) / (2 * d) * 1e-3  # Hz per mm
     np.testing.assert_allclose(s.position_hz_per_mm[i, a][ok], fd_pos[ok], atol=1e-6)
+    da = 1e-6  # [rad] rotation about the mount's local axis a
+    ang = np.zeros((n, 3))
+    ang[i, a] = da
+    g = lambda al: analyze(perturbed_vehicle(  # noqa: E731
+        vehicle, zero, None, al)).systems["grounded"].frequencies_hz
+    fd_ang = (g(ang) - g(-ang)) / (2 * da) * np.pi / 180.0  # Hz per deg
+    np.testing.assert_allclose(s.angle_hz_per_deg[i, a][ok], fd_ang[ok], atol=1e-6)
 
 
 @given(data=st.data())

@@ -2,7 +2,9 @@
 
 For a mass-normalised mode φ (``φᵀ M φ = 1``) and a parameter that does not move ``M``,
 ``∂λ/∂p = φᵀ (∂K/∂p) φ``. A rate: ``∂K/∂k_j = b_j b_jᵀ``; a position component ``c`` of mount
-*i*: ``∂K/∂p_c = Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with ``∂b_aᵀ = π_a [0 | ∂A/∂r_c]``.
+*i*: ``∂K/∂p_c = Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with ``∂b_aᵀ = π_a [0 | ∂A/∂r_c]``; an angle
+about the mount's local axis c (``Π' = exp([α]×) Π``, at α = 0): ``∂Π = [e_c]× Π``, so
+``∂b_aᵀ = ([e_c]× Π)_a T``. In both, ``∂λ = 2 Σ_a k_a (b_aᵀφ)(∂b_aᵀφ)``.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..units import MM
+from ..units import DEG, MM
 from .batch import batched_modes, mount_rows, nominal
 
 __all__ = ["Sensitivities", "sensitivities"]
@@ -30,11 +32,14 @@ class Sensitivities:
         ``(k / f) ∂f/∂k`` for mount i, local axis a, mode r.
     position_hz_per_mm : (n, 3, 6) array [Hz/mm]
         ``∂f/∂p`` for mount i, global component c, mode r.
+    angle_hz_per_deg : (n, 3, 6) array [Hz/deg]
+        ``∂f/∂α`` for mount i, rotation about its local axis c, mode r.
     """
 
     frequencies_hz: np.ndarray
     rate_percent_per_percent: np.ndarray
     position_hz_per_mm: np.ndarray
+    angle_hz_per_deg: np.ndarray
 
     def table(self, mount_names) -> str:
         """The normalised table: one row per parameter, one column per mode."""
@@ -49,6 +54,10 @@ class Sensitivities:
             for c, axis in enumerate("xyz"):
                 lines.append(f"{m} {axis} [Hz/mm]".ljust(24) + "".join(
                     f"{v:10.4f}" for v in self.position_hz_per_mm[i, c]))
+        for i, m in enumerate(mount_names):
+            for c, axis in enumerate("uvw"):
+                lines.append(f"{m} angle {axis} [Hz/deg]".ljust(24) + "".join(
+                    f"{v:10.4f}" for v in self.angle_hz_per_deg[i, c]))
         return "\n".join(lines)
 
     def to_dict(self, mount_names) -> dict:
@@ -56,7 +65,9 @@ class Sensitivities:
                 "rate_percent_per_percent": {m: self.rate_percent_per_percent[i].tolist()
                                              for i, m in enumerate(mount_names)},
                 "position_hz_per_mm": {m: self.position_hz_per_mm[i].tolist()
-                                       for i, m in enumerate(mount_names)}}
+                                       for i, m in enumerate(mount_names)},
+                "angle_hz_per_deg": {m: self.angle_hz_per_deg[i].tolist()
+                                     for i, m in enumerate(mount_names)}}
 
 
 def _lever_derivatives() -> np.ndarray:
@@ -86,4 +97,9 @@ def sensitivities(vehicle) -> Sensitivities:
     dbphi = np.einsum("nab,cbd,dr->ncar", nom.rotations, dA, phi[3:, :])
     dlam_dp = 2.0 * np.einsum("na,nar,ncar->ncr", nom.stiffness, bphi, dbphi)
     position = dlam_dp / (8.0 * np.pi**2 * f) * MM  # df = dλ / (8π² f), per mm
-    return Sensitivities(f, rate, position)
+    E = np.array([[[0, 0, 0], [0, 0, -1], [0, 1, 0]], [[0, 0, 1], [0, 0, 0], [-1, 0, 0]],
+                  [[0, -1, 0], [1, 0, 0], [0, 0, 0]]], dtype=float)  # [e_c]×
+    dB = mount_rows(r[:, None, :], np.einsum("cab,nbd->ncad", E, nom.rotations))  # (n,c,3,6)
+    dlam_da = 2.0 * np.einsum("na,nar,ncai,ir->ncr", nom.stiffness, bphi, dB, phi)
+    angle = dlam_da / (8.0 * np.pi**2 * f) * DEG
+    return Sensitivities(f, rate, position, angle)
