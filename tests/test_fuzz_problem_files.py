@@ -167,12 +167,16 @@ def check_document(document, source: str = "<fuzz>"):
     from mountopt.io.problem_file import parse_problem
 
     try:
-        from mountopt.io.plausibility import plausibility_warnings
+        from mountopt.design.plausibility import plausibility_warnings
 
         problem = parse_problem(document, source=source)
         plausibility_warnings(problem)
         analysis = analyze(problem)
         result = analysis.to_dict()
+        if "load_cases" in problem.sections or "loads" in problem.sections:
+            from mountopt.loads_api import analyze_loads
+
+            result = {"analysis": result, "loads": analyze_loads(problem).to_dict()}
         sections = problem.sections
         if "optimize" in sections:
             from mountopt.design import design_problem

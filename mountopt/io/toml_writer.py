@@ -14,6 +14,7 @@ import numpy as np
 
 from ..model.bodies import RigidBody, Vehicle
 from ..units import DEG, MM, N_PER_MM, N_S_PER_MM
+from .characteristics import characteristic_entries
 
 __all__ = ["dumps_toml", "problem_document", "dumps_problem"]
 
@@ -135,7 +136,8 @@ def problem_document(vehicle: Vehicle, sections: Mapping | None = None) -> dict:
                 entry["euler_sequence"] = m.euler_sequence
         else:
             entry["direction_cosines"] = [_round(row) for row in m.rotation]
-        entry["stiffness_N_per_mm"] = _round(m.stiffness / N_PER_MM)
+        # stiffness_N_per_mm, or the rate curves and limits (docs/loads.md).
+        entry.update(characteristic_entries(m, _round))
         entry.update(_damping_entries(m.damping, m.loss_factor))
         mounts.append(entry)
     document["mounts"] = mounts

@@ -31,6 +31,9 @@ from .base import (
 from .chassis_coupling import ChassisCouplingLimit
 from .energy_decoupling import EnergyDecoupling
 from .frequency_band import FrequencyBand
+from .load_deflection import LoadDeflectionLimit
+from .load_force import LoadForceLimit
+from .load_margin import LoadMargin
 from .mode_separation import ModeSeparation
 from .mount_deflection import MountDeflectionLimit
 from .static_deflection import StaticDeflectionLimit
@@ -43,6 +46,7 @@ __all__ = [
     "kind_of", "objective_kind", "objective_table", "register", "registered", "row_label",
     "ChassisCouplingLimit", "EnergyDecoupling", "FrequencyBand", "ModeSeparation",
     "MountDeflectionLimit", "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit",
+    "LoadDeflectionLimit", "LoadForceLimit", "LoadMargin",
 ]
 
 # Every module of this package except the machinery is a kind module: importing it registers its

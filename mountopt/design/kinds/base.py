@@ -37,7 +37,7 @@ __all__ = [
     "ModeSelector", "NamedConstraint", "Row", "Posed", "Cone", "ConvexForm", "ConstraintKind",
     "ObjectiveKind", "CONSTRAINT_KINDS", "OBJECTIVE_KINDS", "register", "registered",
     "kind_of", "objective_kind", "constraint_title", "row_label", "frequency_row",
-    "constraint_table", "objective_table", "TWO_PI",
+    "constraint_table", "objective_table", "TWO_PI", "symmetric_axis_rows",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -202,6 +202,26 @@ class ConstraintKind:
         none)."""
         return []
 
+    def plausibility(self, problem, entry: dict, key: str) -> list:
+        """Slips in one raw file entry that are valid but unlikely to be meant.
+
+        Parameters
+        ----------
+        problem : Problem
+            The loaded problem (its vehicle is valid; its extension sections are raw).
+        entry : dict
+            The raw ``[[optimize.constraints]]`` table of this kind (not validated: its own
+            :meth:`parse` reports what is invalid, so read it defensively).
+        key : str
+            Its key path, e.g. ``"optimize.constraints[2]"``.
+
+        Returns
+        -------
+        list of (key, received, message)
+            Each becomes one plausibility warning (``docs/problem-format.md``); default none.
+        """
+        return []
+
 
 class ObjectiveKind:
     """An objective kind (one weighted term): the analogue of :class:`ConstraintKind`.
@@ -229,6 +249,11 @@ class ObjectiveKind:
     def parse(self, reader, entry: dict, key: str) -> dict:
         """Extra fields of :class:`~mountopt.design.spec.Objective` from the entry's own keys."""
         return {}
+
+    def parse_in_problem(self, reader, problem, entry: dict, key: str) -> dict:
+        """:meth:`parse` for a kind that needs the problem file too (a load case by name);
+        the parser calls this, which by default is :meth:`parse`."""
+        return self.parse(reader, entry, key)
 
     def key(self, objective) -> str:
         """The term's key in the verifier's ``terms`` (and the NLP's)."""
@@ -313,6 +338,35 @@ def constraint_title(constraint, index: int) -> str:
 def row_label(constraint, label: str) -> str:
     """A row's name in tables: ``label``, prefixed by the constraint's ``name`` when it has one."""
     return f"{constraint.name}: {label}" if constraint.name else label
+
+
+def symmetric_axis_rows(c, label_of, values, limits, unit: str, scale: float = 1.0) -> list:
+    """``|value_a| ≤ limit_a`` per local axis a (u, v, w) with a finite limit, in ``unit``.
+
+    Parameters
+    ----------
+    c : NamedConstraint
+        Its ``name`` prefixes each row's label.
+    label_of : callable
+        ``label_of(a) -> str``: the row name of axis ``a`` (0, 1, 2).
+    values : sequence of 3 (float or casadi expression) [SI]
+    limits : sequence of 3 floats [SI]
+        inf leaves an axis free (no row).
+    unit : str
+        The unit the rows are shown in; ``scale`` is its size in SI (``MM`` for mm).
+
+    Returns
+    -------
+    list of Row
+        Posed by the NLP as ``value / limit ∈ [−1, 1]``.
+    """
+    rows = []
+    for a, limit in enumerate(limits):
+        if np.isfinite(limit):
+            rows.append(Row(row_label(c, label_of(a)), values[a] / scale, -limit / scale,
+                            limit / scale, unit,
+                            lambda a=a, limit=limit: Posed(values[a] / limit, -1.0, 1.0)))
+    return rows
 
 
 def frequency_row(label: str, frequency_hz, lo_hz: float, hi_hz: float, eigenvalue) -> Row:
