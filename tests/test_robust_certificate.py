@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 from mountopt.analysis.run import analyze
 from mountopt.io.problem_file import load_problem
 from mountopt.robust.batch import batched_modes, grounded_stiffness, nominal, whitening
-from mountopt.robust.certificate import certified_ranges, geometry_worst_case, perturbed_vehicle
+from mountopt.robust.certificate import (box_samples, certified_ranges, geometry_worst_case,
+                                         ked_worst_case, perturbed_vehicle, unpack)
 from mountopt.robust.tolerances import Tolerances
 
 EPS = np.finfo(float).eps
@@ -108,3 +109,21 @@ def test_geometry_samples_stay_inside_the_weyl_outer_bound(data, random_layout):
     assert np.all(wc.found_upper_hz <= wc.bound_upper_hz + slack)
     assert np.all(wc.found_lower_hz <= wc.found_upper_hz)
     assert np.all(wc.gap_hz >= -slack)
+
+
+@settings(max_examples=10)  # each example runs 6 bounded local searches
+@given(data=st.data())
+def test_ked_worst_case_improves_on_its_samples_and_is_a_share(data, random_layout):
+    vehicle = data.draw(random_layout(n_mounts=(3, 4)))
+    n = len(vehicle.mounts)
+    tol = Tolerances.uniform(n, rate_percent=data.draw(st.floats(0.0, 15.0)),
+                             position_mm=data.draw(st.floats(0.0, 5.0)))
+    worst = ked_worst_case(vehicle, tol, samples=200, starts=1, seed=4)
+    nom = nominal(vehicle)
+    rates, pos, ang = unpack(box_samples(tol, 200, 4), n)
+    sampled = 100 * batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M).dominant_share
+    # the local search starts from these samples and only keeps improvements (a share in %:
+    # round-off 1e-9 of 100 % covers two whitening orders)
+    assert np.all(worst <= sampled.min(axis=0) + 1e-9)
+    # the shares of a mode sum to 100 %, so the largest is ≥ 100/6 %
+    assert np.all(worst >= 100.0 / 6.0 - 1e-9)

@@ -22,7 +22,7 @@ from ..units import hz_from_rad_s
 from .batch import batched_modes, grounded_stiffness, nominal, rotation_vectors, whitening
 
 __all__ = ["perturbed_vehicle", "CertifiedRange", "certified_ranges", "weyl_bound",
-           "WorstCase", "geometry_worst_case", "unpack"]
+           "WorstCase", "geometry_worst_case", "ked_worst_case", "box_samples", "unpack"]
 
 
 def perturbed_vehicle(vehicle, rate_factor, position_delta=None, angle=None):
@@ -182,6 +182,55 @@ def _hz(lam):
     return hz_from_rad_s(np.sqrt(np.clip(lam, 0.0, None)))
 
 
+def _refine(quantity, u, values, lo, hi, starts: int, sign: float) -> np.ndarray:
+    """Extreme of every column of ``quantity(points)`` over the box: the best of the samples
+    ``u`` (``values = quantity(u)``) refined by L-BFGS-B from the ``starts`` best ones.
+    ``sign = 1``: minimum, ``-1``: maximum."""
+    best = (sign * values).min(axis=0)
+    free = hi > lo
+    if not free.any():
+        return sign * best
+    for i in range(values.shape[1]):
+        for start in u[np.argsort(sign * values[:, i])[:starts]]:
+            def f(z, start=start, i=i):
+                p = start.copy()
+                p[free] = z
+                return sign * quantity(p[None, :])[0, i]
+            res = minimize(f, start[free], method="L-BFGS-B",
+                           bounds=list(zip(lo[free], hi[free])), options={"maxiter": 30})
+            best[i] = min(best[i], res.fun)
+    return sign * best
+
+
+def box_samples(tolerances, samples: int, seed: int) -> np.ndarray:
+    """Uniform points of the box, a quarter with the rates at the low vertex and a quarter at
+    the high one (random geometry): the flat parameters of :meth:`Tolerances.lower`."""
+    n = tolerances.n_mounts
+    lo, hi = tolerances.lower(), tolerances.upper()
+    u = lo + (hi - lo) * np.random.default_rng(seed).random((samples, lo.size))
+    u3 = u.reshape(samples, n, 9)  # a view
+    u3[0::4, :, 0:3] = tolerances.rate_lo
+    u3[1::4, :, 0:3] = tolerances.rate_hi
+    return u
+
+
+def ked_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
+                   seed: int = 1) -> np.ndarray:
+    """Lowest KED purity [%] of every sorted grounded mode over the box, attained (sampling and
+    L-BFGS-B from the ``starts`` worst samples): the true worst is at or below it."""
+    nom = nominal(vehicle)
+    W = whitening(nom.M)
+    n = len(vehicle.mounts)
+
+    def purity(points):
+        rates, pos, ang = unpack(points, n)
+        return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).dominant_share
+
+    u = box_samples(tolerances, samples, seed)
+    return 100.0 * _refine(purity, u, purity(u), tolerances.lower(), tolerances.upper(),
+                           starts, sign=1.0)
+
+
 def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
                         seed: int = 1) -> WorstCase:
     """Attained and certified extremes of every grounded frequency over the whole box.
@@ -194,31 +243,15 @@ def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 
     W = whitening(nom.M)
     n = len(vehicle.mounts)
     lo, hi = tolerances.lower(), tolerances.upper()
-    rng = np.random.default_rng(seed)
-    u = lo + (hi - lo) * rng.random((samples, lo.size))
-    u3 = u.reshape(samples, n, 9)  # a view: rate vertices with random geometry
-    u3[0::4, :, 0:3] = tolerances.rate_lo
-    u3[1::4, :, 0:3] = tolerances.rate_hi
+    u = box_samples(tolerances, samples, seed)
 
     def lams(points):
         rates, pos, ang = unpack(points, n)
         return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).eigenvalues
 
     lam = lams(u)
-    found_lo, found_hi = lam.min(axis=0), lam.max(axis=0)
-    free = hi > lo
-    for i in range(lam.shape[1] if free.any() else 0):
-        for sign in (1.0, -1.0):  # +1: minimise λ_i, -1: maximise
-            order = np.argsort(sign * lam[:, i])[:starts]
-            for start in u[order]:
-                def f(z, start=start, i=i, sign=sign):
-                    p = start.copy()
-                    p[free] = z
-                    return sign * lams(p[None, :])[0, i]
-                res = minimize(f, start[free], method="L-BFGS-B",
-                               bounds=list(zip(lo[free], hi[free])), options={"maxiter": 30})
-                value = sign * res.fun
-                found_lo[i], found_hi[i] = min(found_lo[i], value), max(found_hi[i], value)
+    found_lo = _refine(lams, u, lam, lo, hi, starts, sign=1.0)
+    found_hi = _refine(lams, u, lam, lo, hi, starts, sign=-1.0)
     eps = weyl_bound(vehicle, tolerances)
     rate_lo = lams(np.concatenate([tolerances.rate_lo, 0 * tolerances.position,
                                    0 * tolerances.angle], 1).ravel()[None, :])[0]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ProblemFileError
-from .certificate import certified_ranges, geometry_worst_case
+from .certificate import certified_ranges, geometry_worst_case, ked_worst_case
 from .montecarlo import grounded_spread, reliability
 from .sensitivity import sensitivities
 from .sobol import sobol_indices
@@ -35,6 +35,7 @@ class ToleranceReport:
     reliability: object = None
     sobol: object = None
     sensitivities: object = None
+    ked_worst_percent: object = None
     notes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -49,6 +50,8 @@ class ToleranceReport:
                "certificate_evaluations": 2, "notes": list(self.notes)}
         if self.worst_case is not None:
             out["geometry_worst_case_grounded"] = self.worst_case.to_dict()
+        if self.ked_worst_percent is not None:
+            out["ked_worst_case_grounded_percent"] = list(map(float, self.ked_worst_percent))
         if self.spread is not None:
             out["monte_carlo_grounded"] = self.spread.summary()
         if self.reliability is not None:
@@ -79,6 +82,11 @@ class ToleranceReport:
                 lines.append(f"    mode {i + 1}: attained [{w.found_lower_hz[i]:8.3f}, "
                              f"{w.found_upper_hz[i]:8.3f}] Hz, bound [{w.bound_lower_hz[i]:8.3f}, "
                              f"{w.bound_upper_hz[i]:8.3f}] Hz, gap {w.gap_hz[i]:.3f} Hz")
+        if self.ked_worst_percent is not None:
+            lines += ["", "lowest KED purity of each sorted grounded mode over the box (attained: "
+                      "sampling + L-BFGS-B; the true worst is at or below):",
+                      "    " + "  ".join(f"mode {i + 1}: {v:6.2f} %"
+                                          for i, v in enumerate(self.ked_worst_percent))]
         if self.spread is not None:
             s = self.spread.summary()
             lines += ["", f"Monte Carlo of the grounded modes ({s['samples']} samples, batched):"]
@@ -124,7 +132,8 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     sobol_samples : int
         SALib base samples N (``N (D + 2)`` evaluations).
     worst_case, sobol : bool
-        Run the position/angle worst case (when the box has any) and the Sobol indices.
+        Run the worst cases (frequencies under position/angle scatter when the box has any,
+        KED purity) and the Sobol indices.
 
     Returns
     -------
@@ -143,6 +152,8 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
                      "rate scatter only; see the outer bound")
     wc = geometry_worst_case(vehicle, tol, seed=tol.seed) if worst_case and tol.has_geometry \
         else None
+    ked = ked_worst_case(vehicle, tol, seed=tol.seed) if worst_case and (
+        tol.has_rates or tol.has_geometry) else None
     spread = grounded_spread(vehicle, tol, mc_samples, tol.seed) if mc_samples else None
     rel = None
     if "optimize" in problem.sections and reliability_samples != 0:
@@ -154,4 +165,4 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     if sobol and (tol.has_rates or tol.has_geometry):
         sob = sobol_indices(vehicle, tol, sobol_samples, tol.seed)
     return ToleranceReport(problem.name, names, tol, cert, wc, spread, rel, sob,
-                           sensitivities(vehicle), notes)
+                           sensitivities(vehicle), ked, notes)
