@@ -124,3 +124,22 @@ def test_cli_writes_the_report_and_refuses_bad_input(repo_root, tmp_path, write_
                    cwd=tmp_path)
     assert nowhere.returncode == 2 and "certified" not in nowhere.stdout
     assert math.isfinite(report["monte_carlo_grounded"]["frequency_min_hz"][0])
+
+
+def test_the_examples_of_docs_robust_md_run(repo_root, paper_tables_data, capsys,
+                                            monkeypatch):
+    import re
+    import tomllib
+
+    text = (repo_root / "docs" / "robust.md").read_text(encoding="utf-8")
+    blocks = dict(re.findall(r"```(toml|python)\n(.*?)```", text, re.S))
+    data = paper_tables_data("4cyl")
+    data.update(tomllib.loads(blocks["toml"]))
+    t = read_tolerances(parse_problem(data, source="robust.md"))
+    np.testing.assert_allclose(t.rate_lo[0], [-0.10, -0.10, -0.05])
+    np.testing.assert_allclose(t.rate_hi[1], [0.15, 0.15, 0.10])
+    np.testing.assert_allclose(t.rate_hi[2], [0.10] * 3)
+    np.testing.assert_allclose(t.position[0], [0.5e-3, 0.5e-3, 2e-3])
+    monkeypatch.chdir(repo_root)
+    exec(compile(blocks["python"], "docs/robust.md", "exec"), {})
+    assert "certified frequency ranges under rate scatter" in capsys.readouterr().out
