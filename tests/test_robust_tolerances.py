@@ -64,7 +64,7 @@ def test_bad_tolerances_are_one_line_errors(paper_tables_data, section, key):
 def test_wilson_interval_known_values():
     # Wilson (1927) for 0/50 at 95 %: upper = z²/(n + z²) = 3.8415/53.8415
     lo, hi = wilson_interval(0, 50)
-    assert lo == pytest.approx(0.0, abs=1e-15)  # centre − half: cancellation round-off only
+    assert lo == 0.0 and wilson_interval(50, 50)[1] == 1.0
     assert hi == pytest.approx(3.841458820694124 / 53.841458820694124, rel=1e-12)
     lo, hi = wilson_interval(81, 263)  # Newcombe (1998), case: 0.2553 … 0.3662
     assert (round(lo, 4), round(hi, 4)) == (0.2553, 0.3662)

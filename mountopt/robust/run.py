@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ProblemFileError
+from ..io.validate import MISSING
 from .certificate import certified_ranges, geometry_worst_case, ked_worst_case
 from .montecarlo import grounded_spread, reliability
 from .sensitivity import sensitivities
@@ -142,8 +142,8 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     vehicle = problem.vehicle
     tol = tolerances if tolerances is not None else read_tolerances(problem)
     if tol is None:
-        raise ProblemFileError(problem.source, "tolerances", None,
-                               "a [tolerances] section is needed (docs/robust.md)")
+        raise problem.reader().error("tolerances", MISSING,
+                                     "a [tolerances] section is needed (docs/robust.md)")
     names = [m.name for m in vehicle.mounts]
     notes = []
     cert = certified_ranges(vehicle, tol)
