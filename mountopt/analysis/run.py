@@ -54,6 +54,16 @@ class Analysis:
                  "coupled": self.coupled}
         return {name: result for name, result in found.items() if result is not None}
 
+    @property
+    def decoupling(self):
+        """eTRA, TRA–eTRA misalignment, elastic centre, coincident modes
+        (:class:`~mountopt.analysis.decoupling.DecouplingResult`, ``docs/decoupling.md``)."""
+        from .decoupling import decoupling_analysis
+
+        m = self.matrices
+        return decoupling_analysis(m.K_e, m.M_e, self.vehicle.powerplant.cg,
+                                   self.vehicle.conventions.torque_axis, self.tra, self.grounded)
+
     def to_dict(self) -> dict:
         """The stable JSON document of ``docs/json-output.md``."""
         from .document import analysis_document
@@ -102,7 +112,7 @@ def analyze_vehicle(vehicle: Vehicle, operating_point: str | None = None) -> Ana
         Recorded in the result: the case these stiffnesses were taken at.
     """
     matrices = vehicle_matrices(vehicle)
-    names = vehicle.conventions.mode_names
+    names = vehicle.conventions  # labels per system: modal.system_mode_labels
     grounded = modal_analysis(matrices.system("grounded"), names)
     blocked = coupled = None
     if vehicle.has_chassis:

@@ -26,6 +26,7 @@ COMMANDS = {
     "tolerance": ("mountopt.cli.tolerance", "tolerance analysis: certified ranges, Monte Carlo, "
                   "reliability, Sobol, sensitivities ([tolerances])"),
     "reproduce": ("mountopt.cli.reproduce", "regenerate results/paper/ (Tables 3-4, Figures 4-9)"),
+    "compare": ("mountopt.cli.compare", "compare problem files side by side (table, markdown, CSV)"),
 }
 """Subcommand name → (module, one-line help)."""
 

@@ -8,7 +8,6 @@ With ``--coupling`` it also runs the coupling analysis (paper sections 2.3–4.2
 from __future__ import annotations
 
 import sys
-import time
 
 HELP = ("Modal analysis (grounded, blocked chassis, coupled), energy distribution and TRA; "
         "with --coupling, the coupling matrix, coupling order and forced response.")
@@ -36,6 +35,14 @@ def add_arguments(parser) -> None:
         help="also write the machine-readable document to PATH ('-' for stdout, which then "
              "holds only the JSON)",
     )
+    parser.add_argument(
+        "--report", metavar="DIR",
+        help="also write DIR/ (replaced whole): every table as CSV, the mode map and a mode-shape "
+             "PNG per grounded mode (docs/figures.md)")
+    parser.add_argument(
+        "--html", metavar="PATH",
+        help="also write a self-contained HTML report (interactive FRFs, animated 3-D modes; "
+             "needs the 'report' extra: pip install 'mountopt[report]')")
     group = parser.add_argument_group(
         "coupling analysis (docs/coupling.md; values override [analysis] and [excitation])")
     group.add_argument("--coupling", action="store_true",
@@ -69,32 +76,15 @@ def _coupling_overrides(args) -> dict:
     return {_COUPLING_FLAGS[flag]: value for flag, value in given.items()}
 
 
-class _Progress:
-    """``progress(done, total)`` that prints to stderr once a sweep takes more than a moment."""
-
-    def __init__(self, stream=None):
-        self.stream = sys.stderr if stream is None else stream
-        self.start = time.perf_counter()
-        self.shown = False
-
-    def __call__(self, done: int, total: int) -> None:
-        if done < total and time.perf_counter() - self.start < PROGRESS_AFTER_S:
-            return
-        if not self.shown and done == total:
-            return
-        self.shown = True
-        end = "\n" if done == total else ("\r" if self.stream.isatty() else "\n")
-        self.stream.write(f"coupling sweep: {done}/{total} frequencies{end}")
-        self.stream.flush()
-
-
 def _write_coupling(problem, overrides: dict, folder, report, warnings: list,
                     plots: bool = True) -> None:
     from ..coupling import analyze_coupling
+    from ..report.progress import Progress
     from ..coupling.document import dumps_document, format_summary
     from ..io.atomic import mark_folder, write_text_atomic
 
-    sweep = analyze_coupling(problem, overrides, progress=_Progress())
+    sweep = analyze_coupling(problem, overrides, progress=Progress(
+        "coupling sweep", delay_s=PROGRESS_AFTER_S, unit="frequencies"))
     document = dict(sweep.to_dict(), **({"warnings": warnings} if warnings else {}))
     mark_folder(folder)  # first: even an interrupted run leaves a folder the next may rewrite
     written = [write_text_atomic(folder / "coupling.json", dumps_document(document))]
@@ -122,6 +112,16 @@ def run(args) -> int:
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "analyze")
     folder = None
+    if args.report:
+        from ..io.atomic import check_replaceable_folder
+        from ..report.settings import read_report_settings
+
+        check_replaceable_folder(args.report)  # before any work: never lose a run to a bad DIR
+        read_report_settings(problem)
+    if args.html:
+        from ..report.html import require_plotly
+
+        require_plotly()
     if args.coupling:
         # Validate everything the coupling run needs before printing anything.
         from ..coupling import coupling_model, read_excitation, read_settings
@@ -133,6 +133,7 @@ def run(args) -> int:
         folder = output_folder(Path(args.out) if args.out is not None
                                else Path("results") / problem.name)
     output_file(args.json)
+    output_file(args.html)
     analysis = analyze(problem)
     data = dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {}))
     document = dumps_json(data) if args.json else None
@@ -145,6 +146,23 @@ def run(args) -> int:
         if args.json:
             write_text_atomic(args.json, document)
             print(f"wrote {args.json}")
+    if args.report:
+        _write_report(problem, analysis, args.report, report)
+    if args.html:
+        from ..report.html import analysis_html
+
+        write_text_atomic(args.html, analysis_html(problem, analysis))
+        report.write(f"wrote {args.html}\n")
     if args.coupling:
         _write_coupling(problem, overrides, folder, report, warnings, args.plots)
     return 0
+
+
+def _write_report(problem, analysis, folder, report) -> None:
+    from ..io.atomic import write_folder_atomic
+    from ..report.engineer_outputs import analysis_files
+
+    files = analysis_files(problem, analysis)
+    write_folder_atomic(folder, files)
+    report.write(f"wrote {len(files)} files to {folder}/: tables as CSV, mode-map.png, "
+                 f"mode-shape-1..{analysis.grounded.frequencies_hz.size}.png\n")

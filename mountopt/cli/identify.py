@@ -26,12 +26,21 @@ def add_arguments(parser) -> None:
                              "it (.txt)")
 
 
-def _progress(check, total) -> None:
-    s = check.start
-    print(f"start {s.index + 1}/{total} ({s.strategy}): IPOPT {s.return_status} "
-          f"({s.iterations} it), "
-          f"largest error {check.max_error_percent:.3g} %"
-          f"{', accepted' if check.accepted else ''}", file=sys.stderr, flush=True)
+class _Progress:
+    """One line per start (a bar above them on a terminal: :mod:`mountopt.report.progress`)."""
+
+    def __init__(self):
+        from ..report.progress import Progress
+
+        self.report = Progress("identification", unit="starts")
+
+    def __call__(self, check, total) -> None:
+        s = check.start
+        self.report(s.index + 1, total,
+                    f"start {s.index + 1}/{total} ({s.strategy}): IPOPT {s.return_status} "
+                    f"({s.iterations} it), "
+                    f"largest error {check.max_error_percent:.3g} %"
+                    f"{', accepted' if check.accepted else ''}")
 
 
 def run(args) -> int:
@@ -48,9 +57,11 @@ def run(args) -> int:
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "identify")
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
-    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt")):
+    tables = _csv_paths(args.report)
+    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt"),
+                 *tables.values()):
         output_file(path or None)  # before the identification, not after it
-    result = identify(problem, starts=args.starts, seed=args.seed, progress=_progress)
+    result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress())
     text = format_identification(result)
     if warnings:
         text += "".join(f"warning: {w['text']}\n" for w in warnings)
@@ -61,12 +72,33 @@ def run(args) -> int:
             document["warnings"] = warnings
         write_text_atomic(args.report, dumps_json(document))
         write_text_atomic(Path(args.report).with_suffix(".txt"), text)
-        print(f"wrote {args.report} and {Path(args.report).with_suffix('.txt')}")
+        _write_tables(document, tables)
+        print(f"wrote {args.report}, {Path(args.report).with_suffix('.txt')} and the tables as "
+              f"CSV ({', '.join(str(p) for p in tables.values())})")
     if not result.success:
         raise IdentificationFailed(result)
     write_text_atomic(out, identified_problem_text(result, _command(args)))
     print(f"wrote {out}")
     return 0
+
+
+def _csv_paths(report) -> dict:
+    """The CSV files beside ``--report PATH``: ``PATH-residuals.csv``, ``PATH-parameters.csv``."""
+    if not report:
+        return {}
+    path = Path(report)
+    return {key: path.with_name(f"{path.stem}-{key}.csv") for key in ("residuals", "parameters")}
+
+
+def _write_tables(document: dict, paths: dict) -> None:
+    """The printed residual and parameter tables as CSV, units in the headers (file units)."""
+    from ..io.atomic import write_text_atomic
+    from ..report.tables import Table
+
+    units = {"target_hz": "Hz", "identified_hz": "Hz", "error_percent": "%"}
+    for key, title in (("residuals", "residual per target frequency"),
+                       ("parameters", "identified parameters (value, bounds, start in 'unit')")):
+        write_text_atomic(paths[key], Table.from_records(title, document[key], units).to_csv())
 
 
 def _command(args) -> str:

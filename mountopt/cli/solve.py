@@ -25,8 +25,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--stage", choices=("layout", "stiffness", "alternate"),
                         help="optimisation stage (overrides [optimize] stage)")
     parser.add_argument("--quiet", action="store_true", help="no per-start progress on stderr")
+    parser.add_argument("--html", action="store_true",
+                        help="also write report.html, a self-contained interactive report "
+                             "(needs the 'report' extra: pip install 'mountopt[report]')")
     parser.add_argument("--no-plots", dest="plots", action="store_false",
-                        help="write no PNGs (frequencies.png, frf.png): the fastest solve")
+                        help="write no PNGs (frequencies.png, frf.png and the engineer's "
+                             "figures): the fastest solve; the CSV tables are still written")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -111,14 +115,26 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / design.name
     output_folder(out)  # before the solve: never lose a run to a bad --out
     _refuse_what_the_stages_cannot_take(design)
+    if args.html:
+        from ..report.html import require_plotly
+
+        require_plotly()
     result = solve_design(design, x0=x0, progress=not args.quiet)
-    write_solve_results(out, problem, design, result, warnings, plots=args.plots)
+    write_solve_results(out, problem, design, result, warnings, plots=args.plots,
+                        html=args.html)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
         for c in result.verification.violated:
             print(f"  {c.title}: {c.value:.6g} {c.unit} (bounds {c.lower:.6g} .. {c.upper:.6g}, "
                   f"margin {c.margin:.3g})")
-    pngs = ", frequencies.png, frf.png" if args.plots else ""
-    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md{pngs})")
+    diagnosis = getattr(result, "diagnosis", None)
+    if diagnosis is not None:  # every IPOPT start infeasible: the elastic phase (nlp/elastic.py)
+        print("why infeasible:")
+        for line in diagnosis.lines():
+            print(f"  {line}")
+    pngs = (", frequencies.png, frf.png, mode-map.png, modes-bands.png, frf-split.png, "
+            "transmitted.png, mode-shape-*.png") if args.plots else ""
+    print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, the tables as CSV{pngs}"
+          f"{', report.html' if args.html else ''})")
     return 0 if result.status == "optimal" else 1

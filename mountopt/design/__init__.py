@@ -1,5 +1,6 @@
 """Design problems: the design space, constraints and objectives shared by every stage."""
 
+from .kinds.tra_misalignment import TRAMisalignmentLimit
 from .parse import design_problem
 from .space import DesignSpace, DesignSpaceBuilder, Variable
 from .spec import (
@@ -24,5 +25,6 @@ __all__ = [
     "GRAVITY", "OBJECTIVE_KINDS", "ChassisCouplingLimit", "DesignProblem", "DesignSpace",
     "DesignSpaceBuilder", "EnergyDecoupling", "FrequencyBand", "IdleExcitation", "ModeSelector",
     "ModeSeparation", "MountDeflectionLimit", "Objective", "SolverSettings",
-    "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit", "Variable", "design_problem",
+    "StaticDeflectionLimit", "TRAFrequencyBand", "TRAMisalignmentLimit", "TRAResidualLimit",
+    "Variable", "design_problem",
 ]

@@ -28,6 +28,9 @@ __all__ = [
     "sqrt",
     "dot",
     "quadratic_form",
+    "cross",
+    "solve",
+    "atan2",
     "where",
     "lookup",
     "absolute",
@@ -143,6 +146,29 @@ def dot(u, v):
 def quadratic_form(u, W):
     """``uᵀ W u`` for a vector ``u`` and a matrix ``W``."""
     return dot(u, matmul(W, u))
+
+
+def cross(u, v):
+    """Cross product ``u × v`` of two 3-vectors."""
+    if is_symbolic(u, v):
+        ca = _casadi()
+        return ca.cross(ca.DM(u) if isinstance(u, np.ndarray) else u,
+                        ca.DM(v) if isinstance(v, np.ndarray) else v)
+    return np.cross(u, v)
+
+
+def solve(A, b):
+    """``A⁻¹ b`` for a square matrix ``A`` and a vector ``b`` (no explicit inverse)."""
+    if is_symbolic(A, b):
+        ca = _casadi()
+        return ca.solve(A, ca.DM(b) if isinstance(b, np.ndarray) else b)
+    return np.linalg.solve(np.asarray(A), np.asarray(b))
+
+
+
+def atan2(y, x):
+    """Elementwise ``atan2(y, x)`` [rad]."""
+    return _casadi().atan2(y, x) if is_symbolic(y, x) else np.arctan2(y, x)
 
 
 # --- added for the mount characteristics (mountopt.model.curves) ---------------------------------

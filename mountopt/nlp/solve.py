@@ -9,7 +9,6 @@ that, the least-violating point found, reported with status ``"infeasible"`` or 
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -101,6 +100,10 @@ class LayoutResult:
         ``lam_x``, ``lam_g`` of the IPOPT run that produced ``x`` (warm starts).
     stage : str
         ``"layout"`` (the stage dispatcher sets ``"stiffness"`` / ``"alternate"``).
+    diagnosis : InfeasibilityReport or None
+        When every start ends infeasible: the elastic phase's closest point, what it still
+        violates and which single constraint, relaxed, makes the problem feasible
+        (:mod:`mountopt.nlp.elastic`); also ``stats["infeasibility"]``.
     """
 
     status: str
@@ -113,6 +116,7 @@ class LayoutResult:
     message: str
     multipliers: dict = field(default_factory=dict)
     stage: str = "layout"
+    diagnosis: object = None
 
     @property
     def feasible(self) -> bool:
@@ -147,11 +151,6 @@ def start_points(problem: DesignProblem, count: int, seed: int, x0=None) -> list
     for _ in range(count - 1):
         points.append(("random", space.lower + rng.random(space.size) * (space.upper - space.lower)))
     return points
-
-
-def _progress(enabled: bool, text: str) -> None:
-    if enabled:
-        print(text, file=sys.stderr, flush=True)
 
 
 def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers):
@@ -221,16 +220,20 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     baseline = verify(problem, problem.space.baseline, scales)
     records, checks, lams = [], [], []
     points = start_points(problem, starts, seed, x0)
+    from ..report.progress import Progress
+
+    report = Progress("multi-start", unit="starts") if progress else None
     for i, (origin, point) in enumerate(points, start=1):
         record, check, lam = _run_start(nlp, i, origin, point, settings, scales,
                                         multipliers if origin == "warm" else {})
         records.append(record)
         checks.append(check)
         lams.append(lam)
-        _progress(progress, f"start {i}/{len(points)} ({origin}): IPOPT {record.return_status} "
-                            f"in {record.iterations} it, {record.seconds:.2f} s; verified "
-                            f"objective {record.objective:.6g}; feasible "
-                            f"{'yes' if record.feasible else 'no'}")
+        if report is not None:
+            report(i, len(points), f"start {i}/{len(points)} ({origin}): IPOPT "
+                   f"{record.return_status} in {record.iterations} it, {record.seconds:.2f} s; "
+                   f"verified objective {record.objective:.6g}; feasible "
+                   f"{'yes' if record.feasible else 'no'}")
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
         lowest = min(records[i].objective for i in good)
@@ -255,12 +258,21 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                    f"{', '.join(sorted({r.return_status for r in records}))}); best point: start "
                    f"{best + 1}, largest relative violation {records[best].violation:.3g}, "
                    f"violated: {violated}")
+    diagnosis = None
+    if status == "infeasible":
+        from .elastic import diagnose_infeasibility
+
+        diagnosis = diagnose_infeasibility(problem, records[best].x, scales)
+        message += f"; {diagnosis.summary()}"
     n_w, n_g = nlp.size
     stats = {"variables": problem.space.size, "nlp_variables": n_w, "nlp_constraints": n_g,
              "starts": len(records), "seconds": time.perf_counter() - began,
              "iterations": sum(r.iterations for r in records),
              "converged_starts": sum(r.status in SUCCESS for r in records),
              "feasible_starts": sum(r.feasible for r in records)}
+    if diagnosis is not None:
+        stats["infeasibility"] = diagnosis.to_dict()
     return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
                         verification=checks[best], baseline=baseline, starts=tuple(records),
-                        stats=stats, message=message, multipliers=lams[best])
+                        stats=stats, message=message, multipliers=lams[best],
+                        diagnosis=diagnosis)

@@ -210,6 +210,10 @@ def summary_markdown(problem, design, result, document: dict, plots: bool = True
                   f"chassis N = 1 within {100 * c['max_chassis_order_1']:.3g} % of the exact "
                   f"response (paper: both within 1 %): "
                   f"{'reproduced' if c['within_1_percent'] else 'NOT reproduced'}.", ""]
+    diagnosis = getattr(result, "diagnosis", None)
+    if diagnosis is not None:
+        lines += ["## Why infeasible (elastic phase)", "",
+                  *[f"- {line.strip()}" for line in diagnosis.lines()], ""]
     if plots:
         lines += ["## Plots", "", "![frequencies](frequencies.png)", "",
                   "![grounded response to the crank torque](frf.png)", ""]
@@ -328,7 +332,7 @@ def optimised_problem_text(problem, design, result) -> str:
 
 
 def write_solve_results(out_dir, problem, design, result, warnings=(),
-                        plots: bool = True) -> Path:
+                        plots: bool = True, html: bool = False) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
 
     Parameters
@@ -338,7 +342,9 @@ def write_solve_results(out_dir, problem, design, result, warnings=(),
         (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`): recorded as
         ``warnings`` in report.json and a "Warnings" section of summary.md, when there are any.
     plots : bool
-        False: the two PNGs (most of the time of a small solve) are not drawn.
+        False: no PNG is drawn (most of the time of a small solve); the CSV tables still are.
+    html : bool
+        Also write ``report.html`` (:func:`mountopt.report.html.solve_html`; needs plotly).
 
     Returns
     -------
@@ -359,4 +365,11 @@ def write_solve_results(out_dir, problem, design, result, warnings=(),
     if plots:
         files["frequencies.png"] = frequencies_png(design, result)
         files["frf.png"] = frf_png(result)
+    from .engineer_outputs import solve_files
+
+    files.update(solve_files(problem, design, result, document, plots=plots))
+    if html:
+        from .html import solve_html
+
+        files["report.html"] = solve_html(problem, design, result, document).encode("utf-8")
     return write_folder_atomic(out_dir, files)

@@ -38,6 +38,7 @@ from .mode_separation import ModeSeparation
 from .mount_deflection import MountDeflectionLimit
 from .static_deflection import StaticDeflectionLimit
 from .tra_frequency import TRAFrequencyBand
+from .tra_misalignment import TRAMisalignmentLimit
 from .tra_residual import TRAResidualLimit
 
 __all__ = [
@@ -45,8 +46,8 @@ __all__ = [
     "NamedConstraint", "ObjectiveKind", "Posed", "Row", "constraint_table", "constraint_title",
     "kind_of", "objective_kind", "objective_table", "register", "registered", "row_label",
     "ChassisCouplingLimit", "EnergyDecoupling", "FrequencyBand", "ModeSeparation",
-    "MountDeflectionLimit", "StaticDeflectionLimit", "TRAFrequencyBand", "TRAResidualLimit",
-    "LoadDeflectionLimit", "LoadForceLimit", "LoadMargin",
+    "MountDeflectionLimit", "StaticDeflectionLimit", "TRAFrequencyBand", "TRAMisalignmentLimit",
+    "TRAResidualLimit", "LoadDeflectionLimit", "LoadForceLimit", "LoadMargin",
 ]
 
 # Every module of this package except the machinery is a kind module: importing it registers its

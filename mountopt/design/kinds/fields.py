@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 
-from ...conventions import DOF_KEYS
 from ...io.validate import MISSING
 from ...loads.settings import read_load_settings
 from ...model.curves import AXES
@@ -40,10 +39,9 @@ def system(reader, problem, entry, key) -> str:
 
 def label_dofs(vehicle, system_name: str) -> list:
     """Mode labels of a system in dof order (coupled: ``"powerplant …"``, ``"chassis …"``)."""
-    names = [vehicle.conventions.mode_names[k] for k in DOF_KEYS]
-    if system_name == "coupled":
-        return [f"powerplant {n}" for n in names] + [f"chassis {n}" for n in names]
-    return names
+    from ...analysis.modal import system_mode_labels  # the one vocabulary of mode labels
+
+    return system_mode_labels(vehicle.conventions, system_name)
 
 
 def possible_labels(problem, system_name: str) -> list:
