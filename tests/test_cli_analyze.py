@@ -223,7 +223,9 @@ def test_usage_errors_exit_2_with_one_line(capsys):
 def test_unwritable_output_is_one_line(capsys, six, tmp_path):
     status, _, err = _run(capsys, "analyze", str(six), "--json", str(tmp_path))
     assert status == 2
-    assert _one_error_line(err) == f"mountopt analyze: error: {tmp_path}: Is a directory"
+    assert _one_error_line(err) == (f"mountopt analyze: error: {tmp_path}: --json: Is a "
+                                    "directory; --json takes the path of a file in a folder "
+                                    "that can be written")
 
 
 # --- atomic writes ------------------------------------------------------------------------

@@ -208,7 +208,10 @@ def test_an_unwritable_output_is_refused_before_any_computation(command, tmp_pat
     assert status == 2 and captured.out == ""  # no report: nothing was computed
     line = _one_error_line(captured.err)  # no progress line of a solve either
     assert line.startswith(f"mountopt {command[0]}: error: {blocker}/")
-    assert line.endswith(f"cannot be written (Not a directory in {blocker})")
+    # a file output names its flag and what it takes; a folder output says it cannot be written
+    assert (f"cannot be written (Not a directory in {blocker})" in line
+            and (line.endswith(f"(Not a directory in {blocker})")
+                 or line.endswith("takes the path of a file in a folder that can be written")))
     assert blocker.read_text() == "not a folder"
 
 

@@ -132,8 +132,8 @@ def run(args) -> int:
         read_excitation(problem, {k: overrides.get(k) for k in ("rpm", "cylinders", "torque_N_m")})
         folder = output_folder(Path(args.out) if args.out is not None
                                else Path("results") / problem.name)
-    output_file(args.json)
-    output_file(args.html)
+    output_file(args.json, "--json")
+    output_file(args.html, "--html")
     analysis = analyze(problem)
     data = dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {}))
     document = dumps_json(data) if args.json else None

@@ -52,10 +52,22 @@ def output_folder(folder) -> Path:
     return check_writable(folder, folder=True)
 
 
-def output_file(path) -> Path | None:
-    """Refuse a file output that could not be written (``None`` and ``"-"`` pass)."""
+def output_file(path, flag: str = "output") -> Path | None:
+    """Refuse a file output that could not be written (``None`` and ``"-"`` pass).
+
+    Parameters
+    ----------
+    path : str or Path or None
+    flag : str
+        The option that named it (``"--json"``), which the one-line error names with what is
+        allowed.
+    """
     from ..io.atomic import check_writable
 
     if path is None or str(path) == "-":
         return None
-    return check_writable(path)
+    try:
+        return check_writable(path)
+    except OSError as exc:
+        raise OSError(exc.errno, f"{flag}: {exc.strerror}; {flag} takes the path of a file in a "
+                      "folder that can be written", exc.filename) from None

@@ -44,9 +44,9 @@ def run(args) -> int:
 
     if len(args.files) < 2:
         raise MountoptError(f"compare needs two or more problem files, got {len(args.files)}")
-    for path in (args.markdown, args.csv):
+    for path, flag in ((args.markdown, "--markdown"), (args.csv, "--csv")):
         if path != "-":
-            output_file(path)
+            output_file(path, flag)
     problems = []
     for path in args.files:
         problem = load_problem(path)

@@ -58,9 +58,11 @@ def run(args) -> int:
     warnings = plausibility(problem, args, "identify")
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
     tables = _csv_paths(args.report)
-    for path in (out, args.report, args.report and Path(args.report).with_suffix(".txt"),
-                 *tables.values()):
-        output_file(path or None)  # before the identification, not after it
+    outputs = [(out, "--out"), (args.report, "--report"),
+               (args.report and Path(args.report).with_suffix(".txt"), "--report (its .txt)"),
+               *((path, "--report (its CSV tables)") for path in tables.values())]
+    for path, flag in outputs:
+        output_file(path or None, flag)  # before the identification, not after it
     result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress())
     text = format_identification(result)
     if warnings:

@@ -41,7 +41,7 @@ def run(args) -> int:
     reader.integer(args.sobol_samples, "--sobol-samples", minimum=1, maximum=1_000_000)
     if args.samples is not None:
         reader.integer(args.samples, "--samples", minimum=0, maximum=10_000_000)
-    json_path, plot_path = output_file(args.json), output_file(args.plot)
+    json_path, plot_path = output_file(args.json, "--json"), output_file(args.plot, "--plot")
     problem = load_problem(args.file)
     plausibility(problem, args, "tolerance")
     report = tolerance_analysis(problem, mc_samples=args.mc_samples,

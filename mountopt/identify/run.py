@@ -3,7 +3,7 @@
 Never trust the solver: the residuals reported for a start come from
 :func:`mountopt.analyze` of the identified vehicle (``scipy.linalg.eigh`` on the numeric
 matrices), not from CasADi. A start is *accepted* when IPOPT's status maps to ``"converged"``
-(:data:`~mountopt.identify.nlp.IPOPT_STATUS`), the vehicle is physical, and every target's
+(:data:`mountopt.nlp.status.IPOPT_STATUS`), the vehicle is physical, and every target's
 relative error is within ``tolerance_percent``.
 """
 

@@ -5,7 +5,9 @@ vehicle) in R, in units of standard gravity g0. In the chassis frame the powerpl
 d'Alembert force ``−m g0 a`` at its centre of gravity, plus its weight ``−m g0 Z`` unless
 ``gravity = false``. A 3 g bump is therefore ``a = (0, 0, 2)``: with the weight, 3 m g0 downwards.
 A drive torque ``T`` is the moment the mounts must react, ``T`` about the torque axis
-(``conventions.torque_axis``, right-handed); from the engine, ``T = T_e × i_gear × i_final × η``.
+(``conventions.torque_axis``, right-handed); from the engine, ``T = T_e × i_gear × i_final × η``,
+which assumes the final drive is in the powerplant (a transaxle); for a longitudinal powerplant
+driving a separate axle use ``final_drive_ratio = 1`` (``docs/loads.md``).
 """
 
 from __future__ import annotations
