@@ -101,3 +101,27 @@ def tra_problem(f_tra_hz: float = 9.0, starts: int = 2) -> dict:
             "objectives": [{"kind": "total_stiffness"}],
         },
     }
+
+
+def nlp_and_verifier_at_random_point(design, nlp, seed: int):
+    """The NLP's quantities and the verifier's checks at one random point of the design box.
+
+    Returns
+    -------
+    dict
+        ``x``, ``w0`` and ``p`` (the NLP's start there), ``values`` and ``terms`` (the NLP's rows
+        and objective terms, in the verifier's units), ``check`` (the verifier's result) and
+        ``table`` (its checks by name), ``rows`` (the NLP's inequality rows) and ``g`` (the NLP's
+        scaled constraint values at the start).
+    """
+    from mountopt.verify import verify
+
+    rng = np.random.default_rng(seed)
+    x = design.space.lower + rng.random(design.space.size) * (design.space.upper
+                                                              - design.space.lower)
+    w0, p = nlp.start(x)
+    values, terms = (np.array(v).ravel() for v in nlp.quantities(w0, p))
+    check = verify(design, x)
+    return {"x": x, "w0": w0, "p": p, "values": values, "terms": terms, "check": check,
+            "table": {c.name: c for c in check.checks}, "rows": nlp.inequality_rows,
+            "g": np.array(nlp.constraints(w0, p)).ravel()}

@@ -35,15 +35,12 @@ def shipped(repo_root):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_every_load_row_matches_the_verifier(shipped, seed):
+    from nlp_cases import nlp_and_verifier_at_random_point
+
     _, design, nlp = shipped
-    rng = np.random.default_rng(seed)
-    x = design.space.lower + rng.random(design.space.size) * (design.space.upper
-                                                              - design.space.lower)
-    w0, p = nlp.start(x)
-    values, terms = (np.array(v).ravel() for v in nlp.quantities(w0, p))
-    check = verify(design, x)
-    table = {c.name: c for c in check.checks}
-    rows = nlp.inequality_rows
+    at = nlp_and_verifier_at_random_point(design, nlp, seed)
+    values, terms, check, table, rows = (at[k] for k in ("values", "terms", "check", "table",
+                                                         "rows"))
     assert {r.kind for r in rows} >= {"load_margin", "load_force", "load_deflection",
                                       "frequency_band", "tra_residual"}
     for row, value in zip(rows, values):
@@ -51,7 +48,7 @@ def test_every_load_row_matches_the_verifier(shipped, seed):
         scale = max(1.0, abs(c.value))
         assert abs(value - c.value) <= PARITY * scale, row.name
         assert (row.lower, row.unit) == (c.lower, c.unit), row.name
-    g = np.array(nlp.constraints(w0, p)).ravel()
+    g = at["g"]
     for row in nlp.builder.rows:
         if row.kind == "equation":  # equilibria, eigenpairs: hold at the NumPy solution
             assert np.abs(g[row.start:row.start + row.size]).max() <= PARITY, row.name

@@ -66,15 +66,12 @@ def all_constraints(repo_root):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_every_constraint_and_objective_matches_the_verifier(all_constraints, seed):
+    from nlp_cases import nlp_and_verifier_at_random_point
+
     design, nlp = all_constraints
-    rng = np.random.default_rng(seed)
-    x = design.space.lower + rng.random(design.space.size) * (design.space.upper
-                                                              - design.space.lower)
-    w0, p = nlp.start(x)
-    values, terms = (np.array(v).ravel() for v in nlp.quantities(w0, p))
-    check = verify(design, x)
-    table = {c.name: c for c in check.checks}
-    rows = nlp.inequality_rows
+    at = nlp_and_verifier_at_random_point(design, nlp, seed)
+    values, terms, check, table, rows = (at[k] for k in ("values", "terms", "check", "table",
+                                                         "rows"))
     kinds = {r.kind for r in rows}
     assert kinds >= {"frequency_band", "mode_separation", "energy_decoupling", "tra_residual",
                      "tra_frequency", "static_deflection", "mount_deflection"}
@@ -86,7 +83,7 @@ def test_every_constraint_and_objective_matches_the_verifier(all_constraints, se
     for key, value in zip(nlp.terms, terms):
         assert value == pytest.approx(check.terms[key], rel=PARITY), key
     # The auxiliary equations hold at the NumPy solution (rows are scaled to O(1)).
-    g = np.array(nlp.constraints(w0, p)).ravel()
+    g = at["g"]
     for row in nlp.builder.rows:
         if row.kind == "equation":
             assert np.abs(g[row.start:row.start + row.size]).max() <= PARITY, row.name
