@@ -263,3 +263,23 @@ def test_every_key_of_the_loads_document_is_documented(repo_root, shipped_path):
     for keys in (document, document["cases"][0], document["rows"][0], document["modal"]):
         for key in keys:
             assert f"`{key}`" in text, key
+
+
+def test_no_plots_writes_the_tables_only(shipped_path, tmp_path):
+    from mountopt.cli import main
+
+    out = tmp_path / "loads"
+    assert main(["loads", str(shipped_path), "--out", str(out), "--no-plots"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [".mountopt-results", "loads.csv",
+                                                      "loads.json", "loads.md"]
+
+
+def test_an_unwritable_output_is_refused_before_the_work(shipped_path, tmp_path, capsys):
+    from mountopt.cli import main
+
+    assert main(["loads", str(shipped_path), "--csv", str(tmp_path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""  # nothing was computed
+    assert captured.err.strip() == (f"mountopt loads: error: {tmp_path}: --csv: Is a directory; "
+                                    "--csv takes the path of a file in a folder that can be "
+                                    "written")

@@ -27,6 +27,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="write a result folder: loads.json, loads.csv, loads.md and one "
                              "figure per mount (replaced whole; only a folder mountopt wrote)")
+    parser.add_argument("--no-plots", action="store_true", dest="no_plots",
+                        help="with --out, write the tables only (no figure per mount)")
 
 
 def _modal_lines(analysis) -> list[str]:
@@ -50,8 +52,12 @@ def run(args) -> int:
     from ..loads.tables import format_csv, format_markdown, format_text
     from ..loads_api import analyze_loads
     from ..report.json_document import dumps_json
+    from .checks import output_file, plausibility
 
     problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "loads")
+    for path, flag in ((args.json, "--json"), (args.csv, "--csv"), (args.markdown, "--markdown")):
+        output_file(path, flag)  # before the work, not after
     names = None
     if args.cases is not None:
         names = [n.strip() for n in args.cases.split(",") if n.strip()]
@@ -59,7 +65,7 @@ def run(args) -> int:
         check_replaceable_folder(args.out)  # before the work, not after
     analysis = analyze_loads(problem, cases=names, modes_at=args.modes_at)
     title = f"mountopt load cases of '{problem.name}'"
-    document = dumps_json(analysis.to_dict())
+    document = dumps_json(dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {})))
     report = sys.stderr if args.json == "-" else sys.stdout
     if args.json == "-":
         sys.stdout.write(document)
@@ -74,12 +80,13 @@ def run(args) -> int:
         written.append(write_text_atomic(args.markdown, format_markdown(analysis.equilibria,
                                                                         title)))
     if args.out is not None:
-        from ..report.load_plots import load_plot_files
-
         files = {"loads.json": document.encode("utf-8"),
                  "loads.csv": format_csv(analysis.equilibria).encode("utf-8"),
-                 "loads.md": format_markdown(analysis.equilibria, title).encode("utf-8"),
-                 **load_plot_files(analysis.vehicle, analysis.equilibria)}
+                 "loads.md": format_markdown(analysis.equilibria, title).encode("utf-8")}
+        if not args.no_plots:
+            from ..report.load_plots import load_plot_files  # imports matplotlib
+
+            files.update(load_plot_files(analysis.vehicle, analysis.equilibria))
         written.append(write_folder_atomic(args.out, files))
     for path in written:
         report.write(f"wrote {path}\n")
