@@ -11,7 +11,7 @@ if [[ "${1:-}" == "--with-identify" ]]; then
             --out "problems/paper-${n}cyl.toml" --report "results/identify/paper-${n}cyl.json"
     done
 fi
-mountopt solve problems/paper-4cyl-tra.toml --quiet          # results/paper-4cyl-tra/
+mountopt solve problems/paper-4cyl-tra.toml --quiet --mode-shapes  # results/paper-4cyl-tra/
 mountopt compare problems/paper-4cyl-tra.toml results/paper-4cyl-tra/paper-4cyl-tra.toml \
     --markdown results/paper-4cyl-tra/compare.md --csv results/paper-4cyl-tra/compare.csv
 mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/

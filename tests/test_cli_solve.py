@@ -18,8 +18,8 @@ FILES = {"crossing.toml", "report.json", "summary.md", "frequencies.png", "frf.p
          ".mountopt-results",  # the marker that lets the next run replace the folder
          # the engineer's tables and figures (docs/figures.md); 6 grounded modes
          "variables.csv", "constraints.csv", "objective.csv", "modes-grounded.csv",
-         "modes-bands.png", "mode-map.png", "frf-split.png", "transmitted.png",
-         *(f"mode-shape-{i}.png" for i in range(1, 7))}
+         "modes-bands.png", "mode-map.png", "frf-split.png", "transmitted.png"}
+MODE_SHAPES = {f"mode-shape-{i}.png" for i in range(1, 7)}  # with --mode-shapes
 
 
 def test_feasible_solve_writes_every_output_and_exits_0(write_problem, tmp_path, capsys):
@@ -126,3 +126,14 @@ def test_delta_bounds_survive_into_the_optimised_file(repo_root, tmp_path, capsy
     assert [v.name for v in after.variables] == [v.name for v in before.variables]
     for a, b in zip(after.variables, before.variables):
         assert (a.lower, a.upper) == pytest.approx((b.lower, b.upper), rel=1e-12)
+
+
+def test_mode_shapes_are_asked_for(write_problem, tmp_path, capsys):
+    """--mode-shapes adds one 3-D picture per grounded mode (docs/figures.md); without it the
+    folder is FILES (the six pictures cost more CPU than the rest of a small solve)."""
+    path = write_problem(crossing_problem(band=(10.0, 20.0)))
+    out = tmp_path / "out"
+    assert main(["solve", str(path), "--out", str(out), "--mode-shapes"]) == 0
+    assert "mode-shape-*.png" in capsys.readouterr().out
+    assert {p.name for p in out.iterdir()} == FILES | MODE_SHAPES
+    assert all((out / name).read_bytes().startswith(b"\x89PNG") for name in MODE_SHAPES)

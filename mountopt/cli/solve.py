@@ -31,6 +31,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-plots", dest="plots", action="store_false",
                         help="write no PNGs (frequencies.png, frf.png and the engineer's "
                              "figures): the fastest solve; the CSV tables are still written")
+    parser.add_argument("--mode-shapes", dest="mode_shapes", action="store_true",
+                        help="also draw mode-shape-<n>.png of every grounded mode at the optimum "
+                             "(about 2 s of CPU)")
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
@@ -121,7 +124,7 @@ def run(args) -> int:
         require_plotly()
     result = solve_design(design, x0=x0, progress=not args.quiet)
     write_solve_results(out, problem, design, result, warnings, plots=args.plots,
-                        html=args.html)
+                        html=args.html, mode_shapes=args.mode_shapes)
     print(result.message)
     if not result.verification.feasible:
         print("violated at the best point found:")
@@ -134,7 +137,8 @@ def run(args) -> int:
         for line in diagnosis.lines():
             print(f"  {line}")
     pngs = (", frequencies.png, frf.png, mode-map.png, modes-bands.png, frf-split.png, "
-            "transmitted.png, mode-shape-*.png") if args.plots else ""
+            "transmitted.png" + (", mode-shape-*.png" if args.mode_shapes else "")
+            ) if args.plots else ""
     print(f"wrote {out}/ ({design.name}.toml, report.json, summary.md, the tables as CSV{pngs}"
           f"{', report.html' if args.html else ''})")
     return 0 if result.status == "optimal" else 1

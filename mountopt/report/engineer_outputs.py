@@ -176,9 +176,10 @@ def solve_tables(design, result, document: dict) -> list:
     return tables
 
 
-def solve_files(problem, design, result, document: dict, plots: bool = True) -> dict:
+def solve_files(problem, design, result, document: dict, plots: bool = True,
+                mode_shapes: bool = False) -> dict:
     """File name → bytes added to the ``mountopt solve`` folder: the CSV tables and, unless
-    ``plots`` is False, the figures."""
+    ``plots`` is False, the figures (the mode-shape pictures only with ``mode_shapes``)."""
     from .engineer_figures import (
         frequency_bands_png,
         frf_split_png,
@@ -196,7 +197,8 @@ def solve_files(problem, design, result, document: dict, plots: bool = True) -> 
     files["modes-bands.png"] = frequency_bands_png(design, base, best)
     files["mode-map.png"] = mode_map_png(best, settings, design,
                                          title=f"Mode map — {design.name}, optimum")
-    files.update(mode_shape_pngs(best))
+    if mode_shapes:
+        files.update(mode_shape_pngs(best))
     responses = {"baseline": idle_responses(base.vehicle),
                  "optimum": idle_responses(best.vehicle)}
     files["frf-split.png"] = frf_split_png(

@@ -332,7 +332,8 @@ def optimised_problem_text(problem, design, result) -> str:
 
 
 def write_solve_results(out_dir, problem, design, result, warnings=(),
-                        plots: bool = True, html: bool = False) -> Path:
+                        plots: bool = True, html: bool = False,
+                        mode_shapes: bool = False) -> Path:
     """Write the folder atomically: build it beside ``out_dir``, then swap it in.
 
     Parameters
@@ -345,6 +346,10 @@ def write_solve_results(out_dir, problem, design, result, warnings=(),
         False: no PNG is drawn (most of the time of a small solve); the CSV tables still are.
     html : bool
         Also write ``report.html`` (:func:`mountopt.report.html.solve_html`; needs plotly).
+    mode_shapes : bool
+        Also draw ``mode-shape-<n>.png`` of every grounded mode at the optimum (with ``plots``;
+        about 2 s of CPU for the six 3-D pictures, more than the rest of a small solve, so
+        they are asked for: ``mountopt solve --mode-shapes``).
 
     Returns
     -------
@@ -367,7 +372,8 @@ def write_solve_results(out_dir, problem, design, result, warnings=(),
         files["frf.png"] = frf_png(result)
     from .engineer_outputs import solve_files
 
-    files.update(solve_files(problem, design, result, document, plots=plots))
+    files.update(solve_files(problem, design, result, document, plots=plots,
+                             mode_shapes=mode_shapes))
     if html:
         from .html import solve_html
 
