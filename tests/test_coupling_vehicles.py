@@ -122,6 +122,8 @@ def test_passenger_car_has_twelve_modes_in_1_to_20_hz(damping):
     model = coupling_model(passenger_car(damping))
     f = modal_analysis(model.coupled, model.vehicle.conventions.mode_names).frequencies_hz
     assert f.shape == (12,)
+    # the claim of the vehicle's docstring: every coupled mode between 1 and 20 Hz (no tolerance:
+    # the lowest is 1.046 Hz and the highest 14.39 Hz for every damping, far from either end)
     assert 1.0 <= f[0] and f[-1] <= 20.0, f
 
 

@@ -155,6 +155,8 @@ def test_leak_bound_holds(data, random_layout):
     # 1 − E ≤ (ρ ‖Ax‖ / min gap)² is an identity-derived bound: it holds for every layout.
     vehicle = data.draw(random_layout())
     d = _decoupling(vehicle)
+    # Absolute floor 1e-9: on a decoupled draw both sides are 0 by symmetry, and 1 − E is then
+    # the round-off of an energy fraction computed from an eigh eigenvector (a few ulps of 1).
     assert 1.0 - d.tra_mode_energy_fraction <= d.tra_mode_leak_bound + 1e-9
 
 
