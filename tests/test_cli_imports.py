@@ -48,24 +48,24 @@ def _imports(args, cwd) -> dict:
 CASES = {
     "help": (["--help"], HEAVY, ()),
     "version": (["--version"], HEAVY, ()),
-    # SciPy stays: the modal analysis is scipy.linalg.eigh(K, M) (LAPACK dsygvd), and a NumPy
-    # reduction, though equal to round-off, would change the last digits of results/.
+    # No scipy.linalg (0.3 s): the eigenproblems call its LAPACK drivers through
+    # mountopt.lapack, which loads scipy.linalg._flapack alone (the same digits, test_lapack.py).
     "analyze": (["analyze", str(PROBLEMS / "paper-6cyl.toml")],
-                ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy", "scipy.linalg")),
+                ("scipy.linalg", "matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
     "analyze json": (["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--json", "-"],
-                     ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
+                     ("scipy.linalg", "matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
     "analyze coupling no plots": (
         ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--no-plots", "--out", "c"],
-        ("matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
+        ("scipy.linalg", "matplotlib", "casadi", "cvxpy", "numba"), ("numpy",)),
     "analyze coupling": (
         ["analyze", str(PROBLEMS / "paper-6cyl.toml"), "--coupling", "--out", "c",
          "--points", "50"],
-        ("matplotlib.pyplot", "casadi", "cvxpy", "numba"), ("matplotlib",)),
+        ("scipy.linalg", "matplotlib.pyplot", "casadi", "cvxpy", "numba"), ("matplotlib",)),
     "solve no plots": (
         ["solve", str(PROBLEMS / "paper-4cyl-tra.toml"), "--quiet", "--no-plots", "--out", "s"],
-        ("matplotlib", "cvxpy"), ("casadi",)),
+        ("scipy.linalg", "matplotlib", "cvxpy"), ("casadi",)),
     "solve": (["solve", str(PROBLEMS / "paper-4cyl-tra.toml"), "--quiet", "--out", "s"],
-              ("matplotlib.pyplot", "cvxpy"), ("casadi", "matplotlib")),
+              ("scipy.linalg", "matplotlib.pyplot", "cvxpy"), ("casadi", "matplotlib")),
     "reproduce help": (["reproduce", "--help"], HEAVY, ()),
 }
 

@@ -1,9 +1,11 @@
 """Modal analysis: natural frequencies, mass-normalised shapes, kinetic energy and labels.
 
-The undamped problem ``K φ = ω² M φ`` is solved with :func:`scipy.linalg.eigh`. The kinetic
-energy distribution of mode r over the dofs is ``E_kr = φ_kr (M φ_r)_k / (φ_rᵀ M φ_r)``, in %:
-each column sums to 100 exactly. With products of inertia an entry can be slightly negative
-(the cross terms of the inertia tensor), as in every energy-distribution table of this kind.
+The undamped problem ``K φ = ω² M φ`` is solved by LAPACK ``dsygvd``, the driver of
+:func:`scipy.linalg.eigh` (called through :func:`mountopt.lapack.eigh`: the same digits, without
+the 0.3 s import of ``scipy.linalg``). The kinetic energy distribution of mode r over the dofs
+is ``E_kr = φ_kr (M φ_r)_k / (φ_rᵀ M φ_r)``, in %: each column sums to 100 exactly. With
+products of inertia an entry can be slightly negative (the cross terms of the inertia tensor),
+as in every energy-distribution table of this kind.
 """
 
 from __future__ import annotations
@@ -11,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
 
 from ..conventions import DOF_KEYS
+from ..lapack import eigh
 from ..model.systems import MechanicalSystem
 from ..units import hz_from_rad_s
 

@@ -34,8 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
 
+from ..lapack import eigh
 from ..model.systems import MechanicalSystem
 
 __all__ = ["Resolvent", "METHODS"]

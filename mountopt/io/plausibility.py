@@ -121,7 +121,7 @@ def _warning(problem, key, received, message) -> PlausibilityWarning:
 
 
 def _grounded_hz(vehicle) -> np.ndarray:
-    from scipy.linalg import eigh
+    from ..lapack import eigh
 
     from ..model.systems import vehicle_matrices
 

@@ -343,7 +343,7 @@ def _check_support(reader: FileReader, vehicle: Vehicle) -> None:
 
 def _free_motion(K: np.ndarray, M: np.ndarray, rtol: float = 1e-9) -> str | None:
     """Name the dominant dof of a zero-stiffness mode of ``(K, M)``, or None if there is none."""
-    from scipy.linalg import eigh
+    from ..lapack import eigh
 
     from ..conventions import DOF_SYMBOLS
 

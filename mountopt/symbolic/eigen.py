@@ -1,8 +1,9 @@
 """Generalized eigenvalues of ``(K, M)`` as a CasADi function with exact first derivatives.
 
-CasADi has no symbolic symmetric eigensolver, so the eigenvalues come from
-:func:`scipy.linalg.eigh` inside a :class:`casadi.Callback`, and their Jacobian is supplied
-analytically: for a simple eigenvalue with mass-normalised mode φ_r (``φ_rᵀ M φ_r = 1``),
+CasADi has no symbolic symmetric eigensolver, so the eigenvalues come from the LAPACK driver
+of :func:`scipy.linalg.eigh` (``mountopt.lapack.eigh``) inside a :class:`casadi.Callback`, and
+their Jacobian is supplied analytically: for a simple eigenvalue with mass-normalised mode
+φ_r (``φ_rᵀ M φ_r = 1``),
 
     dλ_r = φ_rᵀ (dK − λ_r dM) φ_r,
 
@@ -20,7 +21,8 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import eigh
+
+from ..lapack import eigh  # scipy.linalg.eigh's LAPACK driver, without importing scipy.linalg
 
 __all__ = ["generalized_eigenvalues", "eigenvalue_function"]
 
