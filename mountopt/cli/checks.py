@@ -36,9 +36,19 @@ def plausibility(problem, args, command: str) -> list[dict]:
     list of dict
         The warnings, JSON-ready (:meth:`~mountopt.io.plausibility.PlausibilityWarning.to_dict`).
     """
-    from ..design.plausibility import check_plausibility
+    from ..io.plausibility import raw_entries
 
-    found = check_plausibility(problem, strict=bool(getattr(args, "strict", False)))
+    strict = bool(getattr(args, "strict", False))
+    if raw_entries(problem, "optimize", "constraints"):
+        from ..design.plausibility import check_plausibility  # the kinds judge their entries
+
+        found = check_plausibility(problem, strict=strict)
+    else:
+        # No constraint entry for a kind to judge: the vehicle's warnings are all of them, and
+        # the design package (every kind module, 0.07 s) need not be imported.
+        from ..io.plausibility import strict_check, vehicle_warnings
+
+        found = strict_check(vehicle_warnings(problem), strict)
     for warning in found:
         print(f"mountopt {command}: warning: {warning}", file=sys.stderr)
     return [w.to_dict() for w in found]

@@ -7,7 +7,6 @@ optimisation) validate their own sections with the same reader, so all messages 
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Iterable, Mapping
 
@@ -75,6 +74,8 @@ class FileReader:
         allowed = list(allowed)
         for name in value:
             if name not in allowed:
+                import difflib  # only for an error message (its import is 15 ms)
+
                 close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
                 hint = f"did you mean '{close[0]}'? " if close else ""
                 raise self.error(
@@ -151,6 +152,8 @@ class FileReader:
         """One string out of ``options``."""
         options = list(options)
         if not isinstance(value, str) or value not in options:
+            import difflib
+
             close = difflib.get_close_matches(str(value), options, n=1, cutoff=0.6)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise self.error(key, value, f"expected one of {options}{hint}")

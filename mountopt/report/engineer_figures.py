@@ -15,11 +15,12 @@ Documented, with the committed examples, in ``docs/figures.md``.
 
 from __future__ import annotations
 
-import io
+import textwrap
 
 import numpy as np
 
 from ..conventions import DOF_SYMBOLS
+from .plotting import fixed_title_builder, log_minor_ticks, new_figure, png_bytes
 
 __all__ = ["mode_map_png", "mode_shape_pngs", "frequency_bands_png", "frf_split_png",
            "transmitted_png", "equivalent_box", "design_bands", "SYSTEM_TITLES"]
@@ -28,16 +29,24 @@ SYSTEM_TITLES = {"grounded": "grounded powerplant", "blocked_chassis": "blocked 
                  "coupled": "coupled vehicle"}
 
 
-def _figure(width: float, height: float):
-    from matplotlib.figure import Figure
+def _figure(width: float, height: float, *, left=0.75, right=0.15, bottom=0.5, top=0.3,
+            columns: int = 1, gap: float = 0.0, rows: int = 1, row_gap: float = 0.0):
+    """A figure of ``width`` × ``height`` inches with fixed margins given in inches.
 
-    return Figure(figsize=(width, height), layout="constrained")
+    Fixed margins (``report/plotting.py``) instead of ``layout="constrained"``, which draws
+    every figure several times to measure it (most of the figures' cost). ``gap`` and
+    ``row_gap`` are the space [in] between the ``columns`` and ``rows`` of axes.
+    """
+    span_x = width - left - right
+    span_y = height - bottom - top
+    axis_w = (span_x - (columns - 1) * gap) / columns
+    axis_h = (span_y - (rows - 1) * row_gap) / rows
+    return new_figure((width, height), left=left / width, right=1.0 - right / width,
+                      bottom=bottom / height, top=1.0 - top / height,
+                      wspace=gap / axis_w, hspace=row_gap / axis_h)
 
 
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    return buffer.getvalue()
+_png = png_bytes
 
 
 def design_bands(design) -> list:
@@ -71,6 +80,7 @@ def _purity_colour(share: float):
     return colormaps["RdYlGn"](np.clip((share - 50.0) / 50.0, 0.0, 1.0))
 
 
+@fixed_title_builder
 def mode_map_png(analysis, settings, design=None, title: str | None = None) -> bytes:
     """The mode map: frequency, label and purity of every mode of every system.
 
@@ -85,7 +95,7 @@ def mode_map_png(analysis, settings, design=None, title: str | None = None) -> b
     from ..analysis.decoupling import coincident_modes
 
     systems = list(analysis.systems.items())
-    fig = _figure(11.0, 1.9 * len(systems) + 1.6)
+    fig = _figure(11.0, 1.9 * len(systems) + 1.6, left=1.65, right=0.1, bottom=0.5, top=0.3)
     ax = fig.add_subplot()
     top = max(float(m.frequencies_hz.max()) for _, m in systems)
     if settings.firing_hz is not None:
@@ -225,7 +235,7 @@ def mode_shape_pngs(analysis) -> dict:
     coincident = {i: g for g in coincident_modes(modal) for i in g.indices}
     files = {}
     for i in range(modal.frequencies_hz.size):
-        fig = _figure(6.4, 5.6)
+        fig = _figure(6.4, 5.6, left=0.0, right=0.0, bottom=0.0, top=0.4)
         ax = fig.add_subplot(projection="3d")
         _scene(ax, analysis, decoupling, half, axes, reach)
         q = modal.shapes[:, i]
@@ -244,7 +254,8 @@ def mode_shape_pngs(analysis) -> dict:
         else:
             head = (f"mode {i + 1}: {modal.frequencies_hz[i]:.3f} Hz, {modal.labels[i]}, "
                     f"{modal.dominant_energy_percent[i]:.0f} % pure")
-        ax.set_title(f"{vehicle.name} — grounded powerplant\n{head}", fontsize=9)
+        # A figure title: a 3-D axes' own title sits inside its (large) bounding box.
+        fig.suptitle(f"{vehicle.name} — grounded powerplant\n{head}", fontsize=9, y=0.985)
         ax.set_xlabel("X [mm]")
         ax.set_ylabel("Y [mm]")
         ax.set_zlabel("Z [mm]")
@@ -269,11 +280,13 @@ def _spread(values, gap: float) -> np.ndarray:
     return out
 
 
+@fixed_title_builder
 def frequency_bands_png(design, baseline, optimum) -> bytes:
     """Frequencies of each system, baseline and optimum, labelled with mode names, over the
     constraint bands (green: all modes; hatched: a band on one named mode)."""
     systems = list(optimum.systems)
-    fig = _figure(5.2 * len(systems), 4.8)
+    fig = _figure(5.2 * len(systems), 4.8, left=0.7, right=0.1, bottom=0.35, top=0.3,
+                  columns=len(systems), gap=0.75)
     axes = fig.subplots(1, len(systems), squeeze=False)[0]
     bands = design_bands(design)
     for ax, name in zip(axes, systems):
@@ -320,18 +333,20 @@ def _visible(values, peak: float) -> np.ndarray:
 
 
 def _range_note(ax, hidden: list) -> None:
-    if hidden:
-        ax.text(0.01, 0.01, "not drawn (< 1e-12 × max, zero by symmetry): " + ", ".join(hidden),
+    if hidden:  # wrapped to the axes' width (about 80 characters of 6.5 pt on 4.6 in)
+        ax.text(0.01, 0.01, textwrap.fill("not drawn (< 1e-12 × max, zero by symmetry): "
+                                          + ", ".join(hidden), 80),
                 transform=ax.transAxes, fontsize=6.5, color="0.35", va="bottom")
 
 
+@fixed_title_builder
 def frf_split_png(frequencies_hz, responses: dict, title: str) -> bytes:
     """|q| per dof, translations [m] and rotations [rad] on separate axes.
 
     ``responses`` maps a curve-set name (``"baseline"``, ``"optimum"``) to an ``(n_f, 6)``
     complex response at G.
     """
-    fig = _figure(11.0, 4.2)
+    fig = _figure(11.0, 4.2, top=0.55, columns=2, gap=0.9)
     ax_m, ax_r = fig.subplots(1, 2)
     styles = {0: "-", 1: "--", 2: ":"}
     peaks = [max(float(np.abs(q[:, s]).max()) for q in responses.values()) or 1.0
@@ -354,12 +369,14 @@ def frf_split_png(frequencies_hz, responses: dict, title: str) -> bytes:
         ax.set_xlabel("frequency [Hz]")
         ax.set_title(what)
         ax.grid(alpha=0.3, which="both")
+        log_minor_ticks(ax)
         if ax.lines:
             ax.legend(fontsize=7)
     fig.suptitle(title)
     return _png(fig)
 
 
+@fixed_title_builder
 def transmitted_png(frequencies_hz, forces: dict, chassis_acc: dict, mount_names,
                     firing_hz=None, title: str = "") -> bytes:
     """Transmitted mount forces |f_i| [N] and chassis CG acceleration [m/s²] against frequency.
@@ -367,7 +384,7 @@ def transmitted_png(frequencies_hz, forces: dict, chassis_acc: dict, mount_names
     ``forces`` maps a curve-set name to ``(n_f, n_mounts, 3)`` complex forces; ``chassis_acc``
     to ``(n_f, 3)`` complex accelerations (empty without a chassis).
     """
-    fig = _figure(11.0, 4.2)
+    fig = _figure(11.0, 4.2, top=0.55, columns=2, gap=0.9)
     ax_f, ax_a = fig.subplots(1, 2)
     styles = {0: "-", 1: "--"}
     peak = max([float(np.abs(a).max()) for a in chassis_acc.values()] + [0.0]) or 1.0
@@ -394,6 +411,7 @@ def transmitted_png(frequencies_hz, forces: dict, chassis_acc: dict, mount_names
             ax.axvline(firing_hz, color="tab:red", linewidth=1.0, label=f"firing {firing_hz:.3g} Hz")
         ax.set_xlabel("frequency [Hz]")
         ax.grid(alpha=0.3, which="both")
+        log_minor_ticks(ax)
         if ax.lines:
             ax.legend(fontsize=7)
     ax_f.set_ylabel("|f_i| transmitted to the chassis [N]")
