@@ -135,8 +135,8 @@ def run(args) -> int:
     output_file(args.json, "--json")
     output_file(args.html, "--html")
     analysis = analyze(problem)
-    data = dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {}))
-    document = dumps_json(data) if args.json else None
+    document = (dumps_json(dict(analysis.to_dict(), **({"warnings": warnings} if warnings else {})))
+                if args.json else None)  # the document only when asked for
     # With the JSON on stdout, every other line goes to stderr.
     report = sys.stderr if args.json == "-" else sys.stdout
     if args.json == "-":
