@@ -18,19 +18,32 @@ __all__ = ["SCHEMA", "sweep_document", "dumps_document", "format_summary"]
 SCHEMA = "mountopt.coupling/1"
 
 
-def _number(value: float, digits: int):
-    # Strict JSON has no NaN or inf: a non-finite value (e.g. an infinite relative error where
-    # the exact response is zero) is written as null.
-    return float(f"{value:.{digits}g}") if math.isfinite(value) else None
-
-
 def _real(array, digits: int = 10):
+    """``array`` as (nested) lists of floats rounded to ``digits`` significant digits.
+
+    Each value is ``float(format(v, ".<digits>g"))``, formatted in one pass over the flattened
+    array and nested afterwards (a coupling document holds about 10⁵ values; a call per row
+    cost more than the formatting). Strict JSON has no NaN or inf: a non-finite value (e.g. an
+    infinite relative error where the exact response is zero) is written as null.
+    """
     a = np.asarray(array, dtype=float)
-    if a.ndim == 0:
-        return _number(float(a), digits)
-    if a.ndim > 1:
-        return [_real(row, digits) for row in a]
-    return [_number(float(v), digits) for v in a]
+    spec = f".{digits}g"
+    flat = a.ravel().tolist()
+    if np.isfinite(a).all():
+        values = [float(format(v, spec)) for v in flat]
+    else:
+        values = [float(format(v, spec)) if math.isfinite(v) else None for v in flat]
+    return values[0] if a.ndim == 0 else _nest(values, a.shape)
+
+
+def _nest(values: list, shape: tuple) -> list:
+    """The flat row-major ``values`` as nested lists of ``shape``."""
+    if len(shape) == 1:
+        return values
+    if shape[0] == 0:
+        return []
+    step = len(values) // shape[0]
+    return [_nest(values[i * step:(i + 1) * step], shape[1:]) for i in range(shape[0])]
 
 
 def _complex(array) -> dict:
