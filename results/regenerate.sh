@@ -22,4 +22,4 @@ mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl
 mountopt reproduce --quiet                                   # results/paper/
 # results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
 # real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)
-python -m pytest -q tests/test_html_browser.py
+MOUNTOPT_SCREENSHOT_DIR=results/browser python -m pytest -q tests/test_html_browser.py

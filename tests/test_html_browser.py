@@ -1,8 +1,9 @@
 """The HTML report in a real browser: headless Chromium (Debian's chromium + chromium-driver),
 driven by selenium. The page is loaded from file:// with the network closed by flags; the test
 checks there is no console error, that every figure rendered (each plotly div holds data and
-drew its SVG or WebGL layer), that the mode animation runs, and saves a screenshot under
-results/browser/. Skips, saying why, only where no browser (or selenium / plotly) is installed;
+drew its SVG or WebGL layer), that the mode animation runs, and saves a screenshot: in the
+test's temporary folder, or in ``$MOUNTOPT_SCREENSHOT_DIR`` when set (``results/regenerate.sh``
+sets it to results/browser/, so that a test run never rewrites a committed file). Skips, saying why, only where no browser (or selenium / plotly) is installed;
 ``.ci/run`` installs one.
 """
 
@@ -19,7 +20,6 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
-SCREENSHOTS = REPO / "results" / "browser"
 
 
 def _skip(reason: str):
@@ -102,7 +102,7 @@ def test_page_is_self_contained(analysis_page):
     assert text.count('class="plotly-graph-div"') == 3 + 6  # map, FRF, transmitted, 6 modes
 
 
-def test_every_figure_renders_without_console_errors(browser, analysis_page):
+def test_every_figure_renders_without_console_errors(browser, analysis_page, tmp_path):
     browser.get(analysis_page.as_uri())
     figures = browser.execute_script(_FIGURES)
     assert len(figures) == 9
@@ -113,9 +113,11 @@ def test_every_figure_renders_without_console_errors(browser, analysis_page):
         else:
             assert fig["svg"] >= 1, fig
     assert _errors(browser) == []
-    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    assert browser.save_screenshot(str(SCREENSHOTS / "analysis-paper-4cyl-tra.png"))
-    assert (SCREENSHOTS / "analysis-paper-4cyl-tra.png").stat().st_size > 10_000
+    folder = Path(os.environ.get("MOUNTOPT_SCREENSHOT_DIR") or tmp_path)
+    folder.mkdir(parents=True, exist_ok=True)
+    screenshot = folder / "analysis-paper-4cyl-tra.png"
+    assert browser.save_screenshot(str(screenshot))
+    assert screenshot.stat().st_size > 10_000  # a blank page: 5 kB at 1280×1024 here
 
 
 def test_mode_animation_moves_the_box(browser, analysis_page):
