@@ -438,6 +438,17 @@ def test_two_variable_entries_for_one_mount_field_are_one_line(repo_root):
              f"mount '{first['mount']}' {field} is already given by optimize.variables[0]")
 
 
+
+def test_lower_equal_upper_away_from_the_mount_value_is_refused(repo_root):
+    data = _shipped(repo_root, "paper-4cyl-tra.toml")
+    # LTR's entry fixes k_v and k_w with lower = upper = 0, its mount's own value: accepted.
+    # Fixing them at 5 N/mm while the mount says 0 would silently keep 0.
+    ltr = next(i for i, v in enumerate(data["optimize"]["variables"]) if v["mount"] == "LTR")
+    data["optimize"]["variables"][ltr]["stiffness_N_per_mm"] = {"lower": [40, 5, 0],
+                                                                "upper": [400, 5, 0]}
+    _refused(data, f"optimize.variables[{ltr}].stiffness_N_per_mm",
+             "component 1 has lower = upper = 5, which fixes it, but the mount gives 0")
+
 # --- plausibility warnings (issue 10, section 5) ----------------------------------------------
 
 def _warnings(data):

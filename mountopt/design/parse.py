@@ -162,6 +162,12 @@ def _free_components(reader, builder, problem, value, key, field, unit):
     for i in range(3):
         if upper[i] > lower[i]:
             builder.free(field, i, lower[i] * unit, upper[i] * unit)
+        elif not np.isclose(lower[i], baseline[i], rtol=1e-12, atol=1e-12 * max(1.0, abs(baseline[i]))):
+            # lower = upper fixes the component: at a value other than the mount's own, the
+            # design would silently keep the mount's value.
+            raise reader.error(key, value, f"component {i} has lower = upper = {lower[i]:g}, which "
+                                           f"fixes it, but the mount gives {baseline[i]:g}; set the "
+                                           "value in the mount entry or give lower < upper")
 
 
 def mount_has_no_euler(problem, field) -> bool:
