@@ -88,3 +88,23 @@ print(json.dumps([before, bool(np.array_equal(w, w_s) and np.array_equal(v, v_s)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          timeout=120, check=True).stdout.splitlines()[-1]
     assert json.loads(out) == [False, True]
+
+
+def test_fallback_when_the_extension_cannot_be_loaded_alone(monkeypatch):
+    """Another SciPy layout (or a platform that needs SciPy's DLL set-up): the ordinary import
+    of scipy.linalg._flapack is used, with the same digits."""
+    import mountopt.lapack as lapack
+
+    def refuse():
+        raise ImportError("planted: no _flapack here")
+
+    monkeypatch.setattr(lapack, "_load_flapack", refuse)
+    monkeypatch.delitem(sys.modules, "scipy.linalg._flapack", raising=False)
+    lapack._flapack.cache_clear()
+    try:
+        a, b = _pair(6, 7)
+        w, v = eigh(a, b)
+        w_s, v_s = scipy.linalg.eigh(a, b)
+        assert np.array_equal(w, w_s) and np.array_equal(v, v_s)
+    finally:
+        lapack._flapack.cache_clear()
