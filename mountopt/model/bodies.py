@@ -22,6 +22,7 @@ from ..conventions import (
 )
 from ..errors import ModelError
 from .curves import MountCharacteristic
+from .dynamic import TWO_PI, ConstantStiffness, DynamicStiffness
 from .kinematics import euler_rotation
 
 __all__ = [
@@ -175,6 +176,18 @@ class Mount:
         Static force–deflection law per local axis (:mod:`mountopt.model.curves`), used by the
         load cases (:mod:`mountopt.loads`). None: linear at ``stiffness``, dynamic = static. On a
         tabulated axis ``stiffness`` holds the dynamic rate at δ = 0.
+    dynamic : tuple of 3 (DynamicStiffness or None), or None
+        Frequency-dependent model per local axis (u, v, w) (:mod:`mountopt.model.dynamic`);
+        None (default) or a None entry keeps the constant complex spring of ``stiffness``,
+        ``damping`` and ``loss_factor``.
+    reference_frequency_hz : float or None [Hz]
+        Needed when an axis is dynamic: the frequency ``f_ref`` at which the dynamic axes are
+        represented to every constant-spring path (modes, TRA, energy, the optimisers'
+        eigenvalue rows). On a dynamic axis ``stiffness`` is **derived**, ``Re K*(f_ref)``, and
+        ``damping`` is ``Im K*(f_ref) / (2π f_ref)``, the viscous damping with the same loss at
+        ``f_ref``; values passed for those axes are replaced. So ``K + jωC`` equals ``K*(f_ref)``
+        at ``f_ref`` on every axis. A mount with a dynamic axis has ``loss_factor = 0`` (give a
+        constant axis's loss factor as ``ConstantStiffness(rate, loss_factor=η)``).
     """
 
     name: str
@@ -186,6 +199,8 @@ class Mount:
     euler_angles: np.ndarray | None = None
     euler_sequence: str | None = None
     characteristic: MountCharacteristic | None = None
+    dynamic: tuple | None = None
+    reference_frequency_hz: float | None = None
 
     def __post_init__(self):
         if self.characteristic is not None and not isinstance(self.characteristic,
@@ -210,6 +225,62 @@ class Mount:
             object.__setattr__(
                 self, "euler_angles", _frozen_array(self.euler_angles, (3,), "euler_angles")
             )
+        self._derive_dynamic_axes()
+
+    def _derive_dynamic_axes(self):
+        """Check ``dynamic`` and derive the rate and damping of its axes at ``f_ref``."""
+        if self.dynamic is None:
+            return
+        dynamic = tuple(self.dynamic)
+        if len(dynamic) != 3 or not all(d is None or isinstance(d, DynamicStiffness)
+                                        for d in dynamic):
+            raise ModelError(f"mount {self.name!r}: dynamic must hold 3 entries (u, v, w), each "
+                             "a DynamicStiffness or None.")
+        if all(d is None for d in dynamic):
+            object.__setattr__(self, "dynamic", None)
+            return
+        object.__setattr__(self, "dynamic", dynamic)
+        f_ref = self.reference_frequency_hz
+        if f_ref is None or not np.isfinite(f_ref) or f_ref <= 0.0:
+            raise ModelError(f"mount {self.name!r}: a dynamic axis needs a reference frequency "
+                             f"> 0 Hz, got {f_ref!r}.")
+        object.__setattr__(self, "reference_frequency_hz", float(f_ref))
+        if self.loss_factor:
+            raise ModelError(f"mount {self.name!r}: a mount with a dynamic axis has no mount-wide "
+                             "loss factor; give each constant axis its own constant model.")
+        stiffness, damping = self.stiffness.copy(), self.damping.copy()
+        for axis, model in enumerate(dynamic):
+            if model is None:
+                continue
+            K = complex(model.complex_stiffness(np.array([f_ref]))[0])
+            if K.real < 0.0:
+                raise ModelError(f"mount {self.name!r}: axis {'uvw'[axis]} has a negative "
+                                 f"rate Re K* = {K.real:.6g} N/m at the reference frequency "
+                                 f"{f_ref:g} Hz.")
+            stiffness[axis], damping[axis] = K.real, K.imag / (TWO_PI * f_ref)
+        object.__setattr__(self, "stiffness", _frozen_array(stiffness, (3,), "stiffness"))
+        object.__setattr__(self, "damping", _frozen_array(damping, (3,), "damping"))
+
+    @property
+    def is_dynamic(self) -> bool:
+        """True when at least one local axis has a frequency-dependent model."""
+        return self.dynamic is not None
+
+    def axis_model(self, axis: int) -> DynamicStiffness:
+        """The model of local axis ``axis`` (0, 1, 2 = u, v, w): its dynamic one, or the
+        constant ``ConstantStiffness(k, η, c)`` of ``stiffness``, ``loss_factor``, ``damping``."""
+        if self.dynamic is not None and self.dynamic[axis] is not None:
+            return self.dynamic[axis]
+        return ConstantStiffness(rate=self.stiffness[axis], loss_factor=self.loss_factor,
+                                 damping=self.damping[axis])
+
+    def local_complex_stiffness(self, frequency_hz) -> np.ndarray:
+        """``K*(f)`` of the three local axes [N/m], shape ``(n, 3)`` for ``n`` frequencies [Hz].
+
+        Without a dynamic axis this is today's ``k (1 + jη) + jωc`` per axis.
+        """
+        f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+        return np.stack([self.axis_model(a).complex_stiffness(f) for a in range(3)], axis=1)
 
     @classmethod
     def from_euler(cls, name, position, sequence, angles, stiffness, **kwargs) -> "Mount":
