@@ -29,7 +29,7 @@ from mountopt.model.dynamic import (
 # An engine hydromount of the usual proportions (main rate 250 N/mm, dynamic hardening ×2.5,
 # fluid resonance near 10 Hz): docs/dynamic-mounts.md, "A worked example".
 HYDRO = dict(main_rate=2.5e5, main_damping=150.0, upper_compliance=2.25e-11,
-             lower_compliance=2.25e-9, track_inertia=1.1e7, track_resistance=1.2e9,
+             lower_compliance=2.25e-9, track_inertia=6e6, track_resistance=4.5e8,
              piston_area=3e-3)
 
 
@@ -203,3 +203,80 @@ def test_table_interpolates_and_refuses_extrapolation():
 def test_table_refuses_bad_data(kwargs, message):
     with pytest.raises(ModelError, match=message):
         TabulatedStiffness(**kwargs)
+
+
+# --- the fit (mountopt.model.dynamic_fit) ---------------------------------------------------------
+# A measured-looking datasheet: an engine hydromount with elastomer stiffening, |K*| read to
+# 1 N/mm and the loss angle to 0.1° (the rounding a test rig's report carries).
+SHEET_HZ = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 17, 20, 25, 30, 35, 40, 45, 50]
+SHEET_N_PER_MM = [256, 261, 270, 285, 305, 334, 374, 426, 491, 567, 648, 727, 793, 842, 872, 888,
+                  862, 808, 773, 752, 739, 730, 725]
+SHEET_DEG = [6.8, 13.6, 20.2, 26.8, 33.2, 39.0, 44.0, 47.7, 49.6, 49.6, 47.7, 44.2, 39.7, 34.8,
+             30.1, 22.1, 14.5, 8.8, 6.8, 6.1, 5.9, 6.0, 6.1]
+
+
+def sheet() -> TabulatedStiffness:
+    return TabulatedStiffness(np.array(SHEET_HZ, float), np.array(SHEET_N_PER_MM) * 1e3,
+                              np.radians(SHEET_DEG))
+
+
+def _check_fit(fitted, table):
+    """The issue's criteria: ≤ 2 % in |K*|, ≤ 1° in loss angle over the band, passive."""
+    K_fit = fitted.complex_stiffness(table.frequency_hz)
+    K_meas = table.complex_stiffness(table.frequency_hz)
+    magnitude = np.max(np.abs(np.abs(K_fit) - np.abs(K_meas)) / np.abs(K_meas))
+    angle = np.degrees(np.max(np.abs(loss_angle(K_fit) - loss_angle(K_meas))))
+    assert magnitude <= 0.02 and angle <= 1.0
+    assert fitted.magnitude_error == pytest.approx(magnitude, rel=1e-12)
+    assert math.degrees(fitted.loss_angle_error) == pytest.approx(angle, rel=1e-12)
+    assert np.max(fitted.fit.poles().real) < 0.0
+    assert passivity_violation(fitted.fit) is None
+    dense = np.linspace(0.0, 10 * table.band[1], 20001)
+    assert np.min(fitted.complex_stiffness(dense).imag) >= 0.0
+    return magnitude, angle
+
+
+def test_fit_of_a_measured_looking_table_meets_2_percent_and_1_degree_and_is_passive():
+    from mountopt.model.dynamic_fit import fit_rational
+
+    table = sheet()
+    fitted = fit_rational(table, order=4)
+    magnitude, angle = _check_fit(fitted, table)
+    # The datasheet's own rounding (0.5 N/mm of ≥ 256, 0.05°) bounds how well any model can do;
+    # the fit lands within a few times that.
+    assert magnitude <= 0.005 and angle <= 0.3
+
+
+def test_fit_of_a_sampled_hydraulic_table_recovers_the_model():
+    from mountopt.model.dynamic_fit import fit_rational
+
+    model = hydro()
+    f = np.geomspace(1.0, 50.0, 40)
+    K = model.complex_stiffness(f)
+    table = TabulatedStiffness(f, np.abs(K), loss_angle(K))
+    fitted = fit_rational(table, order=2)
+    _check_fit(fitted, table)
+    # Same order and structure as the model: the poles are its fluid resonance's, to round-off
+    # of the least-squares solve (its condition number times 1e-16 stays below 1e-8).
+    assert np.sort_complex(fitted.fit.poles()) == pytest.approx(
+        np.sort_complex(model.rational().poles()), rel=1e-8)
+    between = np.geomspace(1.0, 50.0, 997)
+    assert np.max(np.abs(fitted.complex_stiffness(between) - model.complex_stiffness(between))
+                  / np.abs(model.complex_stiffness(between))) <= 1e-9
+
+
+@pytest.mark.parametrize("order, message", [(0, "order must be"), (30, "order must be"),
+                                            (21, "order must be")])
+def test_fit_refuses_a_bad_order(order, message):
+    from mountopt.model.dynamic_fit import fit_rational
+
+    with pytest.raises(ModelError, match=message):
+        fit_rational(sheet(), order=order)
+
+
+def test_fit_refuses_an_order_the_table_cannot_support():
+    from mountopt.model.dynamic_fit import fit_rational
+
+    short = TabulatedStiffness([1.0, 2.0, 3.0], [1e5, 2e5, 3e5], np.radians([1.0, 2.0, 3.0]))
+    with pytest.raises(ModelError, match="needs at least 6 table points"):
+        fit_rational(short, order=4)

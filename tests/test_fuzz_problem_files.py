@@ -30,7 +30,8 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = sorted((ROOT / "problems").rglob("*.toml"))
+# The shipped problems, and the fixture with one mount of each frequency-dependent model.
+SOURCES = sorted((ROOT / "problems").rglob("*.toml")) + [ROOT / "tests" / "data" / "dynamic-mounts.toml"]
 SEED = 20261215
 COUNT = 1000
 

@@ -34,6 +34,7 @@ from ..model.bodies import (
 from ..model.kinematics import euler_rotation
 from ..units import DEG, MM, N_PER_MM, N_S_PER_MM
 from .characteristics import CHARACTERISTIC_KEYS, read_characteristic
+from .dynamic import DYNAMIC_KEYS, read_dynamic
 from .validate import MISSING, FileReader
 
 __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
@@ -266,13 +267,22 @@ def _read_damping(reader, value, key):
 
 def _read_mount(reader, value, key, conventions, index) -> Mount:
     allowed = ("name", "position_mm", "euler_deg", "euler_sequence", "direction_cosines",
-               "stiffness_N_per_mm", "damping_N_s_per_mm", "loss_factor") + CHARACTERISTIC_KEYS
+               "stiffness_N_per_mm", "damping_N_s_per_mm", "loss_factor") + CHARACTERISTIC_KEYS \
+        + DYNAMIC_KEYS
     reader.table(value, key, allowed, required=("position_mm",))
     name = reader.string(value.get("name", str(index + 1)), f"{key}.name")
     position = reader.vector(value["position_mm"], f"{key}.position_mm") * MM
     # stiffness_N_per_mm, or the rate curves (io/characteristics.py, docs/loads.md).
     characteristic, stiffness = read_characteristic(reader, value, key, name)
     damping, loss = _read_damping(reader, value, key)
+    # reference_frequency_hz and [mounts.dynamic.u|v|w] (io/dynamic.py, docs/dynamic-mounts.md).
+    dynamic, f_ref = read_dynamic(reader, value, key)
+    if dynamic is not None and loss:
+        raise reader.error(f"{key}.loss_factor", value["loss_factor"],
+                           "a mount with a dynamic axis takes no mount-wide loss_factor; give "
+                           "each constant axis its own [mounts.dynamic.<axis>] model = "
+                           "\"constant\" with its loss_factor")
+    extra = {"dynamic": dynamic, "reference_frequency_hz": f_ref}
     has_euler, has_dcm = "euler_deg" in value, "direction_cosines" in value
     if has_euler == has_dcm:
         raise reader.error(f"{key}.euler_deg", value.get("euler_deg", MISSING),
@@ -286,7 +296,8 @@ def _read_mount(reader, value, key, conventions, index) -> Mount:
         angles = reader.vector(value["euler_deg"], f"{key}.euler_deg") * DEG
         return Mount(name=name, position=position, rotation=euler_rotation(sequence, angles),
                      stiffness=stiffness, damping=damping, loss_factor=loss,
-                     euler_angles=angles, euler_sequence=sequence, characteristic=characteristic)
+                     euler_angles=angles, euler_sequence=sequence, characteristic=characteristic,
+                     **extra)
     if "euler_sequence" in value:
         raise reader.error(f"{key}.euler_sequence", value["euler_sequence"],
                            "euler_sequence only applies with euler_deg")
@@ -295,7 +306,7 @@ def _read_mount(reader, value, key, conventions, index) -> Mount:
     if problem:
         raise reader.error(f"{key}.direction_cosines", value["direction_cosines"], problem)
     return Mount(name=name, position=position, rotation=rotation, stiffness=stiffness,
-                 damping=damping, loss_factor=loss, characteristic=characteristic)
+                 damping=damping, loss_factor=loss, characteristic=characteristic, **extra)
 
 
 def _read_chassis(reader, value, conventions) -> Chassis:

@@ -45,6 +45,12 @@ class Range:
 # Ordered: the first entry whose pattern ends the key segment wins (longest suffixes first).
 RANGES: tuple[tuple[str, Range], ...] = (
     ("_N_s_per_mm", Range("a damping", 1e5, "N·s/mm")),
+    # Frequency-dependent mounts (docs/dynamic-mounts.md); before "_N" and "_mm".
+    ("_mm5_per_N", Range("a chamber compliance", 1e12, "mm⁵/N")),
+    ("_N_s_per_m5", Range("a fluid resistance", 1e14, "N·s/m⁵")),
+    ("_kg_per_m4", Range("a fluid inertia", 1e13, "kg/m⁴")),
+    ("_mm2", Range("an area", 1e8, "mm²")),
+    ("_s", Range("a time", 1e4, "s")),
     ("_N_m_per_rad", Range("a moment per radian", 1e12, "N·m/rad")),
     ("_N_per_rad", Range("a force per radian", 1e12, "N/rad")),
     ("_N_per_mm", Range("a stiffness", 1e6, "N/mm")),

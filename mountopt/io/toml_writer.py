@@ -15,6 +15,7 @@ import numpy as np
 from ..model.bodies import RigidBody, Vehicle
 from ..units import DEG, MM, N_PER_MM, N_S_PER_MM
 from .characteristics import characteristic_entries
+from .dynamic import dynamic_entries
 
 __all__ = ["dumps_toml", "problem_document", "dumps_problem"]
 
@@ -140,6 +141,7 @@ def problem_document(vehicle: Vehicle, sections: Mapping | None = None) -> dict:
         # stiffness_N_per_mm, or the rate curves and limits (docs/loads.md).
         entry.update(characteristic_entries(m, _round))
         entry.update(_damping_entries(m.damping, m.loss_factor))
+        entry.update(dynamic_entries(m, _round))  # reference_frequency_hz, [mounts.dynamic.*]
         mounts.append(entry)
     document["mounts"] = mounts
     if vehicle.chassis is not None:
