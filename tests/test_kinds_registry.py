@@ -54,16 +54,24 @@ def _overrides(cls, base, name) -> bool:
     return getattr(cls, name) is not getattr(base, name)
 
 
-def test_the_shipped_problem_uses_every_registered_kind(every_kind, repo_root):
-    # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead.
+@pytest.fixture(scope="module")
+def dynamic_kinds(repo_root):
+    """tests/data/dynamic-mounts.toml: the frequency-dependent kinds (docs/dynamic-mounts.md)."""
+    return design_problem(load_problem(repo_root / "tests" / "data" / "dynamic-mounts.toml"))
+
+
+def test_the_shipped_problem_uses_every_registered_kind(every_kind, dynamic_kinds, repo_root):
+    # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead, the
+    # frequency-dependent ones by the dynamic-mounts fixture.
     loads = design_problem(load_problem(repo_root / "problems" / "loads-4cyl-tra.toml"))
-    used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints}
+    used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints
+            + dynamic_kinds.constraints}
     assert used == set(CONSTRAINT_KINDS)
     assert {o.kind for o in every_kind.objectives + loads.objectives} == set(OBJECTIVE_KINDS)
 
 
 @pytest.mark.parametrize("name", sorted(CONSTRAINT_KINDS))
-def test_every_constraint_kind_has_every_facet(every_kind, name):
+def test_every_constraint_kind_has_every_facet(every_kind, dynamic_kinds, name):
     kind = CONSTRAINT_KINDS[name]
     cls = type(kind)
     # schema: a named dataclass, its keys, a parser; documentation row; label and unit per row
@@ -71,6 +79,8 @@ def test_every_constraint_kind_has_every_facet(every_kind, name):
     assert kind.doc_keys and kind.doc_meaning and kind.kind == name
     for facet in ("parse", "rows", "convex_refusal"):
         assert _overrides(cls, ConstraintKind, facet), facet
+    if not any(kind_of(c) is kind for c in every_kind.constraints):
+        every_kind = dynamic_kinds  # a frequency-dependent kind
     x = every_kind.space.baseline
     vehicle = every_kind.space.vehicle(x)
     context = NumericContext(every_kind, x, vehicle, verify(every_kind, x).analysis)

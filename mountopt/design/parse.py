@@ -116,8 +116,18 @@ def _space(reader, problem, section):
     given = {}  # (mount, file key) → index of the entry that frees it
     for i, entry in enumerate(entries):
         key = f"optimize.variables[{i}]"
-        reader.table(entry, key, ("mount",) + tuple(_VARIABLE_FIELDS), required=("mount",))
+        reader.table(entry, key, ("mount", "dynamic") + tuple(_VARIABLE_FIELDS),
+                     required=("mount",))
         name = mount_name(reader, problem, entry["mount"], f"{key}.mount")
+        if "dynamic" in entry:
+            if (name, "dynamic") in given:
+                raise reader.error(f"{key}.dynamic", entry["dynamic"],
+                                   f"mount '{name}' dynamic is already given by "
+                                   f"optimize.variables[{given[name, 'dynamic']}]; give each "
+                                   "mount field in one entry")
+            given[name, "dynamic"] = i
+            _free_dynamic(reader, builder, problem, entry["dynamic"], f"{key}.dynamic", name,
+                          section)
         for file_key, (attr, unit) in _VARIABLE_FIELDS.items():
             if file_key in entry:
                 if (name, file_key) in given:
@@ -161,7 +171,60 @@ def _free_components(reader, builder, problem, value, key, field, unit):
         raise reader.error(f"{key}.lower", lower.tolist(), "stiffness bounds must be ≥ 0")
     for i in range(3):
         if upper[i] > lower[i]:
+            if field.endswith(".stiffness") and _dynamic_axis(problem, field, i):
+                raise reader.error(key, value, f"axis {_AXES[i]} of this mount has a dynamic "
+                                   "model: its rate is Re K*(f_ref), not a variable; leave its "
+                                   "bounds equal (or delta 0) and free the model's parameters "
+                                   "under dynamic")
             builder.free(field, i, lower[i] * unit, upper[i] * unit)
+
+
+def _dynamic_axis(problem, field: str, axis: int) -> bool:
+    mount = problem.vehicle.mount(field[len("mounts["):-len("].stiffness")])
+    return mount.dynamic is not None and mount.dynamic[axis] is not None
+
+
+def _free_dynamic(reader, builder, problem, value, key, name, section):
+    """``dynamic = { A = { <hydraulic file key> = { lower, upper } | { delta } } }``."""
+    from ..io.dynamic import HYDRAULIC_FILE_KEYS
+    from ..model.dynamic import HydraulicMount
+
+    if section.get("stage", "layout") != "layout":
+        raise reader.error(key, value, "hydraulic parameters are design variables of the layout "
+                           "NLP only (stage = \"layout\"); the stiffness SDP's variables are "
+                           "mount rates")
+    mount = problem.vehicle.mount(name)
+    for axis, entries in reader.table(value, key, _AXES).items():
+        axis_key = f"{key}.{axis}"
+        model = mount.dynamic[_AXES.index(axis)] if mount.dynamic is not None else None
+        if not isinstance(model, HydraulicMount):
+            found = "no dynamic model" if model is None else f"a {model.model} model"
+            raise reader.error(axis_key, entries, f"axis {axis} of mount '{name}' has {found}; "
+                               "only a hydraulic model's parameters can be design variables")
+        for file_key, bounds in reader.table(entries, axis_key, tuple(HYDRAULIC_FILE_KEYS)).items():
+            attribute, unit, _ = HYDRAULIC_FILE_KEYS[file_key]
+            bound_key = f"{axis_key}.{file_key}"
+            reader.table(bounds, bound_key, ("lower", "upper", "delta"))
+            baseline = getattr(model, attribute) / unit
+            if "delta" in bounds:
+                if "lower" in bounds or "upper" in bounds:
+                    raise reader.error(f"{bound_key}.delta", bounds["delta"],
+                                       "give delta or lower/upper, not both")
+                delta = reader.number(bounds["delta"], f"{bound_key}.delta", minimum=0.0)
+                lower, upper = baseline - delta, baseline + delta
+            else:
+                for bound in ("lower", "upper"):
+                    if bound not in bounds:
+                        raise reader.error(f"{bound_key}.{bound}", MISSING,
+                                           "give lower and upper, or delta")
+                lower = reader.number(bounds["lower"], f"{bound_key}.lower")
+                upper = reader.number(bounds["upper"], f"{bound_key}.upper")
+            if not 0.0 < lower <= upper:
+                raise reader.error(bound_key, bounds, "expected 0 < lower ≤ upper (a hydraulic "
+                                   "parameter stays positive)")
+            if upper > lower:
+                builder.free(f"mounts[{name}].dynamic.{axis}.{attribute}", 0, lower * unit,
+                             upper * unit)
 
 
 def mount_has_no_euler(problem, field) -> bool:

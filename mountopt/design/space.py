@@ -38,7 +38,7 @@ class Variable:
         The field it drives (its own component is ``component``).
     component : int
     lower, upper : float
-        Bounds, SI [m, rad or N/m].
+        Bounds, SI [m, rad or N/m; a hydraulic parameter in its own SI unit].
     baseline : float
         Value in the baseline vehicle, SI.
     """
@@ -141,8 +141,10 @@ class DesignSpaceBuilder:
         if (field, component) in self.ties:
             raise ValueError(f"{field}[{component}] is already a design variable or tied")
         baseline = float(field_value(self.base, field)[component])
-        label = _COMPONENT_NAMES.get(attr, "xyz")[component]
-        self.variables.append(Variable(f"{field}.{label}", field, component, float(lower),
+        # A one-component field (a hydraulic parameter) is named by the field alone.
+        name = field if attr.startswith("dynamic.") else \
+            f"{field}.{_COMPONENT_NAMES.get(attr, 'xyz')[component]}"
+        self.variables.append(Variable(name, field, component, float(lower),
                                        float(upper), baseline))
         index = len(self.variables) - 1
         self.ties[(field, component)] = (index, 1.0, 0.0)

@@ -33,7 +33,8 @@ from ..model.dynamic_fit import fit_rational
 from ..units import DEG, N_PER_MM, N_S_PER_MM
 from .validate import MISSING, FileReader
 
-__all__ = ["DYNAMIC_KEYS", "MODEL_KEYS", "HYDRAULIC_FILE_KEYS", "read_dynamic", "dynamic_entries"]
+__all__ = ["DYNAMIC_KEYS", "MODEL_KEYS", "HYDRAULIC_FILE_KEYS", "PARAMETER_UNITS", "read_dynamic",
+           "dynamic_entries"]
 
 DYNAMIC_KEYS = ("dynamic", "reference_frequency_hz")
 """Optional keys of a ``[[mounts]]`` entry read here."""
@@ -56,6 +57,16 @@ HYDRAULIC_FILE_KEYS = {
     "piston_area_mm2": ("piston_area", MM2, False),
 }
 """The hydraulic model's file keys, in the order of ``HYDRAULIC_PARAMETERS``."""
+
+_UNIT_LABELS = {"_N_per_mm": "N/mm", "_N_s_per_mm": "N·s/mm", "_mm5_per_N": "mm⁵/N",
+                "_kg_per_m4": "kg/m⁴", "_N_s_per_m5": "N·s/m⁵", "_mm2": "mm²"}
+
+PARAMETER_UNITS = {
+    attribute: (next(label for suffix, label in _UNIT_LABELS.items() if key.endswith(suffix)),
+                factor)
+    for key, (attribute, factor, _) in HYDRAULIC_FILE_KEYS.items()}
+"""Hydraulic parameter → ``(unit, size in SI)`` of its file key: how reports show a design
+variable ``mounts[NAME].dynamic.A.PARAM`` (the field's last segment is PARAM)."""
 
 _DECOUPLER_KEYS = ("decoupler_inertia_kg_per_m4", "decoupler_resistance_N_s_per_m5")
 

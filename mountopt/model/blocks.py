@@ -22,6 +22,7 @@ import numpy as np
 from . import backend as bk
 from .assembly import mass_matrix, mount_blocks, mount_global_matrix, suspension_block
 from .bodies import Vehicle
+from .dynamic import HYDRAULIC_PARAMETERS, TWO_PI, HydraulicMount, hydraulic_parts
 from .fields import FIELD_SIZES, FieldError, inertia_tensor, parse_field
 from .kinematics import euler_rotation
 
@@ -95,8 +96,11 @@ class MountTerms:
     rotation : (3, 3)
         Π (rows: local u, v, w in R).
     stiffness, damping : (3,) [N/m, N·s/m]
-        Local principal values.
+        Local principal values; on a dynamic axis ``Re K*(f_ref)`` and ``Im K*(f_ref)/ω_ref``.
     loss_factor : float [-]
+    hydraulic : tuple of 3
+        Per local axis, the 7 parameters ``HYDRAULIC_PARAMETERS`` of its hydraulic model
+        (numbers, or expressions where they are free fields), or None for another axis.
     """
 
     name: str
@@ -105,6 +109,7 @@ class MountTerms:
     stiffness: object
     damping: object
     loss_factor: float
+    hydraulic: tuple = (None, None, None)
 
 
 @dataclass(frozen=True)
@@ -168,14 +173,54 @@ def _suspension_stiffness(source: FieldSource, suspension):
     return source.constant(off_diagonal) + diagonal
 
 
+def _hydraulic_parameters(source: FieldSource, m):
+    """Per axis: the hydraulic parameters (free ones from ``source``), and whether any is free."""
+    parameters, free = [], False
+    for axis, model in enumerate(m.dynamic or (None, None, None)):
+        fields = [f"mounts[{m.name}].dynamic.{'uvw'[axis]}.{name}" for name in HYDRAULIC_PARAMETERS]
+        if not isinstance(model, HydraulicMount):
+            named = [f for f in fields if source.is_free(f)]
+            if named:
+                raise FieldError(f"field {named[0]!r}: axis {'uvw'[axis]} of mount {m.name!r} "
+                                 "has no hydraulic model")
+            parameters.append(None)
+            continue
+        entries = []
+        for field, value in zip(fields, model.parameters):
+            if source.is_free(field):
+                free = True
+                entries.append(source.field(field, None)[0])
+            else:
+                entries.append(value)
+        parameters.append(tuple(entries))
+    return tuple(parameters), free
+
+
 def _mount_terms(source: FieldSource, m) -> MountTerms:
+    stiffness = source.field(f"mounts[{m.name}].stiffness", m.stiffness)
+    damping = source.constant(m.damping)
+    hydraulic, free = _hydraulic_parameters(source, m)
+    if m.dynamic is not None and (free or source.is_free(f"mounts[{m.name}].stiffness")):
+        # A dynamic axis's rate and damping are its model's at f_ref (Mount.dynamic), whatever
+        # a free stiffness field says; free hydraulic parameters move them.
+        omega = TWO_PI * m.reference_frequency_hz
+        k = [stiffness[a] for a in range(3)]
+        c = [damping[a] for a in range(3)]
+        for a, model in enumerate(m.dynamic):
+            if hydraulic[a] is not None:
+                re, im = hydraulic_parts(hydraulic[a], omega, model.decoupler)
+                k[a], c[a] = re, im / omega
+            elif model is not None:
+                k[a] = float(m.stiffness[a])
+        stiffness, damping = bk.column(k), bk.column(c)
     return MountTerms(
         name=m.name,
         position=source.field(f"mounts[{m.name}].position", m.position),
         rotation=_rotation(source, m),
-        stiffness=source.field(f"mounts[{m.name}].stiffness", m.stiffness),
-        damping=source.constant(m.damping),
+        stiffness=stiffness,
+        damping=damping,
         loss_factor=m.loss_factor,
+        hydraulic=hydraulic,
     )
 
 

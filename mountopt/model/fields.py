@@ -16,7 +16,20 @@ field                                     size  meaning
 ``suspensions[NAME].stiffness``           3     diagonal of the stiffness in R [N/m]; a
                                                 full (non-diagonal) matrix keeps its
                                                 off-diagonal entries fixed
+``mounts[NAME].dynamic.A.PARAM``          1     a parameter of the hydraulic model of local
+                                                axis A (u, v, w): PARAM is one of
+                                                ``HYDRAULIC_PARAMETERS`` (``main_rate`` [N/m],
+                                                ``main_damping`` [N·s/m],
+                                                ``upper_compliance``/``lower_compliance``
+                                                [m⁵/N], ``track_inertia`` [kg/m⁴],
+                                                ``track_resistance`` [N·s/m⁵],
+                                                ``piston_area`` [m²])
 ========================================  ====  ==========================================
+
+On a dynamic axis (``Mount.dynamic``) the axis's rate and damping are derived from its model
+at the mount's reference frequency; ``mounts[NAME].stiffness`` components of such an axis are
+never free (:mod:`mountopt.model.blocks` always takes the derived values), and a hydraulic
+parameter moves them through ``Re K*(f_ref)`` and ``Im K*(f_ref)/ω_ref``.
 
 Every other quantity of the model is fixed data, never a field: mount damping and loss factors,
 suspension damping and loss factors, and the direction cosines of a mount given without Euler
@@ -36,12 +49,14 @@ import re
 import numpy as np
 
 from .bodies import Chassis, RigidBody, Vehicle
+from .dynamic import HYDRAULIC_PARAMETERS, HydraulicMount
 from .kinematics import euler_rotation
 
 __all__ = ["FIELD_SIZES", "FieldError", "parse_field", "field_value", "with_field_values",
-           "inertia_tensor", "inertia_entries"]
+           "inertia_tensor", "inertia_entries", "hydraulic_axis"]
 
 FIELD_SIZES = {"mass": 1, "cg": 3, "inertia": 6, "position": 3, "euler": 3, "stiffness": 3}
+FIELD_SIZES.update({f"dynamic.{axis}.{name}": 1 for axis in "uvw" for name in HYDRAULIC_PARAMETERS})
 
 # Quantities the model holds that are fixed data, not fields (see the module docstring).
 FIXED_QUANTITIES = {"damping", "loss_factor", "rotation", "direction_cosines"}
@@ -56,6 +71,9 @@ _ITEM = re.compile(r"^(powerplant|chassis|mounts\[.+\]|suspensions\[.+\])\.(\w+)
 _PATTERN = re.compile(r"^(powerplant|chassis)\.(mass|cg|inertia)$|"
                       r"^(mounts|suspensions)\[(.+)\]\.(position|euler|stiffness)$")
 
+_DYNAMIC = re.compile(r"^mounts\[(.+)\]\.(dynamic\.[uvw]\.(" + "|".join(HYDRAULIC_PARAMETERS)
+                      + r"))$")
+
 
 def parse_field(field: str) -> tuple[str, str | None, str]:
     """Split a field name into ``(owner, item name or None, attribute)``.
@@ -65,6 +83,9 @@ def parse_field(field: str) -> tuple[str, str | None, str]:
     FieldError
         For an unknown field, listing the valid forms, or a fixed quantity, naming it.
     """
+    dynamic = _DYNAMIC.match(field)
+    if dynamic:
+        return "mounts", dynamic.group(1), dynamic.group(2)
     match = _PATTERN.match(field)
     item = _ITEM.match(field)
     if not match and item and item.group(2) in FIXED_QUANTITIES:
@@ -77,7 +98,8 @@ def parse_field(field: str) -> tuple[str, str | None, str]:
         raise FieldError(
             f"Bad field {field!r}. Valid forms are 'powerplant.mass|cg|inertia', "
             "'chassis.mass|cg|inertia', 'mounts[NAME].position|euler|stiffness', "
-            "'suspensions[NAME].position|stiffness'."
+            "'mounts[NAME].dynamic.u|v|w.PARAM' (PARAM one of "
+            f"{', '.join(HYDRAULIC_PARAMETERS)}), 'suspensions[NAME].position|stiffness'."
         )
     if match.group(1):
         return match.group(1), None, match.group(2)
@@ -128,6 +150,9 @@ def field_value(vehicle: Vehicle, field: str) -> np.ndarray:
             return body.cg.copy()
         return inertia_entries(body.inertia)
     item = _item(vehicle, owner, name)
+    if attr.startswith("dynamic."):
+        model, parameter = hydraulic_axis(item, attr)
+        return np.array([getattr(model, parameter)])
     if attr == "position":
         return item.position.copy()
     if attr == "stiffness":
@@ -135,6 +160,18 @@ def field_value(vehicle: Vehicle, field: str) -> np.ndarray:
     if item.euler_angles is None:
         raise FieldError(f"mount {name!r} is oriented by direction cosines; it has no Euler angles")
     return item.euler_angles.copy()
+
+
+def hydraulic_axis(mount, attr: str):
+    """``(HydraulicMount, parameter)`` of a dynamic field's attribute ``dynamic.A.PARAM``."""
+    _, axis, parameter = attr.split(".")
+    model = mount.dynamic["uvw".index(axis)] if mount.dynamic is not None else None
+    if not isinstance(model, HydraulicMount):
+        found = "no dynamic model" if model is None else f"a {model.model} model"
+        raise FieldError(f"field 'mounts[{mount.name}].{attr}': axis {axis} of mount "
+                         f"{mount.name!r} has {found}; only a hydraulic model's parameters are "
+                         "fields")
+    return model, parameter
 
 
 def with_field_values(vehicle: Vehicle, values: dict) -> Vehicle:
@@ -161,7 +198,14 @@ def with_field_values(vehicle: Vehicle, values: dict) -> Vehicle:
             bodies[owner] = dataclasses.replace(body, **change)
         elif owner == "mounts":
             m = mounts[_item(vehicle, owner, name).name]
-            if attr == "euler":
+            if attr.startswith("dynamic."):
+                # Mount.__post_init__ re-derives the axis's rate and damping at f_ref.
+                model, parameter = hydraulic_axis(m, attr)
+                axis = "uvw".index(attr.split(".")[1])
+                dynamic = list(m.dynamic)
+                dynamic[axis] = dataclasses.replace(model, **{parameter: float(value[0])})
+                m = dataclasses.replace(m, dynamic=tuple(dynamic))
+            elif attr == "euler":
                 if m.euler_angles is None:
                     raise FieldError(f"field {field!r}: mount {name!r} is oriented by direction "
                                      "cosines; it has no Euler angles")

@@ -316,6 +316,11 @@ class _Formulation:
     def powerplant_cg(self):
         return self.sym.cg_e
 
+    def hydraulic_parameters(self, name: str, axis: int) -> tuple:
+        """The hydraulic parameters of a mount axis as the shared assembly built them (free ones
+        are expressions of the design, :mod:`mountopt.model.blocks`)."""
+        return self.sym.mount(name).hydraulic[axis]
+
     def coupling_stiffness(self):
         if self.sym.K_ec is None:
             raise ValueError("chassis coupling needs a chassis; this vehicle has none")

@@ -138,6 +138,10 @@ class NumericContext:
     def powerplant_cg(self) -> np.ndarray:
         return self.vehicle.powerplant.cg
 
+    def hydraulic_parameters(self, name: str, axis: int) -> tuple:
+        """The hydraulic model's parameters of a mount axis (``HYDRAULIC_PARAMETERS``, SI)."""
+        return self.design_vehicle.mount(name).dynamic[axis].parameters
+
     # --- chassis ----------------------------------------------------------------------------
     def coupling_stiffness(self) -> np.ndarray:
         if not self.vehicle.has_chassis:
