@@ -145,10 +145,10 @@ def dynamic_stiffness_figure(vehicle, *, modes_hz=(), firing_hz=(), fmin_hz: flo
     for ax in (top, bottom):
         ax.set_xscale("log")
         ax.set_xlim(fmin_hz, fmax_hz)
-        for label, f in modes_hz:
+        for _label, f in modes_hz:
             if fmin_hz <= f <= fmax_hz:
                 ax.axvline(f, color="0.5", linestyle=":", linewidth=0.9)
-        for label, f in firing_hz:
+        for _label, f in firing_hz:
             if fmin_hz <= f <= fmax_hz:
                 ax.axvline(f, color="tab:red", linestyle="--", linewidth=0.9)
         ax.grid(True, which="major", alpha=0.3)
