@@ -176,6 +176,9 @@ CASES = [
      "optimize.variables[0].dynamic.u.piston_areas_mm2", "unknown key"),
     (lambda o, d: o["variables"][0].update(stiffness_N_per_mm={"delta": [10.0, 0.0, 0.0]}),
      "optimize.variables[0].stiffness_N_per_mm", "axis u of this mount has a dynamic model"),
+    (lambda o, d: o["variables"][0]["dynamic"]["u"].update(
+        piston_area_mm2={"lower": 1000.0, "upper": 1000.0}),
+     "optimize.variables[0].dynamic.u.piston_area_mm2", "fixes it, but the model gives 1470"),
     (lambda o, d: o.update(stage="alternate"),
      "optimize.variables[0].dynamic", "layout NLP only"),
     (lambda o, d: o["constraints"][0].update(mount="3 (torque rod)"),

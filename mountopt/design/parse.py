@@ -173,8 +173,8 @@ def _free_components(reader, builder, problem, value, key, field, unit):
         if upper[i] > lower[i]:
             if field.endswith(".stiffness") and _dynamic_axis(problem, field, i):
                 raise reader.error(key, value, f"axis {_AXES[i]} of this mount has a dynamic "
-                                   "model: its rate is Re K*(f_ref), not a variable; leave its "
-                                   "bounds equal (or delta 0) and free the model's parameters "
+                                   f"model: its rate is Re K*(f_ref) = {baseline[i]:g}, not a "
+                                   "variable; give it delta 0 and free the model's parameters "
                                    "under dynamic")
             builder.free(field, i, lower[i] * unit, upper[i] * unit)
         elif not np.isclose(lower[i], baseline[i], rtol=1e-12, atol=1e-12 * max(1.0, abs(baseline[i]))):
@@ -231,6 +231,10 @@ def _free_dynamic(reader, builder, problem, value, key, name, section):
             if upper > lower:
                 builder.free(f"mounts[{name}].dynamic.{axis}.{attribute}", 0, lower * unit,
                              upper * unit)
+            elif not np.isclose(lower, baseline, rtol=1e-12, atol=0.0):
+                raise reader.error(bound_key, bounds, f"lower = upper = {lower:g} fixes it, but "
+                                   f"the model gives {baseline:g}; set the value in the mount's "
+                                   "dynamic table or give lower < upper")
 
 
 def mount_has_no_euler(problem, field) -> bool:
