@@ -280,3 +280,53 @@ def test_fit_refuses_an_order_the_table_cannot_support():
     short = TabulatedStiffness([1.0, 2.0, 3.0], [1e5, 2e5, 3e5], np.radians([1.0, 2.0, 3.0]))
     with pytest.raises(ModelError, match="needs at least 6 table points"):
         fit_rational(short, order=4)
+
+
+# --- properties over the physical range of a hydraulic mount ------------------------------------
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def _log_uniform(low, high):
+    return st.floats(math.log10(low), math.log10(high)).map(lambda e: 10.0 ** e)
+
+
+HYDRAULIC_RANGE = st.builds(
+    HydraulicMount,
+    main_rate=_log_uniform(5e4, 1e6), main_damping=st.floats(0.0, 1e3),
+    upper_compliance=_log_uniform(5e-12, 1e-10), lower_compliance=_log_uniform(1e-10, 1e-8),
+    track_inertia=_log_uniform(1e6, 1e8), track_resistance=_log_uniform(1e7, 1e10),
+    piston_area=_log_uniform(5e-4, 5e-3),
+    decoupler=st.none() | st.tuples(_log_uniform(1e4, 1e6), _log_uniform(1e7, 1e10)))
+
+
+@given(model=HYDRAULIC_RANGE)
+def test_every_hydraulic_mount_is_stable_passive_and_equals_its_rational_form(model):
+    f = np.geomspace(0.01, 1e3, 400)
+    K = model.complex_stiffness(f)
+    rational = model.rational()
+    assert np.max(rational.poles().real) < 0.0
+    # Companion-form solves: the relative error is round-off times the conditioning of
+    # (sI − a), bounded over this range by 1e-9 (the widest ratio of pole magnitudes).
+    assert np.max(np.abs(rational.complex_stiffness(f) - K) / np.abs(K)) <= 1e-9
+    assert passivity_violation(rational, rtol=1e-9) is None
+    assert np.min(K.imag) >= 0.0  # K'' = b_r ω + β Y/|W + κ|² with Y ≥ 0: passive term by term
+    # The limits hold for every parameter set: at 1e-9 Hz and 1e9 Hz the fluid term is within
+    # 1e-6 of its limit (its deviation is O(ω) and O(1/ω) in these units).
+    assert model.complex_stiffness(1e-9)[0].real == pytest.approx(model.static_rate, rel=1e-6)
+    assert model.complex_stiffness(1e9)[0].real == pytest.approx(model.high_frequency_rate,
+                                                                 rel=1e-6)
+
+
+@given(k0=_log_uniform(1e4, 1e6),
+       branches=st.lists(st.tuples(_log_uniform(1e3, 1e6), _log_uniform(1e-5, 1.0)),
+                         min_size=1, max_size=5))
+def test_every_prony_model_is_passive_and_equals_its_rational_form(k0, branches):
+    rates, taus = zip(*branches)
+    model = PronyElastomer(k0, rates, taus)
+    f = np.geomspace(0.01, 1e4, 300)
+    K = model.complex_stiffness(f)
+    # Diagonal a: one division per branch, exact to a few ulps.
+    assert np.max(np.abs(model.rational().complex_stiffness(f) - K) / np.abs(K)) <= 1e-12
+    assert np.min(K.imag) >= 0.0
+    assert passivity_violation(model.rational()) is None

@@ -220,8 +220,9 @@ def passivity_violation(model: RationalModel, rtol: float = 1e-9):
     ----------
     model : RationalModel
     rtol : float
-        A value of ``P`` below ``−rtol · max|coefficients of P| · (1 + u)^deg`` counts as a
-        violation: round-off of the polynomial products, not a physical loss.
+        A value of ``P`` below ``−rtol · max|coefficients| · (1 + v)^deg`` (in the scaled
+        variable ``v = u / u_s``, ``u_s`` the squared largest pole magnitude) counts as a
+        violation; smaller ones are round-off of the polynomial products, not a physical loss.
 
     Returns
     -------
@@ -235,18 +236,26 @@ def passivity_violation(model: RationalModel, rtol: float = 1e-9):
     P = np.array([Q[k] * (-1.0) ** ((k - 1) // 2) for k in range(1, len(Q), 2)])  # ascending u
     if P.size == 0 or not np.any(P):
         return None
-    scale = float(np.max(np.abs(P)))
-    roots = np.roots(P[::-1]) if P.size > 1 else np.array([])
+    # u = u_s v with u_s the squared largest pole magnitude, so that the coefficients compare;
+    # a leading coefficient below 1e-15 of the largest only decides the sign beyond
+    # v ≈ 1e15, i.e. above ~3e7 times the model's fastest pole: it is dropped.
+    poles = np.abs(model.poles()) if model.order else np.array([1.0])
+    u_s = float(np.max(poles)) ** 2 or 1.0
+    scaled = P * u_s ** np.arange(P.size)
+    scale = float(np.max(np.abs(scaled)))
+    keep = np.nonzero(np.abs(scaled) > 1e-15 * scale)[0]
+    scaled = scaled[:keep[-1] + 1]
+    roots = np.roots(scaled[::-1]) if scaled.size > 1 else np.array([])
     positive = np.sort([r.real for r in roots if abs(r.imag) <= 1e-9 * max(1.0, abs(r))
                         and r.real > 0.0])
     probes = [0.0]
     edges = [0.0, *positive]
     probes += [0.5 * (lo + hi) for lo, hi in zip(edges[:-1], edges[1:])]
     probes.append(2.0 * edges[-1] + 1.0)
-    for u in probes:
-        value = float(np.polyval(P[::-1], u))
-        if value < -rtol * scale * (1.0 + u) ** (P.size - 1):
-            return math.sqrt(u) / TWO_PI
+    for v in probes:
+        value = float(np.polyval(scaled[::-1], v))
+        if value < -rtol * scale * (1.0 + v) ** (scaled.size - 1):
+            return math.sqrt(v * u_s) / TWO_PI
     return None
 
 
