@@ -179,6 +179,12 @@ CASES = [
     (lambda o, d: o["variables"][0]["dynamic"]["u"].update(
         piston_area_mm2={"lower": 1000.0, "upper": 1000.0}),
      "optimize.variables[0].dynamic.u.piston_area_mm2", "fixes it, but the model gives 1470"),
+    (lambda o, d: o["variables"][0]["dynamic"]["u"].update(
+        track_inertia_kg_per_m4={"lower": 2.0e6, "upper": 3.0e7},
+        track_resistance_N_s_per_m5={"lower": 1.0e8, "upper": 1.0e9}),
+     # -70.4 N/mm: the least rate on the parser's grid; an independent 60 × 60 log grid of the
+     # same box gives -70.40 N/mm too.
+     "optimize.variables[0].dynamic.u", "turns negative (-70.4 N/mm at track_inertia = 4e+06"),
     (lambda o, d: o.update(stage="alternate"),
      "optimize.variables[0].dynamic", "layout NLP only"),
     (lambda o, d: o["constraints"][0].update(mount="3 (torque rod)"),

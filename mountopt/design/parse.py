@@ -200,6 +200,7 @@ def _free_dynamic(reader, builder, problem, value, key, name, section):
                            "NLP only (stage = \"layout\"); the stiffness SDP's variables are "
                            "mount rates")
     mount = problem.vehicle.mount(name)
+    box = {}
     for axis, entries in reader.table(value, key, _AXES).items():
         axis_key = f"{key}.{axis}"
         model = mount.dynamic[_AXES.index(axis)] if mount.dynamic is not None else None
@@ -235,6 +236,51 @@ def _free_dynamic(reader, builder, problem, value, key, name, section):
                 raise reader.error(bound_key, bounds, f"lower = upper = {lower:g} fixes it, but "
                                    f"the model gives {baseline:g}; set the value in the mount's "
                                    "dynamic table or give lower < upper")
+            if upper > lower:
+                box[attribute] = (lower * unit, upper * unit)
+        _check_positive_rate(reader, axis_key, entries, mount, axis, model, box)
+        box = {}
+
+
+_RATE_GRID_POINTS = 20_000
+"""Designs sampled per hydraulic axis by :func:`_check_positive_rate` (a grid over the box)."""
+
+
+def _check_positive_rate(reader, key, entries, mount, axis, model, box):
+    """Refuse a box in which the axis's rate Re K*(f_ref) can turn negative.
+
+    Every design of the box must make a valid mount (``Mount`` refuses a negative rate), or a
+    start of the NLP would stop the solve. Sampled, not proven: a grid over the free parameters
+    (:data:`_RATE_GRID_POINTS` points) and, at each, the track inertia that minimises the rate
+    (``κ − Iω² = Rω``, where ``−β b/(b² + R²ω²)`` is least) when it lies in the box.
+    """
+    from ..model.dynamic import HYDRAULIC_PARAMETERS, TWO_PI, hydraulic_parts
+
+    if not box:
+        return
+    per_axis = max(2, int(_RATE_GRID_POINTS ** (1.0 / len(box))))
+    grids = np.meshgrid(*[np.linspace(lo, hi, per_axis) for lo, hi in box.values()],
+                        indexing="ij")
+    values = dict(zip(box, (g.ravel() for g in grids)))
+    p = [values.get(name, np.full(grids[0].size, getattr(model, name)))
+         for name in HYDRAULIC_PARAMETERS]
+    omega = TWO_PI * mount.reference_frequency_hz
+    samples = [p]
+    if "track_inertia" in box and model.decoupler is None:
+        kappa = 1.0 / p[2] + 1.0 / p[3]
+        critical = np.clip((kappa - p[5] * omega) / omega ** 2, *box["track_inertia"])
+        samples.append(p[:4] + [critical] + p[5:])
+    for q in samples:
+        rate = hydraulic_parts(q, omega, model.decoupler)[0]
+        worst = int(np.argmin(rate))
+        if rate[worst] < 0.0:
+            at = ", ".join(f"{name} = {q[HYDRAULIC_PARAMETERS.index(name)][worst]:.4g}"
+                           for name in box)
+            raise reader.error(key, entries, f"in this box the rate Re K*(f_ref) of mount "
+                               f"'{mount.name}' axis {axis} turns negative "
+                               f"({rate[worst] / 1e3:.4g} N/mm at {at}, SI, "
+                               f"f_ref = {mount.reference_frequency_hz:g} Hz); narrow the box "
+                               "(more track resistance, a resonance away from f_ref)")
 
 
 def mount_has_no_euler(problem, field) -> bool:
