@@ -150,10 +150,13 @@ def test_ipopt_tunes_the_inertia_track_onto_the_bounce_mode(design):
 
 
 # --- the stiffness SDP refuses them by name ------------------------------------------------------
-def test_the_convex_stage_refuses_both_kinds_by_name(design):
-    for c in design.constraints:
-        why = kind_of(c).convex_refusal(c, design)
-        assert why.startswith(f"{kind_of(c).kind}: ")
+def test_the_convex_stage_refuses_the_hydraulic_rows_by_name(design):
+    # The peak and the hydraulic |K*| are refused; |K*| of the constant axis of mount 1 is a
+    # cone the SDP takes (test below).
+    refusals = [kind_of(c).convex_refusal(c, design) for c in design.constraints]
+    assert refusals[0].startswith("loss_peak_frequency: ")
+    assert refusals[1].startswith("dynamic_stiffness: |K*| of a hydraulic axis")
+    assert refusals[2] is None
 
 
 # --- file errors ---------------------------------------------------------------------------------
@@ -230,3 +233,32 @@ def test_the_idle_frequency_is_the_firing_frequency_of_optimize_idle(design):
     assert idle.frequency_hz == pytest.approx(4 / 2 * 750 / 60, rel=1e-15)  # 25 Hz
     assert dataclasses.asdict(idle)["hydraulic"] is True
     assert math.isfinite(idle.max_N_per_m) and idle.max_N_per_m == pytest.approx(4e5, rel=1e-15)
+
+
+def test_the_sdp_poses_dynamic_stiffness_of_a_constant_axis_as_a_cone_and_meets_it():
+    pytest.importorskip("cvxpy")
+    from mountopt.convex import solve_stiffness
+
+    data = raw()
+    mount = data["mounts"][0]
+    for key in ("dynamic", "reference_frequency_hz"):
+        mount.pop(key)
+    mount["loss_factor"] = 0.2  # |K*| = k √(1 + η²) on every axis of mount 1
+    data["optimize"] = {
+        "stage": "stiffness",
+        "variables": [{"mount": "1", "stiffness_N_per_mm": {"lower": [100.0, 180.0, 60.0],
+                                                             "upper": [400.0, 180.0, 60.0]}}],
+        "constraints": [{"kind": "dynamic_stiffness", "mount": "1", "axis": "u",
+                         "frequency_hz": 25.0, "max_N_per_mm": 200.0}],
+    }
+    design = design_problem(parse_problem(data, source="dyn.toml"))
+    (c,) = design.constraints
+    assert kind_of(c).convex_refusal(c, design) is None
+    result = solve_stiffness(design, design.space.baseline)
+    assert result.status == "optimal", result.message
+    # Nearest to the baseline 216 N/mm under |K*| ≤ 200: k = 200/√1.04 = 196.116 N/mm; the
+    # verifier's check holds, and the SDP lands on the cone's edge to its 1e-6 tolerance.
+    (check,) = [ch for ch in verify(design, result.x).checks if ch.kind == "dynamic_stiffness"]
+    assert check.satisfied
+    assert check.value == pytest.approx(200.0, rel=1e-5)
+    assert result.x[0] / 1e3 == pytest.approx(200.0 / math.sqrt(1.04), rel=1e-5)

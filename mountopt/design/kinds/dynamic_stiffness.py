@@ -7,8 +7,9 @@ either a hydraulic one, ``|K*|`` from :func:`mountopt.model.dynamic.hydraulic_pa
 numbers in the verifier, CasADi expressions with exact derivatives in the NLP. A table, Prony
 or fitted axis is fixed data (no design variable moves it) and is refused by name.
 
-The stiffness SDP refuses it by name (it would be convex on a constant-spring axis, a second-
-order cone in k; that form is not posed).
+On a constant-spring axis the stiffness SDP takes it as the second-order cone
+``‖(k, ηk + ωc)‖ ≤ limit`` (k is affine in its variables); on a hydraulic axis it refuses it by
+name.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from ...model import backend as bk
 from ...model.dynamic import HydraulicMount, hydraulic_parts
 from ...model.engine import firing_frequency_hz
 from ...units import N_PER_MM
-from .base import TWO_PI, ConstraintKind, NamedConstraint, Posed, Row, register, row_label
+from .base import TWO_PI, ConstraintKind, ConvexForm, NamedConstraint, Posed, Row, register, \
+    row_label
 from .loss_peak_frequency import AXES, hydraulic_axis_entry
 
 __all__ = ["DynamicStiffnessLimit"]
@@ -134,5 +136,21 @@ class DynamicStiffnessKind(ConstraintKind):
         return []
 
     def convex_refusal(self, c, problem):
-        return ("dynamic_stiffness: |K*| of a hydraulic axis is not convex in its parameters, "
-                "and the constant-spring cone form is not posed in the stiffness SDP")
+        if c.hydraulic:
+            return ("dynamic_stiffness: |K*| of a hydraulic axis is not convex in its "
+                    "parameters, which are not variables of the stiffness SDP")
+        return None
+
+    def convex_form(self, c, ctx):
+        # A constant-spring axis: ‖(k, ηk + ωc)‖ ≤ L, a second-order cone in k, which is affine
+        # in the SDP's scaled stiffnesses s: k = k0 + (factors · k_ref) s (convex/basis.py).
+        index = 3 * [m.name for m in ctx.problem.space.base.mounts].index(c.mount) + c.axis
+        a = ctx.basis.local_factors[index] * ctx.k_ref
+        k0 = float(ctx.basis.local_constant[index])
+        eta, wc = c.loss_factor, TWO_PI * c.frequency_hz * c.damping
+        L = c.max_N_per_m
+        A = np.vstack([np.zeros_like(a), a, eta * a]) / L
+        b = np.array([L, k0, eta * k0 + wc]) / L
+        label = (f"dynamic_stiffness: |K*| of mount {c.mount} {AXES[c.axis]} at "
+                 f"{c.frequency_hz:g} Hz ≤ {L / N_PER_MM:g} N/mm")
+        return ConvexForm(label, (ctx.linear_cone("soc", A, b),))
