@@ -116,8 +116,18 @@ def _space(reader, problem, section):
     given = {}  # (mount, file key) → index of the entry that frees it
     for i, entry in enumerate(entries):
         key = f"optimize.variables[{i}]"
-        reader.table(entry, key, ("mount",) + tuple(_VARIABLE_FIELDS), required=("mount",))
+        reader.table(entry, key, ("mount", "dynamic") + tuple(_VARIABLE_FIELDS),
+                     required=("mount",))
         name = mount_name(reader, problem, entry["mount"], f"{key}.mount")
+        if "dynamic" in entry:
+            if (name, "dynamic") in given:
+                raise reader.error(f"{key}.dynamic", entry["dynamic"],
+                                   f"mount '{name}' dynamic is already given by "
+                                   f"optimize.variables[{given[name, 'dynamic']}]; give each "
+                                   "mount field in one entry")
+            given[name, "dynamic"] = i
+            _free_dynamic(reader, builder, problem, entry["dynamic"], f"{key}.dynamic", name,
+                          section)
         for file_key, (attr, unit) in _VARIABLE_FIELDS.items():
             if file_key in entry:
                 if (name, file_key) in given:
@@ -161,6 +171,11 @@ def _free_components(reader, builder, problem, value, key, field, unit):
         raise reader.error(f"{key}.lower", lower.tolist(), "stiffness bounds must be ≥ 0")
     for i in range(3):
         if upper[i] > lower[i]:
+            if field.endswith(".stiffness") and _dynamic_axis(problem, field, i):
+                raise reader.error(key, value, f"axis {_AXES[i]} of this mount has a dynamic "
+                                   f"model: its rate is Re K*(f_ref) = {baseline[i]:g}, not a "
+                                   "variable; give it delta 0 and free the model's parameters "
+                                   "under dynamic")
             builder.free(field, i, lower[i] * unit, upper[i] * unit)
         elif not np.isclose(lower[i], baseline[i], rtol=1e-12, atol=1e-12 * max(1.0, abs(baseline[i]))):
             # lower = upper fixes the component: at a value other than the mount's own, the
@@ -168,6 +183,104 @@ def _free_components(reader, builder, problem, value, key, field, unit):
             raise reader.error(key, value, f"component {i} has lower = upper = {lower[i]:g}, which "
                                            f"fixes it, but the mount gives {baseline[i]:g}; set the "
                                            "value in the mount entry or give lower < upper")
+
+
+def _dynamic_axis(problem, field: str, axis: int) -> bool:
+    mount = problem.vehicle.mount(field[len("mounts["):-len("].stiffness")])
+    return mount.dynamic is not None and mount.dynamic[axis] is not None
+
+
+def _free_dynamic(reader, builder, problem, value, key, name, section):
+    """``dynamic = { A = { <hydraulic file key> = { lower, upper } | { delta } } }``."""
+    from ..io.dynamic import HYDRAULIC_FILE_KEYS
+    from ..model.dynamic import HydraulicMount
+
+    if section.get("stage", "layout") != "layout":
+        raise reader.error(key, value, "hydraulic parameters are design variables of the layout "
+                           "NLP only (stage = \"layout\"); the stiffness SDP's variables are "
+                           "mount rates")
+    mount = problem.vehicle.mount(name)
+    box = {}
+    for axis, entries in reader.table(value, key, _AXES).items():
+        axis_key = f"{key}.{axis}"
+        model = mount.dynamic[_AXES.index(axis)] if mount.dynamic is not None else None
+        if not isinstance(model, HydraulicMount):
+            found = "no dynamic model" if model is None else f"a {model.model} model"
+            raise reader.error(axis_key, entries, f"axis {axis} of mount '{name}' has {found}; "
+                               "only a hydraulic model's parameters can be design variables")
+        for file_key, bounds in reader.table(entries, axis_key, tuple(HYDRAULIC_FILE_KEYS)).items():
+            attribute, unit, _ = HYDRAULIC_FILE_KEYS[file_key]
+            bound_key = f"{axis_key}.{file_key}"
+            reader.table(bounds, bound_key, ("lower", "upper", "delta"))
+            baseline = getattr(model, attribute) / unit
+            if "delta" in bounds:
+                if "lower" in bounds or "upper" in bounds:
+                    raise reader.error(f"{bound_key}.delta", bounds["delta"],
+                                       "give delta or lower/upper, not both")
+                delta = reader.number(bounds["delta"], f"{bound_key}.delta", minimum=0.0)
+                lower, upper = baseline - delta, baseline + delta
+            else:
+                for bound in ("lower", "upper"):
+                    if bound not in bounds:
+                        raise reader.error(f"{bound_key}.{bound}", MISSING,
+                                           "give lower and upper, or delta")
+                lower = reader.number(bounds["lower"], f"{bound_key}.lower")
+                upper = reader.number(bounds["upper"], f"{bound_key}.upper")
+            if not 0.0 < lower <= upper:
+                raise reader.error(bound_key, bounds, "expected 0 < lower ≤ upper (a hydraulic "
+                                   "parameter stays positive)")
+            if upper > lower:
+                builder.free(f"mounts[{name}].dynamic.{axis}.{attribute}", 0, lower * unit,
+                             upper * unit)
+            elif not np.isclose(lower, baseline, rtol=1e-12, atol=0.0):
+                raise reader.error(bound_key, bounds, f"lower = upper = {lower:g} fixes it, but "
+                                   f"the model gives {baseline:g}; set the value in the mount's "
+                                   "dynamic table or give lower < upper")
+            if upper > lower:
+                box[attribute] = (lower * unit, upper * unit)
+        _check_positive_rate(reader, axis_key, entries, mount, axis, model, box)
+        box = {}
+
+
+_RATE_GRID_POINTS = 20_000
+"""Designs sampled per hydraulic axis by :func:`_check_positive_rate` (a grid over the box)."""
+
+
+def _check_positive_rate(reader, key, entries, mount, axis, model, box):
+    """Refuse a box in which the axis's rate Re K*(f_ref) can turn negative.
+
+    Every design of the box must make a valid mount (``Mount`` refuses a negative rate), or a
+    start of the NLP would stop the solve. Sampled, not proven: a grid over the free parameters
+    (:data:`_RATE_GRID_POINTS` points) and, at each, the track inertia that minimises the rate
+    (``κ − Iω² = Rω``, where ``−β b/(b² + R²ω²)`` is least) when it lies in the box.
+    """
+    from ..model.dynamic import HYDRAULIC_PARAMETERS, TWO_PI, hydraulic_parts
+
+    if not box:
+        return
+    per_axis = max(2, int(_RATE_GRID_POINTS ** (1.0 / len(box))))
+    grids = np.meshgrid(*[np.linspace(lo, hi, per_axis) for lo, hi in box.values()],
+                        indexing="ij")
+    values = dict(zip(box, (g.ravel() for g in grids)))
+    p = [values.get(name, np.full(grids[0].size, getattr(model, name)))
+         for name in HYDRAULIC_PARAMETERS]
+    omega = TWO_PI * mount.reference_frequency_hz
+    samples = [p]
+    if "track_inertia" in box and model.decoupler is None:
+        kappa = 1.0 / p[2] + 1.0 / p[3]
+        critical = np.clip((kappa - p[5] * omega) / omega ** 2, *box["track_inertia"])
+        samples.append(p[:4] + [critical] + p[5:])
+    for q in samples:
+        rate = hydraulic_parts(q, omega, model.decoupler)[0]
+        worst = int(np.argmin(rate))
+        if rate[worst] < 0.0:
+            at = ", ".join(f"{name} = {q[HYDRAULIC_PARAMETERS.index(name)][worst]:.4g}"
+                           for name in box)
+            raise reader.error(key, entries, f"in this box the rate Re K*(f_ref) of mount "
+                               f"'{mount.name}' axis {axis} turns negative "
+                               f"({rate[worst] / 1e3:.4g} N/mm at {at}, SI, "
+                               f"f_ref = {mount.reference_frequency_hz:g} Hz); narrow the box "
+                               "(more track resistance, a resonance away from f_ref)")
 
 
 def mount_has_no_euler(problem, field) -> bool:
