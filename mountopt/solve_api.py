@@ -17,11 +17,12 @@ import dataclasses
 from .design import DesignProblem, design_problem
 from .io.problem_file import Problem
 
-__all__ = ["solve", "design_problem"]
+__all__ = ["solve", "design_problem", "robust_tolerances"]
 
 
 def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts: int | None = None,
-          seed: int | None = None, x0=None, progress: bool = False, **settings):
+          seed: int | None = None, x0=None, progress: bool = False, tolerances=None,
+          reliability_samples: int | None = None, **settings):
     """Optimise a layout and verify it (``docs/optimize.md``).
 
     Parameters
@@ -37,6 +38,11 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         Warm start (a previous result also passes its IPOPT multipliers).
     progress : bool
         One line per start on stderr.
+    tolerances : Tolerances, optional
+        The box of a robust design (``[optimize] robust``); default: the file's
+        ``[tolerances]`` (a :class:`Problem` is needed then).
+    reliability_samples : int, optional
+        Robust design: overrides ``[optimize.robust] reliability_samples`` (0: no Monte Carlo).
     **settings
         Any other :class:`~mountopt.design.SolverSettings` field (``max_iter``, ``tolerance``,
         ``normalize``, ``feasibility_tolerance``).
@@ -46,6 +52,9 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     LayoutResult
         ``status`` (``"optimal"`` only when the NumPy verifier accepts the point), ``x`` [SI],
         ``vehicle``, ``verification`` (the constraint table), ``baseline``, ``starts``, ``stats``.
+        A robust design (docs/robust-design.md) returns the robust optimum, with the nominal
+        optimum, both box checks and reliabilities in ``stats["robust"]``
+        (:func:`mountopt.robust.optimize.solve_robust` returns them as objects).
     """
     from .nlp import solve_design
 
@@ -53,4 +62,32 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     if settings:
         design = dataclasses.replace(design,
                                      settings=dataclasses.replace(design.settings, **settings))
+    if design.robust is not None:
+        from .robust.optimize import solve_robust
+
+        tolerances = tolerances if tolerances is not None else robust_tolerances(problem)
+        return solve_robust(design, tolerances, stage=stage, x0=x0, starts=starts, seed=seed,
+                            progress=progress, reliability_samples=reliability_samples).robust
     return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress)
+
+
+def robust_tolerances(problem: Problem):
+    """The ``[tolerances]`` of a robust design's problem file, refused in one line when they
+    scatter no rate (``[optimize] robust = "rates"`` needs rate tolerances).
+
+    Raises
+    ------
+    ProblemFileError
+        Naming the file, the key, the value and what is allowed.
+    """
+    from .robust.tolerances import read_tolerances
+
+    if not isinstance(problem, Problem):
+        raise TypeError("a robust DesignProblem built in Python needs tolerances=Tolerances(...)")
+    tolerances = read_tolerances(problem)
+    if tolerances is None or not tolerances.has_rates:
+        raise problem.reader().error(
+            "tolerances.rate_percent", 0 if tolerances is not None else "missing",
+            "[optimize] robust = \"rates\" needs a rate tolerance > 0 in [tolerances] "
+            "(rate_percent or rate_range_percent; docs/robust-design.md)")
+    return tolerances

@@ -115,6 +115,10 @@ def run(args) -> int:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           **changes))
     x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
+    if design.robust is not None:  # refused before any work when it scatters no rate
+        from ..solve_api import robust_tolerances
+
+        tolerances = robust_tolerances(problem)
     out = Path(args.out) if args.out else Path("results") / design.name
     output_folder(out)  # before the solve: never lose a run to a bad --out
     _refuse_what_the_stages_cannot_take(design)
@@ -122,7 +126,12 @@ def run(args) -> int:
         from ..report.html import require_plotly
 
         require_plotly()
-    result = solve_design(design, x0=x0, progress=not args.quiet)
+    if design.robust is not None:  # nominal → robust → exchanges → box check → reliability
+        from ..robust.optimize import solve_robust
+
+        result = solve_robust(design, tolerances, x0=x0, progress=not args.quiet).robust
+    else:
+        result = solve_design(design, x0=x0, progress=not args.quiet)
     write_solve_results(out, problem, design, result, warnings, plots=args.plots,
                         html=args.html, mode_shapes=args.mode_shapes)
     print(result.message)

@@ -134,7 +134,7 @@ def _unit_blocks(vehicle):
     return blocks
 
 
-def stiffness_basis(space: DesignSpace, x) -> StiffnessBasis:
+def stiffness_basis(space: DesignSpace, x, rate_factor=None) -> StiffnessBasis:
     """The affine stiffness model at the geometry of design ``x``.
 
     Parameters
@@ -143,6 +143,9 @@ def stiffness_basis(space: DesignSpace, x) -> StiffnessBasis:
     x : (n,) array
         Full design vector, SI; its geometry components (positions, Euler angles) fix the
         geometry, its stiffness components are ignored.
+    rate_factor : (n_mounts, 3) array [-], optional
+        A robust scenario (:mod:`mountopt.design.robust`): every local stiffness is
+        ``(1 + factor) × k(x_s)``, still affine in the variables (each tie row scaled).
 
     Returns
     -------
@@ -173,6 +176,9 @@ def stiffness_basis(space: DesignSpace, x) -> StiffnessBasis:
                                  "not a stiffness: the stiffness stage needs stiffness ties only")
             factors[3 * i + a, column[j]] = factor
             constant[3 * i + a] = offset
+    if rate_factor is not None:
+        scale = 1.0 + np.asarray(rate_factor, dtype=float).ravel()
+        constant, factors = constant * scale, factors * scale[:, None]
     units = _unit_blocks(vehicle)
 
     def affine(which):

@@ -46,7 +46,8 @@ from ..design.kinds import Cone, constraint_title, kind_of, objective_kind
 from ..design.spec import DesignProblem
 from ..model.systems import vehicle_matrices
 from ..verify.quantities import chassis_excitation_scale
-from .basis import StiffnessBasis
+from ..design.robust import scenarios as robust_scenarios
+from .basis import StiffnessBasis, stiffness_basis
 from .scaling import Scaling, reference_stiffness, system_scaling
 
 __all__ = ["Piece", "Formulation", "ConvexContext", "formulate", "PHYSICAL", "BOUNDS"]
@@ -290,15 +291,41 @@ class ConvexContext:
         return chassis_excitation_scale(vehicle, vehicle_matrices(vehicle))
 
 
-def _constraint_pieces(problem, ctx: ConvexContext) -> list:
-    """Every constraint's pieces, by its registered kind; one group per constraint."""
+def _constraint_pieces(constraints, ctx: ConvexContext, suffix: str = "") -> list:
+    """The pieces of ``(index, constraint)`` pairs, by their registered kinds; one group per
+    constraint (its title), a robust scenario's pieces in the same group (``suffix``: its name)."""
     pieces = []
-    for i, c in enumerate(problem.constraints):
+    for i, c in constraints:
         form = kind_of(c).convex_form(c, ctx)
         if form is None:
             continue
         group = constraint_title(c, i)
-        pieces += [Piece(group, form.label, k.cone, k.A, k.b, k.side) for k in form.cones]
+        label = f"{form.label} @ {suffix}" if suffix else form.label
+        pieces += [Piece(group, label, k.cone, k.A, k.b, k.side) for k in form.cones]
+    return pieces
+
+
+def _scalings(basis: StiffnessBasis, k_ref: float, upper) -> dict:
+    """System name → :class:`Scaling` of every system the basis has."""
+    scalings = {"grounded": system_scaling(basis.K_e, basis.M_e, k_ref, upper)}
+    if basis.K_c is not None:
+        for name in ("blocked_chassis", "coupled"):
+            K, M = basis.system(name)
+            scalings[name] = system_scaling(K, M, k_ref, upper)
+    return scalings
+
+
+def _scenario_pieces(problem, x, k_ref, lower, upper) -> list:
+    """A robust design's pieces at each scenario's rates (design/robust.py): the monotone
+    bands' lower sides at ``k_lo`` (``K(k_lo) − ω_lo² M ⪰ 0``), their upper sides at ``k_hi``
+    (``ω_hi² M − K(k_hi) ⪰ 0``), the other constraints at the exchange points."""
+    pieces = []
+    for scenario in robust_scenarios(problem):
+        basis = stiffness_basis(problem.space, x, scenario.factor)
+        scalings = _scalings(basis, k_ref, upper)
+        ctx = ConvexContext(problem, basis, scalings, _tra(basis, scalings["grounded"]), k_ref,
+                            lower, upper, x)
+        pieces += _constraint_pieces(scenario.constraints, ctx, scenario.name)
     return pieces
 
 
@@ -333,11 +360,7 @@ def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) ->
     idx = list(basis.variables)
     k_ref = reference_stiffness(space.upper[idx])
     lower, upper = space.lower[idx] / k_ref, space.upper[idx] / k_ref
-    scalings = {"grounded": system_scaling(basis.K_e, basis.M_e, k_ref, upper)}
-    if basis.K_c is not None:
-        for name in ("blocked_chassis", "coupled"):
-            K, M = basis.system(name)
-            scalings[name] = system_scaling(K, M, k_ref, upper)
+    scalings = _scalings(basis, k_ref, upper)
     tra = _tra(basis, scalings["grounded"])
     n = basis.size
     pieces = [_linear(BOUNDS, "stiffness bounds", "nonneg", np.vstack([np.eye(n), -np.eye(n)]),
@@ -346,7 +369,8 @@ def formulate(problem: DesignProblem, basis: StiffnessBasis, x, scales: dict) ->
     pieces.append(_linear(PHYSICAL, "every local stiffness ≥ 0", "nonneg",
                           basis.local_factors[moving], basis.local_constant[moving] / k_ref))
     ctx = ConvexContext(problem, basis, scalings, tra, k_ref, lower, upper, x)
-    pieces += _constraint_pieces(problem, ctx)
+    pieces += _constraint_pieces(enumerate(problem.constraints), ctx)
+    pieces += _scenario_pieces(problem, x, k_ref, lower, upper)
     s_mid = 0.5 * (lower + upper)
     Q, q, c, c0, ratio, ratio_weight = _objective(problem, ctx, scales)
     quad = Q @ s_mid + q

@@ -15,6 +15,7 @@ from ..model.engine import firing_frequency_hz
 from ..units import DEG, MM, N_PER_MM
 from .kinds import CONSTRAINT_KINDS, OBJECTIVE_KINDS
 from .kinds.fields import SYSTEMS, mount_name
+from .robust import ROBUST_TOLERANCES, RobustDesign, RobustSettings
 from .space import DesignSpaceBuilder
 from .spec import DesignProblem, IdleExcitation, Objective, SolverSettings
 
@@ -46,7 +47,8 @@ def design_problem(problem: Problem) -> DesignProblem:
     section = reader.table(
         problem.sections["optimize"], "optimize",
         ("stage", "starts", "seed", "max_iter", "tolerance", "normalize",
-         "feasibility_tolerance", "idle", "variables", "links", "constraints", "objectives"),
+         "feasibility_tolerance", "idle", "variables", "links", "constraints", "objectives",
+         "robust"),
         required=("variables",),
     )
     settings = _settings(reader, section)
@@ -69,8 +71,51 @@ def design_problem(problem: Problem) -> DesignProblem:
                                "this objective needs a [chassis] in the problem file")
     if not objectives:
         objectives = (Objective("baseline_distance"),)
+    robust = _robust(reader, problem, section["robust"]) if "robust" in section else None
     return DesignProblem(space=space, constraints=constraints, objectives=objectives, idle=idle,
-                         settings=settings, name=problem.name)
+                         settings=settings, name=problem.name, robust=robust)
+
+
+_ROBUST_KEYS = ("tolerances", "max_exchanges", "search_samples", "reliability_samples",
+                "corner_limit")
+
+
+def _robust(reader: FileReader, problem, value) -> RobustDesign | None:
+    """``[optimize] robust``: ``"rates"``, ``"none"`` or a table (docs/optimize.md)."""
+    key = "optimize.robust"
+    allowed = ("expected \"rates\", \"none\" or a table with keys "
+               f"{', '.join(_ROBUST_KEYS)} (docs/robust-design.md)")
+    if isinstance(value, str):
+        if reader.choice(value, key, ROBUST_TOLERANCES + ("none",)) == "none":
+            return None
+        value = {"tolerances": [value]}
+    if not isinstance(value, dict):
+        raise reader.error(key, value, allowed)
+    reader.table(value, key, _ROBUST_KEYS)
+    kwargs = {}
+    if "tolerances" in value:
+        names = reader.string_list(value["tolerances"], f"{key}.tolerances")
+        for name in names:
+            reader.choice(name, f"{key}.tolerances", ROBUST_TOLERANCES)
+        if not names:
+            raise reader.error(f"{key}.tolerances", value["tolerances"],
+                               f"name at least one of {list(ROBUST_TOLERANCES)}")
+        kwargs["tolerances"] = tuple(dict.fromkeys(names))
+    for name, lowest, highest in (("max_exchanges", 0, 50), ("search_samples", 0, 1_000_000),
+                                  ("reliability_samples", 0, 10_000_000),
+                                  ("corner_limit", 2, 1 << 20)):
+        if name in value:
+            kwargs[name] = reader.integer(value[name], f"{key}.{name}", minimum=lowest,
+                                          maximum=highest)
+    if "tolerances" not in problem.sections:
+        raise reader.error(key, value.get("tolerances", ["rates"]),
+                           "a robust design needs a [tolerances] section with rate tolerances "
+                           "(docs/robust.md)")
+    curved = [m.name for m in problem.vehicle.mounts if m.characteristic is not None]
+    if curved:
+        raise reader.error(key, "rates", f"mount {curved[0]!r} has a rate curve; robust design "
+                           "over rate tolerances needs linear mounts (not built for curves)")
+    return RobustDesign(RobustSettings(**kwargs))
 
 
 def _settings(reader: FileReader, section) -> SolverSettings:

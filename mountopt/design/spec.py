@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .robust import RobustDesign
 from .space import DesignSpace
 
 __all__ = [
@@ -144,6 +145,9 @@ class DesignProblem:
         Needed by ``chassis_response`` and ``transmitted_force``.
     settings : SolverSettings
     name : str
+    robust : RobustDesign or None
+        ``[optimize] robust``: the constraints must hold over the rate tolerance box
+        (:mod:`mountopt.design.robust`, docs/robust-design.md); None: at the nominal rates.
     """
 
     space: DesignSpace
@@ -152,6 +156,7 @@ class DesignProblem:
     idle: IdleExcitation | None = None
     settings: SolverSettings = field(default_factory=SolverSettings)
     name: str = "design"
+    robust: RobustDesign | None = None
 
     def __post_init__(self):
         names = [c.name for c in self.constraints if getattr(c, "name", None)]

@@ -24,7 +24,9 @@ import casadi as ca
 import numpy as np
 
 from ..analysis.tra import tra_direction, tra_parts, tra_residual
+from ..analysis.run import analyze
 from ..design.kinds import kind_of, objective_kind
+from ..design.robust import scaled_fields, scenarios as robust_scenarios, with_rates
 from ..design.kinds.tra_residual import TRA_SMOOTHING
 from ..design.spec import DesignProblem
 from ..symbolic import symbolic_matrices
@@ -171,22 +173,70 @@ class _SymbolicMode:
         return self._share
 
 
+class _ScenarioBuilder:
+    """The NLP's builder as a robust scenario sees it: its variables' starting values and its
+    parameters are computed at the start's design with every mount rate × ``1 + factor``."""
+
+    def __init__(self, builder: NLPBuilder, scenario):
+        self._builder, self._name = builder, scenario.name
+        self._factor = np.asarray(scenario.factor, dtype=float)
+        self._cache = (None, None)
+
+    def __getattr__(self, name):
+        return getattr(self._builder, name)
+
+    def scenario_context(self, context: StartContext) -> StartContext:
+        """The start's context at the scenario's rates (one analysis per start)."""
+        if self._cache[0] is not context:
+            vehicle = with_rates(context.vehicle, self._factor)
+            self._cache = (context, StartContext(context.x, analyze(vehicle)))
+        return self._cache[1]
+
+    def variable(self, name, size, initial, scale=1.0, lower=-np.inf, upper=np.inf):
+        return self._builder.variable(f"{name} @ {self._name}", size,
+                                      lambda c: initial(self.scenario_context(c)), scale,
+                                      lower, upper)
+
+    def parameter(self, name, size, value):
+        return self._builder.parameter(f"{name} @ {self._name}", size,
+                                       lambda c: value(self.scenario_context(c)))
+
+    def equation(self, name, expr):
+        return self._builder.equation(f"{name} @ {self._name}", expr)
+
+    def inequality(self, name, kind, expr, lower, upper, value=None, bounds=(-np.inf, np.inf),
+                   unit="-"):
+        return self._builder.inequality(f"{name} @ {self._name}", kind, expr, lower, upper,
+                                        value, bounds, unit)
+
+
 class _Formulation:
     """Builds a :class:`LayoutNLP` (one instance per build); the symbolic evaluation context of
     the kinds' rows (the verifier's is :class:`mountopt.verify.context.NumericContext`)."""
 
-    def __init__(self, problem: DesignProblem, scales: dict | None):
+    def __init__(self, problem: DesignProblem, scales: dict | None, parent=None,
+                 scenario=None):
         self.problem = problem
         self.space = problem.space
-        self.vehicle = self.space.base
-        self.b = NLPBuilder()
-        self.baseline = StartContext.at(self.space, self.space.baseline)
-        self.scales = scales or objective_scales(problem)
-        lower, width = self.space.lower, self.space.upper - self.space.lower
-        self.z = self.b.variable("z", self.space.size,
-                                 lambda c: (c.x - lower) / width, 1.0, 0.0, 1.0)
-        self.x = ca.DM(lower) + ca.DM(width) * self.z
-        self.fields = self.space.field_values(self.x)
+        if parent is None:
+            self.vehicle = self.space.base
+            self.b = NLPBuilder()
+            self.baseline = StartContext.at(self.space, self.space.baseline)
+            self.scales = scales or objective_scales(problem)
+            lower, width = self.space.lower, self.space.upper - self.space.lower
+            self.z = self.b.variable("z", self.space.size,
+                                     lambda c: (c.x - lower) / width, 1.0, 0.0, 1.0)
+            self.x = ca.DM(lower) + ca.DM(width) * self.z
+            self.fields = self.space.field_values(self.x)
+        else:
+            # A robust scenario (design/robust.py): the same design variables, every mount
+            # rate × (1 + factor); its own eigenpairs, started from the scenario's analysis.
+            factor = scenario.factor
+            self.vehicle = with_rates(self.space.base, factor)
+            self.b = _ScenarioBuilder(parent.b, scenario)
+            self.baseline = self.b.scenario_context(parent.baseline)
+            self.scales, self.z, self.x = parent.scales, parent.z, parent.x
+            self.fields = scaled_fields(self.vehicle, self.space.field_values(self.x), factor)
         self.sym = symbolic_matrices(self.vehicle, self.fields)
         # Load cases on the rate curves (nlp/loads.py): the equilibria read the mounts' own
         # terms (positions, Π, stiffness as the rate variables give it); with rate curves the
@@ -430,19 +480,21 @@ class _Formulation:
 
     # --- constraints and objective ----------------------------------------------------------
     def add_constraint(self, c):
-        """Every row of ``c``, by its registered kind, posed as the kind says."""
+        """Every row of ``c``, by its registered kind, posed as the kind says (in a robust
+        scenario, the scenario's builder appends its name to every row's label)."""
         kind = kind_of(c)
         for row in kind.rows(c, self):
+            label = row.label
             posed = row.posed() if row.posed is not None else None
             if posed is None:
-                self.b.inequality(row.label, kind.kind, row.value, row.lower, row.upper,
+                self.b.inequality(label, kind.kind, row.value, row.lower, row.upper,
                                   row.value, (row.lower, row.upper), row.unit)
                 continue
             if posed.droppable and self.negligible(posed.expr):
                 continue
             if posed.design_equation:
                 self._design_equations.append(posed.expr)
-            self.b.inequality(row.label, kind.kind, posed.expr, posed.lower, posed.upper,
+            self.b.inequality(label, kind.kind, posed.expr, posed.lower, posed.upper,
                               row.value, (row.lower, row.upper), row.unit)
 
     def build(self) -> LayoutNLP:
@@ -450,6 +502,12 @@ class _Formulation:
         # eq. (27)'s, posed first (``implied``).
         for c in sorted(self.problem.constraints, key=lambda c: kind_of(c).nlp_order):
             self.add_constraint(c)
+        # Robust design: each scenario's constraints on the stiffness at its rate vector
+        # (vertices: one side of each monotone constraint, exact over the box).
+        for scenario in robust_scenarios(self.problem):
+            sub = _Formulation(self.problem, self.scales, parent=self, scenario=scenario)
+            for _, c in sorted(scenario.constraints, key=lambda ic: kind_of(ic[1]).nlp_order):
+                sub.add_constraint(c)
         terms, objective = {}, 0
         for o in self.problem.objectives:
             kind = objective_kind(o)

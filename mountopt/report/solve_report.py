@@ -136,7 +136,8 @@ def solve_document(problem, design, result) -> dict:
         "baseline": _design_summary(result.baseline),
         "optimum": _design_summary(result.verification),
         "starts": [r.to_dict() for r in result.starts],
-        "stats": result.stats,
+        "stats": {k: v for k, v in result.stats.items() if k != "robust"},
+        **({"robust": result.stats["robust"]} if "robust" in result.stats else {}),
     }
 
 
@@ -210,6 +211,8 @@ def summary_markdown(problem, design, result, document: dict, plots: bool = True
                   f"chassis N = 1 within {100 * c['max_chassis_order_1']:.3g} % of the exact "
                   f"response (paper: both within 1 %): "
                   f"{'reproduced' if c['within_1_percent'] else 'NOT reproduced'}.", ""]
+    if "robust" in result.stats:
+        lines += _robust_section(result.stats["robust"])
     diagnosis = getattr(result, "diagnosis", None)
     if diagnosis is not None:
         lines += ["## Why infeasible (elastic phase)", "",
@@ -228,6 +231,48 @@ def summary_markdown(problem, design, result, document: dict, plots: bool = True
                       f"{_fmt(st['verified_objective'])}, feasible "
                       f"{'yes' if st['verified_feasible'] else 'no'}; {st['message']}"]
     return "\n".join(lines) + "\n"
+
+
+def _reliability_cell(rel) -> str:
+    if rel is None:
+        return "not run"
+    lo, hi = rel["interval_95"]
+    return (f"{100 * rel['probability']:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] "
+            f"({rel['samples']} samples)")
+
+
+def _robust_section(robust: dict) -> list:
+    """Nominal and robust optima side by side (``[optimize] robust``, docs/robust-design.md)."""
+    nom, rob = robust["nominal_optimum"], robust["robust_optimum"]
+    lines = ["## Robust design: nominal and robust optima", "",
+             "Both optima re-checked by the verifier at every box point: the two vertex rate "
+             "vectors, every corner of the box when there are at most "
+             "`corner_limit`, the exchange points and random samples "
+             f"({rob['box']['points']} points; every corner: "
+             f"{'yes' if rob['box']['every_corner'] else 'no'}). Margins are relative to each "
+             "row's scale (negative: violated somewhere in the box). Reliability: the Monte "
+             "Carlo probability that every constraint holds under the whole [tolerances] "
+             "scatter, with its 95 % Wilson interval.", "",
+             "| | nominal optimum | robust optimum |", "|---|---:|---:|",
+             f"| status (nominal rates) | {nom['status']} | {rob['status']} |",
+             f"| weighted objective | {_fmt(nom['objective'])} | {_fmt(rob['objective'])} |",
+             f"| every constraint over the box | {'yes' if nom['box']['feasible'] else 'no'} | "
+             f"{'yes' if rob['box']['feasible'] else 'no'} |"]
+    for title in rob["box"]["worst_by_constraint"]:
+        a = nom["box"]["worst_by_constraint"][title]
+        b = rob["box"]["worst_by_constraint"][title]
+        lines.append(f"| worst margin of {title} | {_fmt(a['relative_margin'], 3)} "
+                     f"({a['row']} @ {a['point']}) | {_fmt(b['relative_margin'], 3)} "
+                     f"({b['row']} @ {b['point']}) |")
+    lines += [f"| reliability | {_reliability_cell(nom['reliability'])} | "
+              f"{_reliability_cell(rob['reliability'])} |", ""]
+    if robust["exchanges"]:
+        lines += ["Exchange rounds (worst box point of the non-monotone constraints, added as a "
+                  "scenario):", ""]
+        lines += [f"- round {e['round']}: {e['row']} violated by {_fmt(e['relative_violation'], 3)}"
+                  " of its scale" for e in robust["exchanges"]]
+        lines.append("")
+    return lines
 
 
 # --- plots ----------------------------------------------------------------------------------

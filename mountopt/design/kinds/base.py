@@ -197,6 +197,18 @@ class ConstraintKind:
         no cones: nothing to pose, e.g. ρ ≤ 1)."""
         raise NotImplementedError
 
+    def rate_sides(self, c):
+        """For a kind whose every row is **non-decreasing in every mount rate**: the constraint
+        with only its lower bounds and the constraint with only its upper bounds (either None
+        when that side is absent).
+
+        Over a rate box ``k_lo ≤ k ≤ k_hi`` such a row ranges exactly over
+        ``[row(k_lo), row(k_hi)]``, so a robust design poses the first at ``k_lo`` and the
+        second at ``k_hi`` (docs/robust-design.md). Default None: not monotone; a robust design
+        poses the whole constraint at the exchange method's worst points instead.
+        """
+        return None
+
     def plot_bands(self, c) -> list:
         """``(system, min_hz, max_hz)`` bands the frequency figure of a solve draws (default
         none)."""

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -41,6 +42,14 @@ class TRAFrequencyKind(ConstraintKind):
     def rows(self, c, ctx):
         return [frequency_row(row_label(c, "TRA frequency"), ctx.tra_frequency_hz(), c.min_hz,
                               c.max_hz, lambda: (ctx.tra_whitened()[2], ctx.tra_eigenvalue_scale()))]
+
+    def rate_sides(self, c):
+        # Each sorted eigenvalue of (K, M) and the Rayleigh quotient along the TRA are
+        # non-decreasing in every rate (Courant–Fischer; docs/robust.md). By label: exact where
+        # the label stays on one index over the box (the box verification checks it).
+        lower = dataclasses.replace(c, max_hz=np.inf) if c.min_hz > 0.0 else None
+        upper = dataclasses.replace(c, min_hz=0.0) if math.isfinite(c.max_hz) else None
+        return lower, upper
 
     def convex_refusal(self, c, problem):
         return None
