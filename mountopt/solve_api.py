@@ -54,7 +54,10 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         ``vehicle``, ``verification`` (the constraint table), ``baseline``, ``starts``, ``stats``.
         A robust design (docs/robust-design.md) returns the robust optimum, with the nominal
         optimum, both box checks and reliabilities in ``stats["robust"]``
-        (:func:`mountopt.robust.optimize.solve_robust` returns them as objects).
+        (:func:`mountopt.robust.optimize.solve_robust` returns them as objects). A
+        :class:`DesignProblem` whose robust box is already filled
+        (:func:`mountopt.robust.optimize.with_box`) and no ``tolerances`` is solved as posed:
+        its vertex rows and exchange points, no exchange loop, no box check.
     """
     from .nlp import solve_design
 
@@ -62,7 +65,7 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     if settings:
         design = dataclasses.replace(design,
                                      settings=dataclasses.replace(design.settings, **settings))
-    if design.robust is not None:
+    if design.robust is not None and (design.robust.box is None or tolerances is not None):
         from .robust.optimize import solve_robust
 
         tolerances = tolerances if tolerances is not None else robust_tolerances(problem)
