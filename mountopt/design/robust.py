@@ -59,7 +59,7 @@ class RobustSettings:
     corner_limit: int = 1024
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compared and hashed by identity
 class RateBox:
     """Relative rate factors of every mount's local axes: ``k = k₀ (1 + f)``, ``lower ≤ f ≤ upper``.
 
@@ -111,7 +111,7 @@ class RateBox:
         return self.lower + (self.upper - self.lower) * rng.random((count, *self.lower.shape))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Scenario:
     """Rate factors at which some constraints are posed besides the nominal rates.
 
@@ -130,7 +130,7 @@ class Scenario:
     constraints: tuple
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compared and hashed by identity
 class RobustDesign:
     """The robust part of a :class:`~mountopt.design.spec.DesignProblem`.
 

@@ -237,7 +237,7 @@ def _reliability_cell(rel) -> str:
     if rel is None:
         return "not run"
     lo, hi = rel["interval_95"]
-    return (f"{100 * rel['probability']:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] "
+    return (f"{100 * rel['probability']:.3f} % [{100 * lo:.3f}, {100 * hi:.3f}] "
             f"({rel['samples']} samples)")
 
 

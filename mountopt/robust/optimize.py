@@ -168,6 +168,8 @@ class RobustOutcome:
     exchanges : list of dict
         One per exchange round: the point added, its violation and the row.
     seconds : float
+    box : RateBox
+    settings : RobustSettings
     """
 
     nominal: object
@@ -178,6 +180,8 @@ class RobustOutcome:
     robust_reliability: object
     exchanges: list
     seconds: float
+    box: RateBox = None
+    settings: object = None
 
     def to_dict(self) -> dict:
         def side(result, box, rel):
@@ -189,6 +193,9 @@ class RobustOutcome:
         return {"nominal_optimum": side(self.nominal, self.nominal_box,
                                         self.nominal_reliability),
                 "robust_optimum": side(self.robust, self.robust_box, self.robust_reliability),
+                "rate_box": {"lower_factor": self.box.lower.tolist(),
+                             "upper_factor": self.box.upper.tolist()},
+                "settings": dataclasses.asdict(self.settings),
                 "exchanges": self.exchanges, "seconds": self.seconds}
 
 
@@ -241,7 +248,7 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
     rel_nominal = reliability(nominal_design, nominal.x, tolerances, samples=n) if n else None
     rel_robust = reliability(nominal_design, result.x, tolerances, samples=n) if n else None
     outcome = RobustOutcome(nominal, result, nominal_box, robust_box, rel_nominal, rel_robust,
-                            exchanges, 0.0)
+                            exchanges, 0.0, box, settings)
     status, message = result.status, result.message
     if status == "optimal" and not robust_box.feasible:
         status = "infeasible"
