@@ -138,6 +138,11 @@ def check_box(design, x, points) -> BoxCheck:
     return BoxCheck(len(points), corners, worst, feasible, worst_factor)
 
 
+def _holds(worst: dict, design) -> bool:
+    """A constraint's worst relative margin over the box within the verifier's tolerance."""
+    return worst["relative_margin"] >= -design.settings.feasibility_tolerance
+
+
 def worst_point(design, x, points) -> tuple:
     """``(factor, relative violation, row name)`` of the worst violated row of the constraints
     that are not rate-monotone (the exchange method's candidate), over ``points``; the violation
@@ -250,11 +255,15 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
     outcome = RobustOutcome(nominal, result, nominal_box, robust_box, rel_nominal, rel_robust,
                             exchanges, 0.0, box, settings)
     status, message = result.status, result.message
+    bad = [t for t, w in robust_box.worst.items() if not _holds(w, design)]
     if status == "optimal" and not robust_box.feasible:
         status = "infeasible"
-        bad = [t for t, w in robust_box.worst.items() if w["relative_margin"] < 0]
         message = (f"infeasible over the rate box: the robust optimum violates {', '.join(bad)} "
                    f"at some of the {robust_box.points} box points checked ({result.message})")
+    elif status != "optimal":
+        message = (f"{message}; robust: after {len(exchanges)} exchange round(s), the best point "
+                   f"violates {', '.join(bad) or 'nothing'} over the {robust_box.points} box "
+                   "points checked")
     elif status == "optimal":
         message = (f"{message}; robust: every constraint holds at all {robust_box.points} box "
                    "points checked (both vertices" + (", every corner" if robust_box.corners
