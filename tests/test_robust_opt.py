@@ -7,7 +7,6 @@ problem's committed optimum at every corner of its box, and the one-line errors 
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import itertools
 import json
