@@ -276,3 +276,49 @@ def test_cli_robust_solve_reports_both_optima(tmp_path):
     summary = (out / "summary.md").read_text()
     assert "| every constraint over the box | no | yes |" in summary
     assert "(300 samples)" in summary
+
+
+def test_the_python_example_of_the_page_prints_what_it_shows(monkeypatch):
+    import contextlib
+    import io
+    import re
+
+    monkeypatch.chdir(REPO)  # the example's path is relative to the repository root
+    text = (REPO / "docs" / "robust-design.md").read_text(encoding="utf-8")
+    source, expected = re.search(r"```python\n(.*?)```\s*```text\n(.*?)```", text, re.S).groups()
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(source, "docs/robust-design.md", "exec"), {"__name__": "docs_robust"})
+    assert out.getvalue().strip() == expected.strip()
+
+
+def test_sdp_vertex_lmis_are_the_certificate():
+    """The SDP's all-modes band pieces at ``k_lo`` / ``k_hi``, evaluated at random stiffnesses,
+    give the certificate's lowest and highest vertex eigenvalues (1e-9 relative: round-off of
+    the whitening and of 6×6 eigenvalues)."""
+    from mountopt.convex.basis import stiffness_basis
+    from mountopt.convex.formulation import _scalings, formulate
+    from mountopt.verify import objective_scales
+
+    problem = _problem()
+    tol = read_tolerances(problem)
+    design = with_box(_bands_only(design_problem(problem)), tol)
+    space, x = design.space, design.space.baseline
+    basis = stiffness_basis(space, x)
+    f = formulate(design, basis, x, objective_scales(design))
+    low = [p for p in f.pieces if p.cone == "psd" and p.label.endswith("≥ 5 Hz @ k_lo")]
+    high = [p for p in f.pieces if p.cone == "psd" and p.label.endswith("≤ 17 Hz @ k_hi")]
+    assert len(low) == len(high) == 1  # two LMIs for the two-sided all-modes band
+    lam_ref = {name: _scalings(stiffness_basis(space, x, factor), f.k_ref, f.upper)[
+        "grounded"].lam_ref for name, factor in (("lo", tol.rate_lo), ("hi", tol.rate_hi))}
+    rng = np.random.default_rng(5)
+    w_lo, w_hi = (2 * np.pi * 5.0) ** 2, (2 * np.pi * 17.0) ** 2
+    for _ in range(5):
+        s = f.lower + rng.random(f.lower.size) * (f.upper - f.lower)
+        cert = certified_ranges(space.vehicle(basis.design_vector(x, s * f.k_ref)), tol)
+        lam_lo = (2 * np.pi * cert["grounded"].lower_hz[0]) ** 2
+        lam_hi = (2 * np.pi * cert["grounded"].upper_hz[-1]) ** 2
+        m_lo = np.linalg.eigvalsh(low[0].residual(s).reshape(6, 6))[0]
+        m_hi = np.linalg.eigvalsh(high[0].residual(s).reshape(6, 6))[0]
+        assert lam_lo == pytest.approx(w_lo + lam_ref["lo"] * m_lo, rel=1e-9)
+        assert lam_hi == pytest.approx(w_hi - lam_ref["hi"] * m_hi, rel=1e-9)
