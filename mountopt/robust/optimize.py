@@ -143,20 +143,60 @@ def _holds(worst: dict, design) -> bool:
     return worst["relative_margin"] >= -design.settings.feasibility_tolerance
 
 
-def worst_point(design, x, points) -> tuple:
-    """``(factor, relative violation, row name)`` of the worst violated row of the constraints
-    that are not rate-monotone (the exchange method's candidate), over ``points``; the violation
-    is 0 (and factor None) when they hold at every point."""
+def _lowest_margin(design, x, factor, titles) -> tuple:
+    """``(relative margin, row name)`` of the lowest row of the constraints ``titles`` at the
+    rate factors ``factor`` (−inf when a row cannot be evaluated)."""
+    lowest = (np.inf, "")
+    for c in _checks_at(design, x, factor):
+        if c.constraint in titles:
+            rel = -np.inf if np.isnan(c.margin) else \
+                c.margin / (c.scale if c.scale > 0.0 else 1.0)
+            if rel < lowest[0]:
+                lowest = (float(rel), c.name)
+    return lowest
+
+
+def worst_point(design, x, points, box: RateBox | None = None, steps: int = 30) -> tuple:
+    """The exchange method's candidate: the worst point of the box for the constraints that are
+    not rate-monotone.
+
+    The lowest relative margin over ``points`` (vertices, corners, samples), then, when ``box``
+    is given, a local minimisation of that margin over the scattered rates (L-BFGS-B within the
+    box, finite-difference gradients, at most ``steps`` iterations) from the worst point.
+
+    Returns
+    -------
+    (factor, relative violation, row name)
+        ``factor`` (n_mounts, 3) is None and the violation 0 when the lowest margin found is
+        within the verifier's tolerance.
+    """
     titles = {c.name if c.name else f"constraint #{i + 1}"
               for i, c in enumerate(design.constraints) if kind_of(c).rate_sides(c) is None}
-    best = (None, 0.0, "")
-    for p in points:
-        for c in _checks_at(design, x, p.factor):
-            if c.constraint in titles:
-                v = _relative_violation(c)
-                if v > best[1]:
-                    best = (np.asarray(p.factor), v, c.name)
-    return best
+    if not titles or not points:
+        return None, 0.0, ""
+    margins = [_lowest_margin(design, x, p.factor, titles) for p in points]
+    j = int(np.argmin([m for m, _ in margins]))
+    factor, (margin, row) = np.array(points[j].factor, dtype=float), margins[j]
+    free = box.scattered(design.space.base) if box is not None else np.zeros(0, dtype=int)
+    if free.size and np.isfinite(margin):
+        from scipy.optimize import minimize
+
+        def at(u):
+            f = factor.ravel().copy()
+            f[free] = u
+            return f.reshape(factor.shape)
+
+        res = minimize(lambda u: _lowest_margin(design, x, at(u), titles)[0],
+                       factor.ravel()[free], method="L-BFGS-B",
+                       bounds=list(zip(box.lower.ravel()[free], box.upper.ravel()[free])),
+                       options={"maxiter": steps})
+        refined = at(np.clip(res.x, box.lower.ravel()[free], box.upper.ravel()[free]))
+        better = _lowest_margin(design, x, refined, titles)
+        if better[0] < margin:
+            factor, (margin, row) = refined, better
+    if margin >= -design.settings.feasibility_tolerance:
+        return None, 0.0, ""
+    return factor, float(-margin), row
 
 
 @dataclass(frozen=True)
@@ -237,8 +277,8 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
         if result.status != "optimal":
             break  # the scenarios posed so far already have no verified optimum
         candidates = _points(design, box, settings.search_samples, seed=1000 + j)
-        factor, v, row = worst_point(nominal_design, result.x, candidates)
-        if factor is None or any(np.array_equal(factor, p) for p in points):
+        factor, v, row = worst_point(nominal_design, result.x, candidates, box)
+        if factor is None or any(np.allclose(factor, p, rtol=0.0, atol=1e-9) for p in points):
             break  # holds at every candidate, or the same point again (IPOPT's tolerance)
         exchanges.append({"round": j + 1, "relative_violation": v, "row": row,
                           "rate_factor": factor.tolist()})
