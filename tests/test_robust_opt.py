@@ -322,3 +322,17 @@ def test_sdp_vertex_lmis_are_the_certificate():
         m_hi = np.linalg.eigvalsh(high[0].residual(s).reshape(6, 6))[0]
         assert lam_lo == pytest.approx(w_lo + lam_ref["lo"] * m_lo, rel=1e-9)
         assert lam_hi == pytest.approx(w_hi - lam_ref["hi"] * m_hi, rel=1e-9)
+
+
+def test_robust_refuses_mounts_whose_rate_is_a_model():
+    """A frequency-dependent mount's rate is derived from its model (scaling it scatters
+    nothing): refused by name, one line."""
+    with open(REPO / "tests" / "data" / "dynamic-mounts.toml", "rb") as f:
+        data = tomllib.load(f)
+    data.setdefault("optimize", {"variables": [{"mount": data["mounts"][0]["name"],
+                                                "position_mm": {"delta": [0, 1, 1]}}]})
+    data["optimize"]["robust"] = "rates"
+    data["tolerances"] = {"rate_percent": 10}
+    with pytest.raises(ProblemFileError) as err:
+        design_problem(parse_problem(data, source="dyn.toml"))
+    assert err.value.key == "optimize.robust" and "frequency-dependent model" in str(err.value)

@@ -111,10 +111,14 @@ def _robust(reader: FileReader, problem, value) -> RobustDesign | None:
         raise reader.error(key, value.get("tolerances", ["rates"]),
                            "a robust design needs a [tolerances] section with rate tolerances "
                            "(docs/robust.md)")
-    curved = [m.name for m in problem.vehicle.mounts if m.characteristic is not None]
-    if curved:
-        raise reader.error(key, "rates", f"mount {curved[0]!r} has a rate curve; robust design "
-                           "over rate tolerances needs linear mounts (not built for curves)")
+    for m in problem.vehicle.mounts:
+        # A curve's or a frequency-dependent model's rate is derived from the model, so
+        # scaling the rate would not scatter the mount (docs/robust-design.md).
+        which = "a rate curve" if m.characteristic is not None else \
+            "a frequency-dependent model" if m.dynamic is not None else None
+        if which:
+            raise reader.error(key, "rates", f"mount {m.name!r} has {which}; robust design "
+                               "over rate tolerances needs constant-rate mounts (not built)")
     return RobustDesign(RobustSettings(**kwargs))
 
 
