@@ -21,7 +21,7 @@ __all__ = ["solve", "design_problem"]
 
 
 def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts: int | None = None,
-          seed: int | None = None, x0=None, progress: bool = False, **settings):
+          seed: int | None = None, x0=None, progress: bool = False, executor=None, **settings):
     """Optimise a layout and verify it (``docs/optimize.md``).
 
     Parameters
@@ -37,6 +37,9 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         Warm start (a previous result also passes its IPOPT multipliers).
     progress : bool
         One line per start on stderr.
+    executor : ExecutorSettings, optional
+        Where the starts run (:mod:`mountopt.executor`: serial, local processes, Dask; default
+        ``auto``); the result is the same on every executor.
     **settings
         Any other :class:`~mountopt.design.SolverSettings` field (``max_iter``, ``tolerance``,
         ``normalize``, ``feasibility_tolerance``).
@@ -53,4 +56,5 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     if settings:
         design = dataclasses.replace(design,
                                      settings=dataclasses.replace(design.settings, **settings))
-    return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress)
+    return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress,
+                        executor=executor)

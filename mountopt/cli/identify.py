@@ -24,6 +24,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--report", metavar="PATH",
                         help="also write the JSON report to PATH and the text report beside "
                              "it (.txt)")
+    from .executor_flags import add_executor_arguments
+
+    add_executor_arguments(parser)
 
 
 class _Progress:
@@ -33,10 +36,12 @@ class _Progress:
         from ..report.progress import Progress
 
         self.report = Progress("identification", unit="starts")
+        self.seen = set()  # the starts complete in any order on a parallel executor
 
     def __call__(self, check, total) -> None:
         s = check.start
-        self.report(s.index + 1, total,
+        self.seen.add(s.index)
+        self.report(len(self.seen), total,
                     f"start {s.index + 1}/{total} ({s.strategy}): IPOPT {s.return_status} "
                     f"({s.iterations} it), "
                     f"largest error {check.max_error_percent:.3g} %"
@@ -53,7 +58,10 @@ def run(args) -> int:
     from ..report.json_document import dumps_json
     from .checks import count_flags, output_file, plausibility
 
+    from .executor_flags import executor_settings
+
     count_flags(args)
+    executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "identify")
     out = args.out or str(Path(args.file).with_name(Path(args.file).stem + "-identified.toml"))
@@ -63,7 +71,8 @@ def run(args) -> int:
                *((path, "--report (its CSV tables)") for path in tables.values())]
     for path, flag in outputs:
         output_file(path or None, flag)  # before the identification, not after it
-    result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress())
+    result = identify(problem, starts=args.starts, seed=args.seed, progress=_Progress(),
+                      executor=executor)
     text = format_identification(result)
     if warnings:
         text += "".join(f"warning: {w['text']}\n" for w in warnings)

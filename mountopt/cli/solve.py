@@ -37,6 +37,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--warm-start", metavar="FILE",
                         help="start from a previous solution: its optimised problem file (.toml) "
                              "or its report.json")
+    from .executor_flags import add_executor_arguments
+
+    add_executor_arguments(parser)
 
 
 def _bad(source: str, key: str, value, allowed: str):
@@ -105,7 +108,10 @@ def run(args) -> int:
     from ..report.solve_report import write_solve_results
     from .checks import count_flags, output_folder, plausibility
 
+    from .executor_flags import executor_settings
+
     count_flags(args)
+    executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "solve")
     design = design_problem(problem)
@@ -122,7 +128,7 @@ def run(args) -> int:
         from ..report.html import require_plotly
 
         require_plotly()
-    result = solve_design(design, x0=x0, progress=not args.quiet)
+    result = solve_design(design, x0=x0, progress=not args.quiet, executor=executor)
     write_solve_results(out, problem, design, result, warnings, plots=args.plots,
                         html=args.html, mode_shapes=args.mode_shapes)
     print(result.message)

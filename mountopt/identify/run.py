@@ -190,8 +190,56 @@ def _matched_labels(analysis, settings: IdentifySettings) -> tuple:
     return tuple(labels), tuple(close)
 
 
+_MODELS: dict = {}
+"""Per process: the residual model and its IPOPT solvers of each (vehicle, settings) digest
+(CasADi objects do not pickle: a worker builds them once from the task's plain data)."""
+_MODELS_KEPT = 4
+
+
+def _digest(vehicle: Vehicle, settings: IdentifySettings) -> str:
+    import hashlib
+    import pickle
+
+    return hashlib.sha256(pickle.dumps((vehicle, settings), protocol=4)).hexdigest()
+
+
+def _cached_model(digest: str, vehicle: Vehicle, settings: IdentifySettings) -> tuple:
+    """``(model, {"keep": solver, "explore": solver}, resume solver)``."""
+    from .nlp import build_model
+
+    cached = _MODELS.get(digest)
+    if cached is None:
+        model = build_model(vehicle, settings)
+        cached = (model, {"keep": model.solver("keep"), "explore": model.solver("explore")},
+                  model.solver("resume"))
+        while len(_MODELS) >= _MODELS_KEPT:
+            _MODELS.pop(next(iter(_MODELS)))
+        _MODELS[digest] = cached
+    return cached
+
+
+def _start_task(task) -> tuple:
+    """One start point, both strategies, in whichever process runs it: its two checks."""
+    from .nlp import StartResult, solve_start
+
+    digest, vehicle, settings, index, point = task
+    _, solvers, resume = _cached_model(digest, vehicle, settings)
+    params = settings.parameters
+    checks = []
+    for strategy, solver in solvers.items():
+        try:
+            start = solve_start(solver, index, point, resume, strategy=strategy)
+        except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
+            start = StartResult(index, point, point,
+                                f"error: {' '.join(str(exc).split())[:120]}", "failed", -1,
+                                float("inf"), strategy)
+        values = np.array([p.from_scaled(s) for p, s in zip(params, start.scaled)])
+        checks.append(_check(vehicle, settings, start, values)[0])
+    return tuple(checks)
+
+
 def identify(problem: Problem, starts: int | None = None, seed: int | None = None,
-             progress=None) -> IdentificationResult:
+             progress=None, executor=None) -> IdentificationResult:
     """Identify the free parameters of a problem's ``[identify]`` section.
 
     Parameters
@@ -202,7 +250,10 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
     starts, seed : int, optional
         Override ``identify.starts`` / ``identify.seed``.
     progress : callable, optional
-        Called as ``progress(check, total)`` after each start.
+        Called as ``progress(check, total)`` after each start, as the starts complete.
+    executor : ExecutorSettings, optional
+        Where the starts run (:func:`mountopt.executor.run_tasks`; default ``auto``). The
+        result is the same bit for bit on every executor, apart from the timings.
 
     Returns
     -------
@@ -217,7 +268,7 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
     """
     import dataclasses
 
-    from .nlp import RESIDUAL_UNIT, build_model, solve_start
+    from .nlp import RESIDUAL_UNIT
 
     settings = settings_of(problem)
     if starts is not None:
@@ -227,34 +278,30 @@ def identify(problem: Problem, starts: int | None = None, seed: int | None = Non
     if settings.starts < 1:
         raise problem.reader().error("identify.starts", settings.starts, "expected at least 1")
     vehicle = problem.vehicle
-    model = build_model(vehicle, settings)
-    solvers = {"keep": model.solver("keep"), "explore": model.solver("explore")}
-    resume = model.solver("resume")
+    digest = _digest(vehicle, settings)
+    model = _cached_model(digest, vehicle, settings)[0]
     params = settings.parameters
     first = np.array([p.to_scaled(p.start) for p in params])
     rng = np.random.default_rng(settings.seed)
     points = [first] + [rng.uniform(0.0, 1.0, len(params)) for _ in range(settings.starts - 1)]
-    checks, found = [], {}
-    for index, point in enumerate(points):
-        for strategy, solver in solvers.items():
-            try:
-                start = solve_start(solver, index, point, resume, strategy=strategy)
-            except RuntimeError as exc:  # an evaluation error inside IPOPT's callbacks
-                from .nlp import StartResult
+    from ..executor import run_tasks
 
-                start = StartResult(index, point, point,
-                                    f"error: {' '.join(str(exc).split())[:120]}", "failed", -1,
-                                    float("inf"), strategy)
-            values = np.array([p.from_scaled(s) for p, s in zip(params, start.scaled)])
-            check, candidate, analysis = _check(vehicle, settings, start, values)
-            checks.append(check)
-            found[len(checks) - 1] = (candidate, analysis)
-            if progress is not None:
-                progress(check, len(points))
+    def shown(done, total, _, pair):
+        for check in pair:
+            progress(check, total)
+
+    tasks = [(digest, vehicle, settings, index, point) for index, point in enumerate(points)]
+    pairs = run_tasks(_start_task, tasks, settings=executor,
+                      names=[f"identification start {i} of {problem.source}"
+                             for i in range(len(points))],
+                      progress=shown if progress is not None else None)
+    checks = [check for pair in pairs for check in pair]
     order = min(range(len(checks)), key=lambda k: (not checks[k].accepted,
                                                     checks[k].objective, k))
     best = checks[order]
-    candidate, analysis = found[order]
+    # The vehicle and its analysis are rebuilt here from the best end point: the same numbers
+    # as the worker's check (the same calls on the same values), without shipping them back.
+    _, candidate, analysis = _check(vehicle, settings, best.start, best.values)
     # The Jacobian in units of the stated accuracy a: r_a = r · u / a.
     jacobian = np.array(model.jacobian(best.start.scaled)) * (
         RESIDUAL_UNIT / (settings.frequency_accuracy_percent / 100.0))

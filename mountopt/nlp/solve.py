@@ -9,6 +9,8 @@ that, the least-violating point found, reported with status ``"infeasible"`` or 
 
 from __future__ import annotations
 
+import hashlib
+import pickle
 import time
 from dataclasses import dataclass, field
 
@@ -186,9 +188,36 @@ def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers)
     return record, check, lam
 
 
+_NLPS: dict = {}
+"""Per process: the layout NLP of each (problem, scales) digest, so that a worker builds the
+NLP of a problem once however many of its starts it runs (CasADi objects do not pickle)."""
+_NLPS_KEPT = 4
+
+
+def _digest(problem: DesignProblem, scales) -> str:
+    return hashlib.sha256(pickle.dumps((problem, scales), protocol=4)).hexdigest()
+
+
+def _cached_nlp(digest: str, problem: DesignProblem, scales) -> LayoutNLP:
+    nlp = _NLPS.get(digest)
+    if nlp is None:
+        nlp = build_layout_nlp(problem, scales)
+        while len(_NLPS) >= _NLPS_KEPT:
+            _NLPS.pop(next(iter(_NLPS)))
+        _NLPS[digest] = nlp
+    return nlp
+
+
+def _start_task(task) -> tuple:
+    """One start, in whichever process runs it: ``(record, verification, multipliers)``."""
+    digest, problem, scales, index, origin, x0, multipliers = task
+    return _run_start(_cached_nlp(digest, problem, scales), index, origin, x0,
+                      problem.settings, scales, multipliers)
+
+
 def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                  seed: int | None = None, progress: bool = True,
-                 nlp: LayoutNLP | None = None) -> LayoutResult:
+                 nlp: LayoutNLP | None = None, executor=None) -> LayoutResult:
     """Solve a layout problem with IPOPT from several starts; verify every result.
 
     Parameters
@@ -202,7 +231,11 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     progress : bool
         One line per start on stderr.
     nlp : LayoutNLP, optional
-        A formulation built earlier (:func:`~mountopt.nlp.formulation.build_layout_nlp`).
+        A formulation built earlier (:func:`~mountopt.nlp.formulation.build_layout_nlp`); used
+        by the starts that run in this process.
+    executor : ExecutorSettings, optional
+        Where the starts run (:func:`mountopt.executor.run_tasks`; default ``auto``). The
+        result is the same bit for bit on every executor, apart from the timings.
 
     Returns
     -------
@@ -216,24 +249,29 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
         multipliers, x0 = x0.multipliers, x0.x
     began = time.perf_counter()
     scales = objective_scales(problem)
-    nlp = nlp or build_layout_nlp(problem, scales)
+    digest = _digest(problem, scales)
+    nlp = _NLPS[digest] = nlp or _cached_nlp(digest, problem, scales)
     baseline = verify(problem, problem.space.baseline, scales)
-    records, checks, lams = [], [], []
     points = start_points(problem, starts, seed, x0)
+    from ..executor import run_tasks
     from ..report.progress import Progress
 
     report = Progress("multi-start", unit="starts") if progress else None
-    for i, (origin, point) in enumerate(points, start=1):
-        record, check, lam = _run_start(nlp, i, origin, point, settings, scales,
-                                        multipliers if origin == "warm" else {})
-        records.append(record)
-        checks.append(check)
-        lams.append(lam)
-        if report is not None:
-            report(i, len(points), f"start {i}/{len(points)} ({origin}): IPOPT "
-                   f"{record.return_status} in {record.iterations} it, {record.seconds:.2f} s; "
-                   f"verified objective {record.objective:.6g}; feasible "
-                   f"{'yes' if record.feasible else 'no'}")
+
+    def shown(done, total, _, outcome):
+        r = outcome[0]
+        report(done, total, f"start {r.index}/{total} ({r.origin}): IPOPT "
+               f"{r.return_status} in {r.iterations} it, {r.seconds:.2f} s; "
+               f"verified objective {r.objective:.6g}; feasible {'yes' if r.feasible else 'no'}")
+
+    tasks = [(digest, problem, scales, i, origin, point,
+              multipliers if origin == "warm" else {})
+             for i, (origin, point) in enumerate(points, start=1)]
+    outcomes = run_tasks(_start_task, tasks, settings=executor,
+                         names=[f"start {i}/{len(points)} of {problem.name}"
+                                for i in range(1, len(points) + 1)],
+                         progress=shown if report is not None else None)
+    records, checks, lams = (list(column) for column in zip(*outcomes))
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
         lowest = min(records[i].objective for i in good)

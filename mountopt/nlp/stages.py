@@ -65,12 +65,13 @@ def _sdp_result(problem: DesignProblem, x, scales, baseline, stage: str, progres
 
 def solve_design(problem: DesignProblem, *, stage: str | None = None, x0=None,
                  starts: int | None = None, seed: int | None = None,
-                 progress: bool = True) -> LayoutResult:
+                 progress: bool = True, executor=None) -> LayoutResult:
     """Run the stage(s) of ``problem.settings.stage`` (or ``stage``) and verify the result.
 
     ``layout``: :func:`~mountopt.nlp.solve_layout`. ``stiffness``: the SDP at the baseline (or
     ``x0``) geometry. ``alternate``: IPOPT, then the SDP at IPOPT's geometry; the verified-better
-    point is kept (feasible first, then the lower verified objective).
+    point is kept (feasible first, then the lower verified objective). ``executor``
+    (:class:`~mountopt.executor.ExecutorSettings`) says where IPOPT's starts run.
 
     Raises
     ------
@@ -81,7 +82,8 @@ def solve_design(problem: DesignProblem, *, stage: str | None = None, x0=None,
     if stage not in STAGES:
         raise MountoptError(f"Bad stage {stage!r}. Valid options are {list(STAGES)}.")
     if stage == "layout":
-        return solve_layout(problem, x0=x0, starts=starts, seed=seed, progress=progress)
+        return solve_layout(problem, x0=x0, starts=starts, seed=seed, progress=progress,
+                            executor=executor)
     if stage == "stiffness":
         _convex_stage(stage)
         scales = objective_scales(problem)
@@ -95,7 +97,8 @@ def solve_design(problem: DesignProblem, *, stage: str | None = None, x0=None,
                             stats={"stiffness_stage": record, "variables": problem.space.size},
                             message=message, stage="stiffness")
     _convex_stage(stage)
-    layout = solve_layout(problem, x0=x0, starts=starts, seed=seed, progress=progress)
+    layout = solve_layout(problem, x0=x0, starts=starts, seed=seed, progress=progress,
+                            executor=executor)
     scales = objective_scales(problem)
     status, x, check, record, message = _sdp_result(problem, layout.x, scales, layout.baseline,
                                                     stage, progress)

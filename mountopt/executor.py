@@ -1,0 +1,347 @@
+"""One executor for every batch of independent work: serial, local processes or Dask.
+
+Multi-start (``solve``, ``identify``), parameter studies (``mountopt study``), Pareto points and
+tolerance Monte Carlo hand their tasks to :func:`run_tasks`, which applies one picklable
+top-level function to each task and returns the results **in task order** (an ordered
+reduction), whatever the executor and the number of workers. A task carries everything it
+needs, its seed included, as plain data (CasADi objects do not pickle: a worker builds its NLP
+from the task and caches it per process), so the results are the same bit for bit on every
+executor. Documented in ``docs/studies.md``.
+
+* ``serial``: a loop in this process.
+* ``processes``: :class:`concurrent.futures.ProcessPoolExecutor` (``spawn`` context: a worker
+  inherits no state of the parent, on every platform); the pool is kept for the life of the
+  process, so a second batch pays no start-up.
+* ``dask``: a :class:`distributed.Client` on an existing scheduler (``scheduler="tcp://…"``) or
+  on a :class:`distributed.LocalCluster` of ``workers`` processes started for this process
+  (the ``dask`` extra, ``pip install "mountopt[dask]"``, imported only here and only then).
+* ``auto`` (the default): local processes when more than one core is free (the cores this
+  process may run on, minus the 1-minute load average) and there is more than one task; serial
+  otherwise.
+
+A task that raises is retried ``retries`` times, then reported by name
+(:class:`TaskFailed`). A worker killed under a task (a crash, the out-of-memory killer, a lost
+Dask worker) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
+scheduler re-runs it elsewhere), and its result is kept once, by its position.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import uuid
+from dataclasses import dataclass
+
+from .errors import MountoptError
+
+__all__ = ["KINDS", "ExecutorSettings", "TaskFailed", "run_tasks", "free_cores",
+           "shutdown"]
+
+KINDS = ("auto", "serial", "processes", "dask")
+"""The executors :class:`ExecutorSettings` accepts."""
+
+
+class TaskFailed(MountoptError, RuntimeError):
+    """A task failed on every attempt; ``name`` names it, ``cause`` is its last error."""
+
+    def __init__(self, name: str, attempts: int, cause: BaseException):
+        self.name = name
+        self.attempts = attempts
+        self.cause = cause
+        detail = " ".join(f"{type(cause).__name__}: {cause}".split())
+        super().__init__(f"task {name!r} failed after {attempts} attempt"
+                         f"{'s' if attempts != 1 else ''}: {detail[:300]}")
+
+
+@dataclass(frozen=True)
+class ExecutorSettings:
+    """Where a batch of tasks runs.
+
+    Parameters
+    ----------
+    kind : {"auto", "serial", "processes", "dask"}
+        ``auto``: processes when more than one core is free and there is more than one task.
+    workers : int, optional
+        Worker processes (``processes``: default the cores this process may use; ``dask``
+        without ``scheduler``: the size of the local cluster, default the same).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); implies ``kind="dask"``.
+    """
+
+    kind: str = "auto"
+    workers: int | None = None
+    scheduler: str | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"executor kind: got {self.kind!r}; expected one of "
+                             f"{', '.join(KINDS)}")
+        if self.workers is not None and (isinstance(self.workers, bool)
+                                         or not isinstance(self.workers, int)
+                                         or self.workers < 1):
+            raise ValueError(f"executor workers: got {self.workers!r}; expected an integer ≥ 1")
+        if self.scheduler is not None:
+            if not isinstance(self.scheduler, str) or not self.scheduler.strip():
+                raise ValueError(f"executor scheduler: got {self.scheduler!r}; expected a Dask "
+                                 "scheduler address such as tcp://host:8786")
+            if self.kind not in ("auto", "dask"):
+                raise ValueError(f"executor scheduler {self.scheduler!r} given with kind "
+                                 f"{self.kind!r}; a scheduler address needs kind 'dask'")
+
+    def resolve(self, tasks: int) -> tuple:
+        """``(kind, workers)`` for a batch of ``tasks`` tasks (``auto`` decided here)."""
+        if self.scheduler is not None:
+            return "dask", self.workers
+        kind = self.kind
+        if kind == "auto":
+            free = free_cores()
+            kind = "processes" if free > 1 and tasks > 1 else "serial"
+            workers = self.workers or min(free, tasks)
+            return kind, workers
+        if kind == "serial":
+            return "serial", 1
+        return kind, self.workers or _cores()
+
+    def describe(self, tasks: int) -> str:
+        """One line: ``"processes (2 workers)"``, ``"serial"``, ``"dask (tcp://…)"``."""
+        kind, workers = self.resolve(tasks)
+        if kind == "serial":
+            return "serial"
+        if kind == "dask" and self.scheduler:
+            return f"dask ({self.scheduler})"
+        return f"{kind} ({workers} worker{'s' if workers != 1 else ''})"
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def free_cores() -> int:
+    """Cores this process may use minus the 1-minute load average, rounded down (≥ 1)."""
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # no load average on this platform
+        load = 0.0
+    return max(1, int(_cores() - load))
+
+
+# --- serial -----------------------------------------------------------------------------------
+
+def _serial(function, tasks, names, progress, retries):
+    results = []
+    for i, task in enumerate(tasks):
+        for attempt in range(1, retries + 2):
+            try:
+                result = function(task)
+                break
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except Exception as exc:  # noqa: BLE001 - any task error is retried, then named
+                if attempt > retries:
+                    raise TaskFailed(names[i], attempt, exc) from exc
+        results.append(result)
+        if progress is not None:
+            progress(i + 1, len(tasks), i, result)
+    return results
+
+
+# --- local processes --------------------------------------------------------------------------
+
+_POOLS: dict = {}
+
+
+def _pool(workers: int):
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+
+    pool = _POOLS.get(workers)
+    if pool is None:
+        pool = ProcessPoolExecutor(max_workers=workers,
+                                   mp_context=multiprocessing.get_context("spawn"))
+        _POOLS[workers] = pool
+    return pool
+
+
+def _drop_pool(workers: int, wait: bool = False) -> None:
+    pool = _POOLS.pop(workers, None)
+    if pool is not None:
+        pool.shutdown(wait=wait, cancel_futures=True)
+
+
+def _processes(function, tasks, names, progress, retries, workers):
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    n = len(tasks)
+    results = [None] * n
+    done = [False] * n
+    attempts = [0] * n
+    finished = 0
+    pending = {}
+
+    def submit(i):
+        attempts[i] += 1
+        pending[_pool(workers).submit(function, tasks[i])] = i
+
+    try:
+        for i in range(n):
+            submit(i)
+        while pending:
+            completed, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            broken = []
+            for future in completed:
+                i = pending.pop(future)
+                exc = future.exception()
+                if exc is None:
+                    if not done[i]:  # kept once, by its position
+                        results[i], done[i] = future.result(), True
+                        finished += 1
+                        if progress is not None:
+                            progress(finished, n, i, results[i])
+                elif isinstance(exc, BrokenProcessPool):
+                    broken.append((i, exc))
+                elif attempts[i] > retries:
+                    raise TaskFailed(names[i], attempts[i], exc) from exc
+                else:
+                    submit(i)
+            if broken:
+                # A worker died: the pool is unusable and every unfinished future fails with
+                # it. Re-run those tasks on a fresh pool, each within its own retry budget.
+                broken += [(pending.pop(f), None) for f in list(pending)]
+                _drop_pool(workers)
+                for i, exc in sorted(broken):
+                    if attempts[i] > retries:
+                        raise TaskFailed(names[i], attempts[i], exc or BrokenProcessPool(
+                            "a worker process died")) from exc
+                for i, _ in sorted(broken):
+                    submit(i)
+    except BaseException as exc:
+        for future in pending:
+            future.cancel()
+        if not isinstance(exc, Exception):  # Ctrl-C, SIGTERM: the workers go with us
+            _drop_pool(workers)
+        raise
+    return results
+
+
+# --- Dask -------------------------------------------------------------------------------------
+
+_CLUSTERS: dict = {}
+_CLIENTS: dict = {}
+
+
+def _dask_client(scheduler, workers):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise MountoptError("the dask executor needs the 'dask' extra: "
+                            "pip install 'mountopt[dask]'") from None
+    if scheduler is not None:
+        client = _CLIENTS.get(scheduler)
+        if client is None or client.status != "running":
+            client = _CLIENTS[scheduler] = Client(scheduler, set_as_default=False)
+        return client
+    workers = workers or _cores()
+    key = f"local-{workers}"
+    client = _CLIENTS.get(key)
+    if client is None or client.status != "running":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        atexit.register(shutdown)  # after distributed's own handlers, so it runs before them
+        _CLUSTERS[key] = cluster
+        client = _CLIENTS[key] = Client(cluster, set_as_default=False)
+    return client
+
+
+def _dask(function, tasks, names, progress, retries, scheduler, workers):
+    from distributed import as_completed
+
+    client = _dask_client(scheduler, workers)
+    batch = uuid.uuid4().hex[:12]
+    keys = [f"mountopt-{batch}-{i}" for i in range(len(tasks))]
+    futures = client.map(function, tasks, key=keys, pure=False, retries=retries)
+    index = {f.key: i for i, f in enumerate(futures)}
+    results = [None] * len(tasks)
+    try:
+        finished = 0
+        for future in as_completed(futures, loop=client.loop):
+            i = index[future.key]
+            if future.status != "finished":
+                exc = future.exception()
+                raise TaskFailed(names[i], retries + 1, exc) from exc
+            results[i] = future.result()
+            finished += 1
+            if progress is not None:
+                progress(finished, len(tasks), i, results[i])
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+        for future in futures:  # the results are ours now: the cluster may forget them
+            future.release()
+    return results
+
+
+# --- the one entry point ----------------------------------------------------------------------
+
+def run_tasks(function, tasks, *, settings: ExecutorSettings | None = None, names=None,
+              progress=None, retries: int = 1) -> list:
+    """Apply ``function`` to every task; the results in task order.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(task) -> result``; a top-level function of an importable module (it is
+        pickled by reference for processes and Dask). It must not depend on global random
+        state: seeds travel in the task.
+    tasks : sequence
+        Picklable plain data (arrays, dataclasses of numbers, strings).
+    settings : ExecutorSettings, optional
+        Default ``ExecutorSettings()`` (``auto``).
+    names : sequence of str, optional
+        A name per task for error messages (default ``"task 1"``, ``"task 2"``, …).
+    progress : callable, optional
+        ``progress(done, total, index, result)`` in this process as each task completes
+        (``done`` counts completions; ``index`` is the task's position).
+    retries : int
+        Extra attempts of a task that raises or whose worker dies (≥ 0).
+
+    Returns
+    -------
+    list
+        ``[function(task) for task in tasks]``, whatever the executor.
+
+    Raises
+    ------
+    TaskFailed
+        Naming the first task that failed on every attempt.
+    """
+    tasks = list(tasks)
+    if not tasks:
+        return []
+    if retries < 0:
+        raise ValueError(f"retries: got {retries!r}; expected an integer ≥ 0")
+    names = [f"task {i + 1}" for i in range(len(tasks))] if names is None else list(names)
+    if len(names) != len(tasks):
+        raise ValueError(f"names: got {len(names)} for {len(tasks)} tasks")
+    settings = settings or ExecutorSettings()
+    kind, workers = settings.resolve(len(tasks))
+    if kind == "serial":
+        return _serial(function, tasks, names, progress, retries)
+    if kind == "processes":
+        return _processes(function, tasks, names, progress, retries, workers)
+    return _dask(function, tasks, names, progress, retries, settings.scheduler, workers)
+
+
+def shutdown() -> None:
+    """Close the process pools, Dask clients and local clusters this process started."""
+    for workers in list(_POOLS):
+        _drop_pool(workers, wait=True)
+    for key in list(_CLIENTS):
+        _CLIENTS.pop(key).close()
+    for key in list(_CLUSTERS):
+        _CLUSTERS.pop(key).close()
+
+
+atexit.register(shutdown)

@@ -1,0 +1,60 @@
+"""Task functions for the executor tests: top-level, so that worker processes import them.
+
+Each takes plain data (its seed included) and may leave a marker file to behave differently on
+its first attempt (a raised error, or the death of the worker process under it), which is how the
+tests plant a flaky task or a killed worker without timing games.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def seeded(task) -> tuple:
+    """``(index, three numbers from default_rng(seed))``: the task's own randomness only."""
+    index, seed = task
+    return index, np.random.default_rng(seed).random(3)
+
+
+def fails_once(task):
+    """Raise on the first attempt (no marker yet), then return ``seeded`` of the task."""
+    index, seed, marker = task
+    marker = Path(marker)
+    if not marker.exists():
+        marker.write_text("failed once", encoding="utf-8")
+        raise RuntimeError(f"planted failure of task {index}")
+    return seeded((index, seed))
+
+
+def always_fails(task):
+    """Raise, always, counting the attempts in ``count_file``."""
+    index, count_file = task
+    with open(count_file, "a", encoding="utf-8") as handle:
+        handle.write("x")
+    raise ValueError(f"task {index} cannot be done")
+
+
+def dies_once(task):
+    """Kill the worker process under this task on its first attempt (``os._exit``); a plain
+    ``seeded`` result afterwards. Runs once per attempt: ``runs`` counts them."""
+    index, seed, marker, runs = task
+    with open(runs, "a", encoding="utf-8") as handle:
+        handle.write(f"{index}\n")
+    marker = Path(marker)
+    if not marker.exists():
+        try:
+            fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            pass
+        else:
+            os.close(fd)
+            os._exit(17)  # the worker dies, as under the out-of-memory killer
+    return seeded((index, seed))
+
+
+def always_dies(task):
+    """Kill the worker process under this task on every attempt."""
+    os._exit(17)

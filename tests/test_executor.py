@@ -1,0 +1,105 @@
+"""The one executor (mountopt/executor.py): ordered results, retries, killed workers, progress.
+
+Serial and local processes here; Dask's LocalCluster in tests/test_executor_dask.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import executor_helpers as helpers
+from mountopt import executor
+from mountopt.executor import ExecutorSettings, TaskFailed, run_tasks
+
+SERIAL = ExecutorSettings("serial")
+PROCESSES = ExecutorSettings("processes", workers=2)
+
+
+def _seeded_tasks(n=7):
+    return [(i, 1000 + i) for i in range(n)]
+
+
+def _same(a, b):
+    return len(a) == len(b) and all(i == j and np.array_equal(x, y)
+                                    for (i, x), (j, y) in zip(a, b))
+
+
+@pytest.mark.parametrize("settings", [SERIAL, PROCESSES], ids=["serial", "processes"])
+def test_results_come_back_in_task_order_bit_for_bit(settings):
+    tasks = _seeded_tasks()
+    expected = [helpers.seeded(t) for t in tasks]
+    assert _same(run_tasks(helpers.seeded, tasks, settings=settings), expected)
+
+
+def test_progress_counts_every_completion_once():
+    seen = []
+    run_tasks(helpers.seeded, _seeded_tasks(5), settings=PROCESSES,
+              progress=lambda done, total, index, result: seen.append((done, total, index)))
+    assert [d for d, _, _ in seen] == [1, 2, 3, 4, 5]
+    assert {t for _, t, _ in seen} == {5}
+    assert sorted(i for _, _, i in seen) == [0, 1, 2, 3, 4]
+
+
+@pytest.mark.parametrize("settings", [SERIAL, PROCESSES], ids=["serial", "processes"])
+def test_a_task_that_fails_once_is_retried(settings, tmp_path):
+    tasks = [(i, 1000 + i, str(tmp_path / f"marker-{i}")) for i in range(4)]
+    results = run_tasks(helpers.fails_once, tasks, settings=settings, retries=1)
+    assert _same(results, [helpers.seeded((i, s)) for i, s, _ in tasks])
+
+
+@pytest.mark.parametrize("settings", [SERIAL, PROCESSES], ids=["serial", "processes"])
+def test_a_task_that_always_fails_is_named_after_its_retries(settings, tmp_path):
+    count = tmp_path / "count"
+    tasks = [(i, str(count)) for i in range(1)]
+    with pytest.raises(TaskFailed) as info:
+        run_tasks(helpers.always_fails, tasks, settings=settings, names=["variant 7"], retries=2)
+    assert str(info.value).startswith("task 'variant 7' failed after 3 attempts: ValueError: "
+                                      "task 0 cannot be done")
+    assert count.read_text() == "xxx"  # the first attempt and two retries, no more
+
+
+def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path):
+    runs = tmp_path / "runs"
+    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == 3 else f"never-{i}")), str(runs))
+             for i in range(8)]
+    for i in range(8):  # only task 3 dies; the others find their marker already there
+        if i != 3:
+            (tmp_path / f"never-{i}").write_text("")
+    results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1)
+    assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
+    ran = [int(line) for line in runs.read_text().split()]
+    assert ran.count(3) == 2  # the attempt that killed its worker, then the re-run
+    # and the pool works again afterwards
+    assert _same(run_tasks(helpers.seeded, _seeded_tasks(3), settings=PROCESSES),
+                 [helpers.seeded(t) for t in _seeded_tasks(3)])
+
+
+def test_a_task_that_kills_every_worker_is_named():
+    with pytest.raises(TaskFailed, match="task 'variant 1' failed after 2 attempts: "
+                                         "BrokenProcessPool"):
+        run_tasks(helpers.always_dies, [0], settings=PROCESSES, names=["variant 1"], retries=1)
+
+
+def test_auto_is_serial_on_a_busy_machine_and_processes_on_a_free_one(monkeypatch):
+    monkeypatch.setattr(executor, "free_cores", lambda: 1)
+    assert ExecutorSettings().resolve(8) == ("serial", 1)
+    monkeypatch.setattr(executor, "free_cores", lambda: 2)
+    assert ExecutorSettings().resolve(8) == ("processes", 2)
+    assert ExecutorSettings().resolve(1)[0] == "serial"  # one task: no pool to start
+    assert ExecutorSettings(scheduler="tcp://h:8786").resolve(8) == ("dask", None)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"kind": "threads"}, "executor kind: got 'threads'; expected one of auto, serial, "
+                          "processes, dask"),
+    ({"workers": 0}, "executor workers: got 0; expected an integer ≥ 1"),
+    ({"kind": "serial", "scheduler": "tcp://h:1"}, "a scheduler address needs kind 'dask'"),
+])
+def test_bad_settings_say_what_is_allowed(kwargs, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        ExecutorSettings(**kwargs)
+
+
+def test_no_tasks_no_work():
+    assert run_tasks(helpers.seeded, [], settings=PROCESSES) == []
