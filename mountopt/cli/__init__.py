@@ -25,6 +25,8 @@ COMMANDS = {
     "solve": ("mountopt.cli.solve", "optimise the mount layout ([optimize]) with IPOPT, verified"),
     "tolerance": ("mountopt.cli.tolerance", "tolerance analysis: certified ranges, Monte Carlo, "
                   "reliability, Sobol, sensitivities ([tolerances])"),
+    "study": ("mountopt.cli.study", "parameter study ([study]): factorial, Latin hypercube or "
+                                    "Sobol variants, every output in one table"),
     "reproduce": ("mountopt.cli.reproduce", "regenerate results/paper/ (Tables 3-4, Figures 4-9)"),
     "compare": ("mountopt.cli.compare", "compare problem files side by side (table, markdown, CSV)"),
 }
