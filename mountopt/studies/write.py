@@ -86,8 +86,8 @@ def scatter_png(result) -> bytes:
     for i, out in enumerate(outputs):
         for j, fac in enumerate(factors):
             ax = axes[i][j]
-            ax.plot(result.columns[fac][::step], result.columns[out][::step], ",",
-                    color="tab:blue", alpha=0.6, rasterized=True)
+            ax.plot(result.columns[fac][::step], result.columns[out][::step], ".",
+                    markersize=2.0, color="tab:blue", alpha=0.5, rasterized=True)
             if j == 0:
                 ax.set_ylabel(out.replace("grounded_", "").replace("_Hz", " [Hz]"), fontsize=7)
             if i == len(outputs) - 1:
@@ -112,8 +112,8 @@ def parallel_png(result) -> bytes:
     lo, hi = np.nanmin(data, axis=0), np.nanmax(data, axis=0)
     scaled = (data - lo) / np.where(hi > lo, hi - lo, 1.0)
     x = np.arange(len(names))
-    figure = new_figure((max(6.0, 0.9 * len(names)), 4.0), left=0.06, right=0.98, bottom=0.3,
-                        top=0.9)
+    figure = new_figure((max(6.0, 0.9 * len(names)), 5.0), left=0.06, right=0.98, bottom=0.4,
+                        top=0.92)
     ax = figure.add_subplot()
     colour = scaled[:, -1]
     lines = LineCollection([np.column_stack([x, s]) for s in scaled], linewidths=0.4,
