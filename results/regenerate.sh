@@ -19,6 +19,7 @@ mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cy
 mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
+mountopt study problems/study-4cyl-mounts.toml --quiet --executor serial  # results/study-4cyl-mounts/
 mountopt reproduce --quiet                                   # results/paper/
 # results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
 # real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)
