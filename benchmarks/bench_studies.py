@@ -68,7 +68,7 @@ def _walls(function, repeats):
 def _scaling(name, function, tasks, executors, repeats):
     rows = {}
     for key, executor in executors.items():
-        rows[key] = _walls(lambda: function(executor), repeats)
+        rows[key] = _walls(lambda executor=executor: function(executor), repeats)
     t_task = rows["serial"]["wall_min_s"] / tasks
     model = {"tasks": tasks, "t_task_s": t_task}
     for kind in ("processes", "dask"):

@@ -165,7 +165,11 @@ def _pool(workers: int):
     return pool
 
 
-def _drop_pool(workers: int, wait: bool = False) -> None:
+def _drop_pool(workers: int, pool=None, wait: bool = False) -> None:
+    """Forget the pool of ``workers`` (only if it is ``pool``, when given) and shut it down."""
+    if pool is not None and _POOLS.get(workers) is not pool:
+        pool.shutdown(wait=False, cancel_futures=True)
+        return
     pool = _POOLS.pop(workers, None)
     if pool is not None:
         pool.shutdown(wait=wait, cancel_futures=True)
@@ -180,20 +184,26 @@ def _processes(function, tasks, names, progress, retries, workers):
     done = [False] * n
     attempts = [0] * n
     finished = 0
-    pending = {}
+    pending = {}  # future -> (task index, the pool it was submitted to)
 
     def submit(i):
         attempts[i] += 1
-        pending[_pool(workers).submit(function, tasks[i])] = i
+        for _ in range(3):
+            pool = _pool(workers)
+            try:
+                pending[pool.submit(function, tasks[i])] = (i, pool)
+                return
+            except BrokenProcessPool:  # a worker died while we were submitting
+                _drop_pool(workers, pool)
+        raise TaskFailed(names[i], attempts[i], BrokenProcessPool("no worker process starts"))
 
     try:
         for i in range(n):
             submit(i)
         while pending:
             completed, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            broken = []
             for future in completed:
-                i = pending.pop(future)
+                i, pool = pending.pop(future)
                 exc = future.exception()
                 if exc is None:
                     if not done[i]:  # kept once, by its position
@@ -201,23 +211,14 @@ def _processes(function, tasks, names, progress, retries, workers):
                         finished += 1
                         if progress is not None:
                             progress(finished, n, i, results[i])
-                elif isinstance(exc, BrokenProcessPool):
-                    broken.append((i, exc))
-                elif attempts[i] > retries:
+                    continue
+                if isinstance(exc, BrokenProcessPool):
+                    # A worker died: its pool is unusable and every unfinished future of that
+                    # pool fails with it. Each is re-run on a fresh pool, within its retries.
+                    _drop_pool(workers, pool)
+                if attempts[i] > retries:
                     raise TaskFailed(names[i], attempts[i], exc) from exc
-                else:
-                    submit(i)
-            if broken:
-                # A worker died: the pool is unusable and every unfinished future fails with
-                # it. Re-run those tasks on a fresh pool, each within its own retry budget.
-                broken += [(pending.pop(f), None) for f in list(pending)]
-                _drop_pool(workers)
-                for i, exc in sorted(broken):
-                    if attempts[i] > retries:
-                        raise TaskFailed(names[i], attempts[i], exc or BrokenProcessPool(
-                            "a worker process died")) from exc
-                for i, _ in sorted(broken):
-                    submit(i)
+                submit(i)
     except BaseException as exc:
         for future in pending:
             future.cancel()

@@ -59,17 +59,18 @@ def test_a_task_that_always_fails_is_named_after_its_retries(settings, tmp_path)
     assert count.read_text() == "xxx"  # the first attempt and two retries, no more
 
 
-def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path):
+@pytest.mark.parametrize("victim, n", [(3, 8), (0, 60)], ids=["mid-batch", "while-submitting"])
+def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n):
     runs = tmp_path / "runs"
-    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == 3 else f"never-{i}")), str(runs))
-             for i in range(8)]
-    for i in range(8):  # only task 3 dies; the others find their marker already there
-        if i != 3:
+    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == victim else f"never-{i}")), str(runs))
+             for i in range(n)]
+    for i in range(n):  # only the victim dies; the others find their marker already there
+        if i != victim:
             (tmp_path / f"never-{i}").write_text("")
     results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
     ran = [int(line) for line in runs.read_text().split()]
-    assert ran.count(3) == 2  # the attempt that killed its worker, then the re-run
+    assert ran.count(victim) == 2  # the attempt that killed its worker, then the re-run
     # and the pool works again afterwards
     assert _same(run_tasks(helpers.seeded, _seeded_tasks(3), settings=PROCESSES),
                  [helpers.seeded(t) for t in _seeded_tasks(3)])
