@@ -268,12 +268,16 @@ def _dask(function, tasks, names, progress, retries, scheduler, workers):
     results = [None] * len(tasks)
     try:
         finished = 0
-        for future in as_completed(futures, loop=client.loop):
+        # with_results: the results come back in batches as they complete, not one round
+        # trip per task (that costs ~20 ms a task on a loaded machine).
+        completed = as_completed(futures, loop=client.loop, with_results=True,
+                                 raise_errors=False)
+        for future, result in completed:
             i = index[future.key]
             if future.status != "finished":
                 exc = future.exception()
                 raise TaskFailed(names[i], retries + 1, exc) from exc
-            results[i] = future.result()
+            results[i] = result
             finished += 1
             if progress is not None:
                 progress(finished, len(tasks), i, results[i])
