@@ -230,6 +230,9 @@ def _processes(function, tasks, names, progress, retries, workers):
 
 # --- Dask -------------------------------------------------------------------------------------
 
+CONNECT_TIMEOUT_S = 10.0
+"""How long to wait for an existing Dask scheduler (``--scheduler``) before giving up [s]."""
+
 _CLUSTERS: dict = {}
 _CLIENTS: dict = {}
 
@@ -243,7 +246,13 @@ def _dask_client(scheduler, workers):
     if scheduler is not None:
         client = _CLIENTS.get(scheduler)
         if client is None or client.status != "running":
-            client = _CLIENTS[scheduler] = Client(scheduler, set_as_default=False)
+            try:
+                client = Client(scheduler, set_as_default=False, timeout=CONNECT_TIMEOUT_S)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise MountoptError(f"cannot reach the Dask scheduler {scheduler!r} within "
+                                    f"{CONNECT_TIMEOUT_S:g} s ({type(exc).__name__}: "
+                                    f"{' '.join(str(exc).split())[:160]})") from None
+            _CLIENTS[scheduler] = client
         return client
     workers = workers or _cores()
     key = f"local-{workers}"

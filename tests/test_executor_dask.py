@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -62,3 +64,18 @@ def test_a_local_cluster_of_n_workers_is_started_for_workers_n():
     finally:
         executor._CLIENTS.pop("local-1").close()
         executor._CLUSTERS.pop("local-1").close()
+
+
+def test_an_unreachable_scheduler_is_one_line(monkeypatch, capsys, tmp_path):
+    pytest.importorskip("distributed")
+    from mountopt import executor
+    from mountopt.cli import main
+
+    monkeypatch.setattr(executor, "CONNECT_TIMEOUT_S", 0.5)  # nothing listens on port 1
+    study = Path(__file__).resolve().parents[1] / "problems" / "study-4cyl-mounts.toml"
+    status = main(["study", str(study), "-o", str(tmp_path / "o"), "--scheduler",
+                   "tcp://127.0.0.1:1"])
+    err = capsys.readouterr().err.strip()
+    assert status == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("mountopt study: error: cannot reach the Dask scheduler "
+                          "'tcp://127.0.0.1:1' within 0.5 s")
