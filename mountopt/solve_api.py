@@ -22,7 +22,7 @@ __all__ = ["solve", "design_problem", "robust_tolerances"]
 
 def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts: int | None = None,
           seed: int | None = None, x0=None, progress: bool = False, tolerances=None,
-          reliability_samples: int | None = None, **settings):
+          reliability_samples: int | None = None, executor=None, **settings):
     """Optimise a layout and verify it (``docs/optimize.md``).
 
     Parameters
@@ -43,6 +43,9 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         ``[tolerances]`` (a :class:`Problem` is needed then).
     reliability_samples : int, optional
         Robust design: overrides ``[optimize.robust] reliability_samples`` (0: no Monte Carlo).
+    executor : ExecutorSettings, optional
+        Where the starts run (:mod:`mountopt.executor`: serial, local processes, Dask; default
+        ``auto``); the result is the same on every executor.
     **settings
         Any other :class:`~mountopt.design.SolverSettings` field (``max_iter``, ``tolerance``,
         ``normalize``, ``feasibility_tolerance``).
@@ -70,8 +73,10 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
 
         tolerances = tolerances if tolerances is not None else robust_tolerances(problem)
         return solve_robust(design, tolerances, stage=stage, x0=x0, starts=starts, seed=seed,
-                            progress=progress, reliability_samples=reliability_samples).robust
-    return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress)
+                            progress=progress, reliability_samples=reliability_samples,
+                            executor=executor).robust
+    return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress,
+                        executor=executor)
 
 
 def robust_tolerances(problem: Problem):

@@ -245,7 +245,7 @@ class RobustOutcome:
 
 
 def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=None,
-                 progress=False, reliability_samples=None) -> RobustOutcome:
+                 progress=False, reliability_samples=None, executor=None) -> RobustOutcome:
     """Solve a robust design: nominal optimum, robust optimum with exchanges, box verification,
     reliability of both (the steps of the module docstring).
 
@@ -260,13 +260,16 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
         As :func:`mountopt.solve`.
     reliability_samples : int, optional
         Overrides ``robust.settings.reliability_samples`` (0: no Monte Carlo).
+    executor : ExecutorSettings, optional
+        Where each solve's starts run (:mod:`mountopt.executor`); the result is the same on
+        every executor.
     """
     from ..nlp import solve_design
 
     began = time.perf_counter()
     settings = design.robust.settings
     nominal_design = dataclasses.replace(design, robust=None)
-    kw = dict(stage=stage, starts=starts, seed=seed, progress=progress)
+    kw = dict(stage=stage, starts=starts, seed=seed, progress=progress, executor=executor)
     nominal = solve_design(nominal_design, x0=x0, **kw)
     box = rate_box(tolerances)
     points = []
