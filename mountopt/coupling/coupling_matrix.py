@@ -104,10 +104,13 @@ def coupling_blocks(model: CouplingModel, omegas) -> tuple:
         ``A = Z(e)⁻¹ K̄(ec)`` [m/m, m/rad, …] and ``B = Z(c)⁻¹ K̄(ce)``.
     """
     omegas = np.asarray(omegas, dtype=float)
-    S, C = model.coupling_static, model.coupling_viscous
-    viscous = model.has_viscous_coupling
-    A = model.resolvents["powerplant"].solve(omegas, S, C if viscous else None)
-    B = model.resolvents["chassis"].solve(omegas, S.T, C.T if viscous else None)
+    S, C = model.coupling_rhs(omegas)  # K̄(ec) = S + jωC (frequency-dependent mounts: S(ω))
+
+    def transpose(X):
+        return None if X is None else np.swapaxes(X, -1, -2)
+
+    A = model.resolvents["powerplant"].solve(omegas, S, C)
+    B = model.resolvents["chassis"].solve(omegas, transpose(S), transpose(C))
     return A, B
 
 

@@ -111,6 +111,21 @@ class CouplingModel:
         w = np.asarray(omegas, dtype=float)[:, None, None]
         return self.coupling_static + 1j * w * self.coupling_viscous
 
+    def coupling_rhs(self, omegas) -> tuple:
+        """``K̄(ec)(ω) = R + jω R_v`` as the right-hand sides of the coupling blocks of D.
+
+        Returns ``(K(ec) + jH(ec), C(ec) or None)``, shared by every frequency (the
+        frequency-dependent model of :mod:`.dynamic` returns one per frequency instead).
+        """
+        return self.coupling_static, (self.coupling_viscous if self.has_viscous_coupling
+                                      else None)
+
+    def chassis_stiffness(self, omegas) -> np.ndarray:
+        """``K̄(c)(ω) = K(c) + jH(c) + jωC(c)`` of the blocked chassis: (n_f, 6, 6) complex."""
+        system = self.chassis
+        w = np.asarray(omegas, dtype=float)[:, None, None]
+        return system.K + 1j * system.H + 1j * w * system.C
+
     # --- spectral factorisations -------------------------------------------------------------
     @cached_property
     def resolvents(self) -> "_Resolvents":
@@ -169,16 +184,27 @@ class _Resolvents(Mapping):
         return len(self._NAMES)
 
 
-def coupling_model(vehicle) -> CouplingModel:
+def coupling_model(vehicle, models: dict | None = None, reference_hz: float | None = None,
+                   method: str = "auto") -> CouplingModel:
     """Prepare a vehicle (or a loaded problem) for the coupling analysis.
 
     Parameters
     ----------
     vehicle : Vehicle or Problem or CouplingModel
+    models : dict, optional
+        ``{(mount, axis): model}`` frequency-dependent models replacing ``Mount.dynamic``
+        (:func:`mountopt.analysis.dynamic_system.dynamic_vehicle`).
+    reference_hz : float, optional [Hz]
+        Frequency of the reference modes of a vehicle with dynamic mounts (default
+        ``[dynamic_analysis] reference_hz`` of a problem, else 10 Hz).
+    method : {"auto", "state_space", "direct"}
+        How a vehicle with dynamic mounts is inverted (:mod:`mountopt.coupling.dynamic`).
 
     Returns
     -------
     CouplingModel
+        A :class:`~mountopt.coupling.dynamic.DynamicCouplingModel` when some mount axis has a
+        frequency-dependent model (K(ω) at every frequency).
 
     Raises
     ------
@@ -187,6 +213,7 @@ def coupling_model(vehicle) -> CouplingModel:
     """
     if isinstance(vehicle, CouplingModel):
         return vehicle
+    problem = vehicle
     vehicle = getattr(vehicle, "vehicle", vehicle)
     if not isinstance(vehicle, Vehicle):
         raise TypeError(f"expected a Vehicle or a Problem, got {type(vehicle).__name__}")
@@ -195,4 +222,14 @@ def coupling_model(vehicle) -> CouplingModel:
             f"the coupling analysis of '{vehicle.name}' needs a [chassis] (with suspensions): "
             "the coupling matrix D of eq. (17) couples the powerplant to a chassis"
         )
-    return CouplingModel(vehicle, vehicle_matrices(vehicle))
+    from ..analysis.dynamic_system import dynamic_vehicle, has_dynamic_mounts
+
+    if models is None and not has_dynamic_mounts(vehicle):
+        return CouplingModel(vehicle, vehicle_matrices(vehicle))
+    from .dynamic import DynamicCouplingModel
+    from .dynamic_settings import reference_frequency
+
+    if reference_hz is None:
+        reference_hz = reference_frequency(problem)
+    dynamic = dynamic_vehicle(vehicle, models, reference_hz)
+    return DynamicCouplingModel(vehicle, dynamic.matrices, dynamic=dynamic, method=method)

@@ -102,6 +102,10 @@ class Resolvent:
             raise ValueError(f"Bad value of method: {method!r}. Valid options are {METHODS}.")
         if method == "solve":
             return cls(system, "solve", None, None, None, np.inf)
+        if getattr(system, "frequency_dependent", False):
+            # K, H, C of such a system are its values at one reference frequency only.
+            raise ValueError("a frequency-dependent system is factorised by "
+                             "mountopt.coupling.dynamic.dynamic_resolvent, not Resolvent.of")
         viscous = bool(np.any(system.C != 0.0))
         if method == "modal" and viscous:
             raise ValueError("the modal form needs C = 0; use 'state_space' for viscous damping.")

@@ -137,8 +137,7 @@ def stiffness_inertia_ratio(model: CouplingModel, omegas, kind: str = "paper") -
     """
     omegas = np.asarray(omegas, dtype=float)
     system = model.chassis
-    w = omegas[:, None, None]
-    K_bar = system.K + 1j * system.H + 1j * w * system.C
+    K_bar = model.chassis_stiffness(omegas)
     if kind == "paper":
         return np.linalg.norm(K_bar, "fro", axis=(1, 2)) / (
             omegas**2 * np.linalg.norm(system.M, "fro"))

@@ -40,7 +40,7 @@ __all__ = ["Problem", "load_problem", "parse_problem", "EXTENSION_SECTIONS"]
 
 CORE_SECTIONS = ("meta", "conventions", "powerplant", "mounts", "chassis")
 EXTENSION_SECTIONS = ("analysis", "excitation", "identify", "optimize", "loads", "load_cases",
-                      "report", "tolerances")
+                      "report", "tolerances", "dynamic_analysis")
 """Sections kept as raw tables here and validated by the layer that uses them."""
 
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
