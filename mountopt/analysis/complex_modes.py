@@ -10,13 +10,14 @@ A mode is a pole ``s = −ζ ω_n + j ω_n √(1 − ζ²)`` of ``(s² M + K̄(s
   internal states (a hydraulic mount's fluid column, a Maxwell branch's relaxation), named by
   the mount axis holding most of their eigenvector.
 * **per-mode iteration** (any model, a table too): from the reference mode r (every K*(ω)
-  frozen at the reference frequency), freeze K̄ at the mode's own frequency, solve
-  ``(K̄ − λ M) φ = 0``, follow mode r by its shape (MAC), take ``s = j√λ`` and repeat until the
-  frequency at which K̄ was frozen is the mode's own (secant steps on the mismatch). On a table
-  K̄ is known on the jω axis only, so it is frozen at ``j Im s`` (``evaluation="real"``), which
-  differs from the exact pole by a term of first order in ζ times the slope of K*(ω); for
-  rational models ``evaluation="complex"`` freezes it at ``s`` itself and converges to the exact
-  pole (the test that the two methods agree).
+  frozen at the reference frequency), freeze each mount term's K* at the mode's own frequency,
+  solve the quadratic problem ``(s² M + s C₀ + K₀ + jH₀ + Σ K*_t U_t) φ = 0`` (the constant
+  viscous damping C₀ kept exact), follow mode r by its shape (MAC) and repeat until the
+  frequency at which the K*_t were frozen is the mode's own (secant steps on the mismatch). On
+  a table K* is known on the jω axis only, so it is frozen at ``j Im s``
+  (``evaluation="real"``), which differs from the exact pole by a term of first order in ζ
+  times the slope of K*(ω); for rational models ``evaluation="complex"`` freezes it at ``s``
+  itself and converges to the exact pole (the test that the two methods agree).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from scipy.linalg import eig
 from scipy.optimize import linear_sum_assignment
 
 from ..units import hz_from_rad_s
-from .dynamic_system import FrequencyDependentSystem
+from .dynamic_system import FrequencyDependentSystem, rational_at
 from .modal import ModalResult, modal_analysis
 
 __all__ = ["ComplexMode", "ComplexModes", "complex_modes", "iterate_mode", "EVALUATIONS",
@@ -107,7 +108,8 @@ class ComplexModes:
     system : str
     method : str
         ``"state space"`` (exact, rational models) or ``"iteration"``.
-    reference_hz : float [Hz]
+    reference_hz : float or None [Hz]
+        The common reference frequency of the terms (None if they differ).
     reference : ModalResult
         Undamped modes with every K*(ω) frozen at ``reference_hz``.
     modes : tuple of ComplexMode
@@ -141,12 +143,25 @@ def _mac(M, phi, psi) -> float:
 
 
 def _frozen(system: FrequencyDependentSystem, s_eval: complex, evaluation: str):
+    """The poles and shapes of ``s² M + s C₀ + K_f`` with the terms' K* frozen at ``s_eval``.
+
+    Only the mount terms are frozen; the constant viscous damping C₀ (suspensions, viscous
+    mounts) stays ``s C₀``, exactly, through the companion form of the quadratic problem.
+    """
+    b = system.base
     if evaluation == "complex":
-        K = system.stiffness_at([s_eval])[0]
+        k = np.array([rational_at(t.rational, s_eval)[0] for t in system.terms], dtype=complex)
     else:
-        K = system.stiffness([abs(s_eval.imag)])[0]
-    lam, V = eig(K, system.M)
-    return lam, V
+        k = system.axis_stiffness([abs(s_eval.imag) / (2.0 * np.pi)])[0]
+    K = b.K + 1j * b.H + np.tensordot(k, system.units, axes=([0], [0]))
+    n = system.size
+    M_inv = np.linalg.inv(system.M)
+    companion = np.zeros((2 * n, 2 * n), dtype=complex)
+    companion[:n, n:] = np.eye(n)
+    companion[n:, :n] = -M_inv @ K
+    companion[n:, n:] = -M_inv @ b.C
+    poles, vectors = eig(companion)
+    return poles, vectors[:n]
 
 
 def iterate_mode(system: FrequencyDependentSystem, start_hz: float, shape: np.ndarray,
@@ -175,11 +190,12 @@ def iterate_mode(system: FrequencyDependentSystem, start_hz: float, shape: np.nd
     current = {"shape": np.asarray(shape, dtype=complex)}
 
     def follow(s_eval: complex) -> complex:
-        lam, V = _frozen(system, s_eval, evaluation)
-        macs = [_mac(system.M, current["shape"], V[:, k]) for k in range(V.shape[1])]
+        poles, V = _frozen(system, s_eval, evaluation)
+        macs = [_mac(system.M, current["shape"], V[:, k]) if poles[k].imag > 0.0 else -1.0
+                for k in range(V.shape[1])]
         k = int(np.argmax(macs))
         current["shape"] = V[:, k]
-        return 1j * np.sqrt(lam[k])  # principal root: Im s ≥ 0
+        return complex(poles[k])
 
     def point(s: complex) -> complex:  # where K̄ is frozen for a pole s
         return s if evaluation == "complex" else complex(0.0, s.imag)
@@ -256,7 +272,7 @@ def complex_modes(system: FrequencyDependentSystem, conventions, method: str = "
         modes = tuple(ComplexMode(s, "structural", reference.labels[r],
                                   float(reference.frequencies_hz[r]), it, ok)
                       for r, (s, it, ok) in enumerate(iterated))
-        return ComplexModes(system.name, method, system.reference_hz, reference, modes)
+        return ComplexModes(system.name, method, system.common_reference_hz, reference, modes)
     if method != "state space":
         raise ValueError(f"Bad value of method: {method!r}. Valid options are 'auto', "
                          "'state space', 'iteration'.")
@@ -281,5 +297,5 @@ def complex_modes(system: FrequencyDependentSystem, conventions, method: str = "
         label = system.terms[int(np.argmax(owned))].label if owned else "?"
         internal.append(ComplexMode(complex(poles[i]), "mount internal", label, None, 0, True))
     internal.sort(key=lambda m: m.frequency_hz)
-    return ComplexModes(system.name, method, system.reference_hz, reference,
+    return ComplexModes(system.name, method, system.common_reference_hz, reference,
                         tuple(modes) + tuple(internal))

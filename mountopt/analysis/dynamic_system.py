@@ -29,37 +29,28 @@ from scipy.linalg import eigh
 from ..errors import ModelError
 from ..model.assembly import coupled_matrix, mount_blocks, mount_global_matrix
 from ..model.bodies import Vehicle
+from ..model.dynamic import ConstantStiffness
 from ..model.systems import MechanicalSystem, VehicleMatrices, vehicle_matrices
 
 __all__ = ["AXES", "AxisTerm", "DynamicVehicle", "FrequencyDependentSystem",
            "AugmentedStateSpace", "dynamic_vehicle", "has_dynamic_mounts", "rational_of",
-           "rational_at", "DEFAULT_REFERENCE_HZ", "SYSTEMS"]
+           "rational_at", "SYSTEMS"]
 
 AXES = ("u", "v", "w")
 SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 
-DEFAULT_REFERENCE_HZ = 10.0
-"""Frequency [Hz] of the reference modes (the system with each K*(ω) frozen there) when the
-problem file gives no ``[dynamic_analysis] reference_hz``: the middle of the engine-shake band."""
-
 
 def rational_of(model):
-    """The model's :class:`RationalModel` (``K*(s) = d0 + d1 s + cᵀ(sI − a)⁻¹ b``), or None.
+    """The model's :class:`~mountopt.model.dynamic.RationalModel`, or None.
 
-    A model without ``rational()`` or whose ``rational()`` refuses (a measured table that was
-    not fitted) is not rational: it is evaluated per frequency only.
+    ``K*(s) = d0 + d1 s + cᵀ(sI − a)⁻¹ b``; a raw table or a hysteretic loss factor has none and
+    is evaluated per frequency only (``DynamicStiffness.rational``).
     """
-    method = getattr(model, "rational", None)
-    if method is None:
-        return None
-    try:
-        return method()
-    except (NotImplementedError, ModelError):
-        return None
+    return model.rational()
 
 
 def _states(r) -> int:
-    return int(np.asarray(r.a).reshape(-1).size and np.asarray(r.a).shape[0])
+    return int(r.order)
 
 
 def rational_at(r, s) -> np.ndarray:
@@ -139,8 +130,17 @@ def _unit_blocks(vehicle: Vehicle, mount, axis: int) -> tuple:
 
 def has_dynamic_mounts(vehicle: Vehicle) -> bool:
     """True when some mount has a frequency-dependent model on some axis."""
-    return any(getattr(m, "dynamic", None) is not None and
-               any(x is not None for x in m.dynamic) for m in vehicle.mounts)
+    return any(m.is_dynamic for m in vehicle.mounts)
+
+
+def _constant_form(model):
+    """``(d0, d1)`` of a model ``K*(s) = d0 + d1 s`` (complex d0 for a loss factor), or None."""
+    if isinstance(model, ConstantStiffness):
+        return complex(model.rate, model.rate * model.loss_factor), float(model.damping)
+    r = model.rational()
+    if r is not None and r.order == 0:
+        return complex(r.d0), float(r.d1)
+    return None
 
 
 def _fold(matrices: VehicleMatrices, unit: tuple, d0: complex, d1: float) -> VehicleMatrices:
@@ -170,8 +170,9 @@ class DynamicVehicle:
         without its dynamic axes, plus the axes whose model is ``d0 + d1 s`` (folded exactly).
     terms : tuple of AxisTerm
         The axes whose stiffness depends on frequency.
-    reference_hz : float [Hz]
-        Frequency of the reference modes.
+    reference_hz : tuple of float [Hz]
+        Per term, the frequency at which its K* is frozen for the reference modes (its mount's
+        ``reference_frequency_hz``).
     constant_local : dict
         Mount name → ``(k', k'', c)``, each (3,) [N/m, N/m, N·s/m]: the mount's constant local
         complex rate ``k' + j k'' + jω c`` per axis (zero on its frequency-dependent axes).
@@ -180,7 +181,7 @@ class DynamicVehicle:
     vehicle: Vehicle
     matrices: VehicleMatrices
     terms: tuple
-    reference_hz: float
+    reference_hz: tuple
     constant_local: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -204,9 +205,15 @@ class DynamicVehicle:
         units = np.array(units, dtype=float).reshape(len(self.terms), base.size, base.size)
         return FrequencyDependentSystem.build(base, units, self.terms, self.reference_hz)
 
+    @property
+    def common_reference_hz(self) -> float | None:
+        """The reference frequency of every term when they share one, else None."""
+        found = set(self.reference_hz)
+        return found.pop() if len(found) == 1 else None
+
 
 def dynamic_vehicle(vehicle, models: dict | None = None,
-                    reference_hz: float = DEFAULT_REFERENCE_HZ) -> DynamicVehicle:
+                    reference_hz: float | None = None) -> DynamicVehicle:
     """Split a vehicle into constant blocks and frequency-dependent axis terms.
 
     Parameters
@@ -215,8 +222,9 @@ def dynamic_vehicle(vehicle, models: dict | None = None,
     models : dict, optional
         ``{(mount name, axis "u"|"v"|"w"): model}``; replaces ``Mount.dynamic`` (for studies in
         Python, and the tests). Default: each mount's ``dynamic`` per-axis tuple.
-    reference_hz : float [Hz]
-        Frequency of the reference modes (> 0).
+    reference_hz : float, optional [Hz]
+        Frequency at which every K* is frozen for the reference modes (> 0); default each
+        mount's ``reference_frequency_hz``.
 
     Returns
     -------
@@ -239,39 +247,50 @@ def dynamic_vehicle(vehicle, models: dict | None = None,
         if mount not in names or axis not in AXES:
             raise ModelError(f"no mount axis ({mount!r}, {axis!r}): mounts are {list(names)}, "
                              f"axes {list(AXES)}")
-    if not reference_hz > 0.0:
+    if reference_hz is not None and not reference_hz > 0.0:
         raise ModelError(f"reference_hz must be > 0 Hz, got {reference_hz!r}")
-    stripped = []
+    # Each mount's constant axes (its own and those whose model is d0 + d1 s) become a plain
+    # mount, assembled by the one walk as today; only a loss factor that differs between its
+    # axes (not expressible as one mount-wide η) is folded in afterwards, H += η k U.
+    constant_mounts, folds, terms, references, local = [], [], [], [], {}
     for m in vehicle.mounts:
-        dynamic_axes = [i for i, a in enumerate(AXES) if (m.name, a) in models]
-        if dynamic_axes:
-            k, c = np.array(m.stiffness), np.array(m.damping)
-            k[dynamic_axes] = 0.0
-            c[dynamic_axes] = 0.0
-            m = dataclasses.replace(m, stiffness=k, damping=c)
-        stripped.append(m)
-    matrices = vehicle_matrices(dataclasses.replace(vehicle, mounts=tuple(stripped)))
-    terms = []
-    local = {}
-    for m in stripped:
-        k = np.asarray(m.stiffness, dtype=float)
-        local[m.name] = (k.copy(), m.loss_factor * k, np.array(m.damping, dtype=float))
-    for m in vehicle.mounts:
+        k, c = np.array(m.stiffness, dtype=float), np.array(m.damping, dtype=float)
+        eta = np.full(3, m.loss_factor)
+        dynamic_axes = []
         for i, axis in enumerate(AXES):
             model = models.get((m.name, axis))
             if model is None:
                 continue
-            term = AxisTerm(m.name, axis, np.asarray(m.rotation)[i], model,
-                            _unit_blocks(vehicle, m, i))
-            r = term.rational
-            if r is not None and _states(r) == 0:
-                d0, d1 = complex(r.d0), float(np.real(r.d1))
-                matrices = _fold(matrices, term.unit, d0, d1)
-                for part, value in zip(local[m.name], (d0.real, d0.imag, d1)):
-                    part[i] = value
+            constant = _constant_form(model)
+            if constant is None:
+                dynamic_axes.append(i)
+                k[i] = c[i] = eta[i] = 0.0
             else:
-                terms.append(term)
-    return DynamicVehicle(vehicle, matrices, tuple(terms), float(reference_hz), local)
+                d0, d1 = constant
+                k[i], c[i] = d0.real, d1
+                eta[i] = d0.imag / d0.real if d0.real else 0.0
+        etas = set(eta[k != 0.0].tolist())
+        shared = etas.pop() if len(etas) == 1 else 0.0
+        for i in range(3):
+            if k[i] and eta[i] != shared:
+                folds.append((m, i, complex(0.0, (eta[i] - shared) * k[i])))
+        local[m.name] = (k.copy(), eta * k, c.copy())
+        # dynamic=None: otherwise the mount derives those axes' rates from the models again
+        constant_mounts.append(dataclasses.replace(m, stiffness=k, damping=c, loss_factor=shared,
+                                                   dynamic=None))
+        for i in dynamic_axes:
+            axis = AXES[i]
+            f_ref = reference_hz if reference_hz is not None else m.reference_frequency_hz
+            if f_ref is None:
+                raise ModelError(f"mount {m.name!r} axis {axis}: a frequency-dependent model "
+                                 "needs a reference frequency (reference_hz)")
+            terms.append(AxisTerm(m.name, axis, np.asarray(m.rotation)[i],
+                                  models[(m.name, axis)], _unit_blocks(vehicle, m, i)))
+            references.append(float(f_ref))
+    matrices = vehicle_matrices(dataclasses.replace(vehicle, mounts=tuple(constant_mounts)))
+    for m, i, d0 in folds:
+        matrices = _fold(matrices, _unit_blocks(vehicle, m, i), d0, 0.0)
+    return DynamicVehicle(vehicle, matrices, tuple(terms), tuple(references), local)
 
 
 @dataclass(frozen=True)
@@ -290,23 +309,30 @@ class FrequencyDependentSystem(MechanicalSystem):
     units : (n_t, n, n) array
         ``U_t = g_t g_tᵀ`` of each term, in this system's dofs.
     terms : tuple of AxisTerm
-    reference_hz : float [Hz]
+    reference_hz : tuple of float [Hz]
+        Per term, where it is frozen for ``K`` and ``H``.
     """
 
     base: MechanicalSystem = None
     units: np.ndarray = None
     terms: tuple = ()
-    reference_hz: float = DEFAULT_REFERENCE_HZ
+    reference_hz: tuple = ()
     frequency_dependent = True
 
     @classmethod
     def build(cls, base: MechanicalSystem, units: np.ndarray, terms: tuple,
-              reference_hz: float) -> "FrequencyDependentSystem":
-        k = np.array([t.stiffness([reference_hz])[0] for t in terms], dtype=complex)
+              reference_hz: tuple) -> "FrequencyDependentSystem":
+        k = np.array([t.stiffness([f])[0] for t, f in zip(terms, reference_hz)], dtype=complex)
         K = base.K + np.tensordot(k.real, units, axes=1)
         H = base.H + np.tensordot(k.imag, units, axes=1)
         return cls(base.name, base.M, K, base.C, H, base.dof_labels, base=base, units=units,
-                   terms=terms, reference_hz=float(reference_hz))
+                   terms=terms, reference_hz=tuple(reference_hz))
+
+    @property
+    def common_reference_hz(self) -> float | None:
+        """The reference frequency of every term when they share one, else None."""
+        found = set(self.reference_hz)
+        return found.pop() if len(found) == 1 else None
 
     def axis_stiffness(self, frequencies_hz) -> np.ndarray:
         """``K*_t(f)`` of every term: (n_f, n_t) complex [N/m]."""

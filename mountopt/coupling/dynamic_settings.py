@@ -1,11 +1,8 @@
-"""The ``[dynamic_analysis]`` section: reference frequency, idle isolation and engine shake.
+"""The ``[dynamic_analysis]`` section: idle isolation and engine shake with K*(ω) mounts.
 
 Keys, units, defaults and ranges are documented in ``docs/frequency-dependent.md``.
 
 .. code-block:: toml
-
-    [dynamic_analysis]
-    reference_hz = 10.0            # modes with every K*(ω) frozen at this frequency (> 0)
 
     [dynamic_analysis.idle_isolation]
     speed_min_rpm = 600.0          # idle speed range (> 0)
@@ -30,15 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.dynamic_system import DEFAULT_REFERENCE_HZ
 from ..io.validate import FileReader
 from ..units import MM
 
-__all__ = ["IdleSettings", "ShakeSettings", "DynamicAnalysisSettings", "reference_frequency",
-           "read_dynamic_settings", "SECTION"]
+__all__ = ["IdleSettings", "ShakeSettings", "DynamicAnalysisSettings", "read_dynamic_settings",
+           "SECTION"]
 
 SECTION = "dynamic_analysis"
-_TOP = ("reference_hz", "idle_isolation", "engine_shake")
+_TOP = ("idle_isolation", "engine_shake")
 _IDLE = ("speed_min_rpm", "speed_max_rpm", "points", "cylinders", "strokes", "harmonics",
          "torque_N_m")
 _SHAKE = ("fmin_hz", "fmax_hz", "points", "amplitude_mm", "suspensions")
@@ -107,23 +103,12 @@ class ShakeSettings:
 class DynamicAnalysisSettings:
     """The validated ``[dynamic_analysis]`` section (the sub-sections None when absent)."""
 
-    reference_hz: float
     idle: IdleSettings | None
     shake: ShakeSettings | None
 
 
 def _section(problem) -> dict:
     return getattr(problem, "sections", {}).get(SECTION, {})
-
-
-def reference_frequency(problem) -> float:
-    """``[dynamic_analysis] reference_hz`` of a problem (default 10 Hz; a Vehicle: 10 Hz)."""
-    if not hasattr(problem, "reader"):
-        return DEFAULT_REFERENCE_HZ
-    reader = problem.reader()
-    table = reader.table(_section(problem), SECTION, _TOP)
-    return reader.number(table.get("reference_hz", DEFAULT_REFERENCE_HZ),
-                         f"{SECTION}.reference_hz", exclusive_minimum=0.0)
 
 
 def _range(reader: FileReader, table, key, low_key, high_key, low_default, high_default):
@@ -203,4 +188,4 @@ def read_dynamic_settings(problem) -> DynamicAnalysisSettings:
     if "engine_shake" in table:
         shake = _read_shake(reader, table["engine_shake"], f"{SECTION}.engine_shake",
                             problem.vehicle)
-    return DynamicAnalysisSettings(reference_frequency(problem), idle, shake)
+    return DynamicAnalysisSettings(idle, shake)

@@ -195,8 +195,8 @@ def coupling_model(vehicle, models: dict | None = None, reference_hz: float | No
         ``{(mount, axis): model}`` frequency-dependent models replacing ``Mount.dynamic``
         (:func:`mountopt.analysis.dynamic_system.dynamic_vehicle`).
     reference_hz : float, optional [Hz]
-        Frequency of the reference modes of a vehicle with dynamic mounts (default
-        ``[dynamic_analysis] reference_hz`` of a problem, else 10 Hz).
+        Frequency of the reference modes of a vehicle with dynamic mounts (default: each
+        mount's ``reference_frequency_hz``).
     method : {"auto", "state_space", "direct"}
         How a vehicle with dynamic mounts is inverted (:mod:`mountopt.coupling.dynamic`).
 
@@ -213,7 +213,6 @@ def coupling_model(vehicle, models: dict | None = None, reference_hz: float | No
     """
     if isinstance(vehicle, CouplingModel):
         return vehicle
-    problem = vehicle
     vehicle = getattr(vehicle, "vehicle", vehicle)
     if not isinstance(vehicle, Vehicle):
         raise TypeError(f"expected a Vehicle or a Problem, got {type(vehicle).__name__}")
@@ -227,9 +226,6 @@ def coupling_model(vehicle, models: dict | None = None, reference_hz: float | No
     if models is None and not has_dynamic_mounts(vehicle):
         return CouplingModel(vehicle, vehicle_matrices(vehicle))
     from .dynamic import DynamicCouplingModel
-    from .dynamic_settings import reference_frequency
 
-    if reference_hz is None:
-        reference_hz = reference_frequency(problem)
     dynamic = dynamic_vehicle(vehicle, models, reference_hz)
     return DynamicCouplingModel(vehicle, dynamic.matrices, dynamic=dynamic, method=method)
