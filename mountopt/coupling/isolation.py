@@ -106,6 +106,12 @@ class EngineShake:
         """Frequency of the largest chassis vertical acceleration on the grid [Hz]."""
         return float(self.frequencies_hz[int(np.argmax(self.chassis_vertical_acceleration))])
 
+    @property
+    def relative_peak_hz(self) -> float:
+        """Frequency of the largest powerplant motion relative to the chassis [Hz] (the shake
+        resonance of the powerplant on its mounts)."""
+        return float(self.frequencies_hz[int(np.argmax(np.abs(self.powerplant_relative_z)))])
+
 
 def idle_isolation(model: CouplingModel, speeds_rpm, cylinders: int, torque_N_m,
                    harmonics=(1,), strokes: int = 4, axis=None) -> IdleIsolation:
