@@ -104,13 +104,15 @@ def coupling_blocks(model: CouplingModel, omegas) -> tuple:
         ``A = Z(e)⁻¹ K̄(ec)`` [m/m, m/rad, …] and ``B = Z(c)⁻¹ K̄(ce)``.
     """
     omegas = np.asarray(omegas, dtype=float)
-    S, C = model.coupling_rhs(omegas)  # K̄(ec) = S + jωC (frequency-dependent mounts: S(ω))
-
-    def transpose(X):
-        return None if X is None else np.swapaxes(X, -1, -2)
-
-    A = model.resolvents["powerplant"].solve(omegas, S, C)
-    B = model.resolvents["chassis"].solve(omegas, transpose(S), transpose(C))
+    A = B = 0.0
+    # K̄(ec)(ω) = Σ_k c_k(ω) (S_k + jω C_k): each shared S_k is one product of the factorised
+    # inverse (frequency-dependent mounts add a term K*_t(ω) U_t per axis).
+    for weight, S, C in model.coupling_terms(omegas):
+        A_k = model.resolvents["powerplant"].solve(omegas, S, C)
+        B_k = model.resolvents["chassis"].solve(omegas, S.T, None if C is None else C.T)
+        if weight is not None:
+            A_k, B_k = weight[:, None, None] * A_k, weight[:, None, None] * B_k
+        A, B = A + A_k, B + B_k
     return A, B
 
 

@@ -139,11 +139,13 @@ class DynamicCouplingModel(CouplingModel):
             return super().coupling_stiffness(omegas)
         return -self.coupled.stiffness(omegas)[:, :6, 6:]
 
-    def coupling_rhs(self, omegas) -> tuple:
-        """``(K̄(ec)(ω), None)``: one right-hand side per frequency."""
+    def coupling_terms(self, omegas) -> list:
+        """The constant part of ``K̄(ec)`` and one term ``(K*_t(ω), U_t(ec), None)`` per axis."""
+        terms = super().coupling_terms(omegas)
         if self.is_constant:
-            return super().coupling_rhs(omegas)
-        return self.coupling_stiffness(omegas), None
+            return terms
+        k = self.coupled.axis_stiffness(np.asarray(omegas, dtype=float) / (2.0 * np.pi))
+        return terms + [(k[:, i], t.unit[1], None) for i, t in enumerate(self.dynamic.terms)]
 
     def chassis_stiffness(self, omegas) -> np.ndarray:
         """``K̄(c)(ω)`` of the blocked chassis: (n_f, 6, 6) complex."""

@@ -111,14 +111,17 @@ class CouplingModel:
         w = np.asarray(omegas, dtype=float)[:, None, None]
         return self.coupling_static + 1j * w * self.coupling_viscous
 
-    def coupling_rhs(self, omegas) -> tuple:
-        """``K̄(ec)(ω) = R + jω R_v`` as the right-hand sides of the coupling blocks of D.
+    def coupling_terms(self, omegas) -> list:
+        """``K̄(ec)(ω) = Σ_k c_k(ω) (R_k + jω R_v,k)``: the right-hand sides of the blocks of D.
 
-        Returns ``(K(ec) + jH(ec), C(ec) or None)``, shared by every frequency (the
-        frequency-dependent model of :mod:`.dynamic` returns one per frequency instead).
+        Each term is ``(c_k, R_k, R_v,k)`` with ``R_k`` (6×6) shared by every frequency, so that
+        each ``Z(b)⁻¹ R_k`` is one product of the factorised inverse; ``c_k`` is an (n_f,)
+        weight or None (1). Here a single term ``(None, K(ec) + jH(ec), C(ec) or None)``; the
+        frequency-dependent model of :mod:`.dynamic` adds one per mount axis,
+        ``(K*_t(ω), U_t(ec), None)``.
         """
-        return self.coupling_static, (self.coupling_viscous if self.has_viscous_coupling
-                                      else None)
+        return [(None, self.coupling_static,
+                 self.coupling_viscous if self.has_viscous_coupling else None)]
 
     def chassis_stiffness(self, omegas) -> np.ndarray:
         """``K̄(c)(ω) = K(c) + jH(c) + jωC(c)`` of the blocked chassis: (n_f, 6, 6) complex."""
