@@ -6,8 +6,9 @@
   mount's transmitted force and the chassis vertical acceleration against idle speed, one line
   per firing-order harmonic;
 * the engine shake table (``engine-shake.csv``) and figure (``engine-shake.png``);
-* ``dynamic-stiffness.png``: each dynamic axis' |K*| and loss angle against frequency with the
-  complex modes' frequencies and the firing orders over the idle range marked.
+* ``dynamic-stiffness.png``: the figure of :mod:`.dynamic_plots` (each dynamic axis' |K*| and
+  loss angle against frequency) with the complex modes' frequencies and the firing orders over
+  the idle range marked.
 """
 
 from __future__ import annotations
@@ -113,44 +114,22 @@ def format_dynamic(result) -> str:
 # --- figures ---------------------------------------------------------------------------------
 
 def _stiffness_png(problem, result) -> bytes:
-    from ..analysis.dynamic_system import dynamic_vehicle
+    """The dynamic-stiffness figure (:mod:`.dynamic_plots`) with the grounded powerplant's
+    complex modes and the firing orders at both ends of the idle speed range marked."""
+    from .dynamic_plots import dynamic_stiffness_png
 
-    terms = dynamic_vehicle(problem.vehicle).terms
-    with fixed_titles():
-        figure = new_figure((8.0, 6.0), left=0.1, bottom=0.09, top=0.92, hspace=0.3)
-        top, bottom = figure.subplots(2, 1, sharex=True)
-        top_hz = 60.0 if result.idle is None else max(60.0, 1.05 * result.idle.frequencies_hz.max())
-        f = np.linspace(0.5, top_hz, 600)
-        for t in terms:
-            try:
-                K = t.stiffness(f)
-            except ValueError:  # a table refuses outside its band: draw it over its band
-                lo, hi = t.model.band
-                f_t = np.linspace(lo, hi, 300)
-                K = t.stiffness(f_t)
-            else:
-                f_t = f
-            top.plot(f_t, np.abs(K) / 1e3, label=t.label)
-            bottom.plot(f_t, np.degrees(np.angle(K)), label=t.label)
-        coupled = result.complex_modes.get("coupled") or result.complex_modes["grounded"]
-        for i, m in enumerate(coupled.structural):
-            for ax in (top, bottom):
-                ax.axvline(m.frequency_hz, color="0.6", linewidth=0.7, linestyle=":",
-                           label="complex modes" if (i == 0 and ax is top) else None)
-        if result.idle is not None:
-            for h, order in enumerate(result.idle.engine_orders):
-                band = result.idle.frequencies_hz[h]
-                for ax in (top, bottom):
-                    ax.axvspan(band[0], band[-1], color=f"C{3 + h}", alpha=0.12,
-                               label=f"engine order {order:g} at idle" if ax is top else None)
-        top.set_ylabel("|K*| [N/mm]")
-        bottom.set_ylabel("loss angle [deg]")
-        bottom.set_xlabel("frequency [Hz]")
-        top.set_title(f"Dynamic stiffness of the frequency-dependent axes — {result.vehicle_name}")
-        top.legend(fontsize=7, loc="best")
-        for ax in (top, bottom):
-            ax.grid(True, alpha=0.3)
-        return png_bytes(figure)
+    grounded = result.complex_modes["grounded"]
+    modes = [(m.label, m.frequency_hz) for m in grounded.structural]
+    firing = []
+    if result.idle is not None:
+        i = result.idle
+        for h, order in enumerate(i.engine_orders):
+            firing += [(f"order {order:g}, {i.speeds_rpm[0]:g} rpm", float(i.frequencies_hz[h, 0])),
+                       (f"order {order:g}, {i.speeds_rpm[-1]:g} rpm",
+                        float(i.frequencies_hz[h, -1]))]
+    return dynamic_stiffness_png(problem.vehicle, modes_hz=modes, firing_hz=firing,
+                                 title=f"{result.vehicle_name}: dynamic stiffness (dotted: "
+                                       "grounded complex modes, dashed: idle firing orders)")
 
 
 def _idle_png(result) -> bytes:
