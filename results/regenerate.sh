@@ -19,6 +19,11 @@ mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cy
 mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
+# The hydraulic engine mount (issue 14, docs/frequency-dependent.md): tuned, then the baseline
+# and the tuned mount analysed with K*(ω): complex modes, idle isolation, engine shake.
+mountopt solve problems/hydro-4cyl.toml --quiet              # results/hydro-4cyl/
+mountopt analyze problems/hydro-4cyl.toml --dynamic --out results/hydro-4cyl-baseline-dynamic >/dev/null
+mountopt analyze results/hydro-4cyl/hydro-4cyl.toml --dynamic --out results/hydro-4cyl-optimum-dynamic >/dev/null
 mountopt reproduce --quiet                                   # results/paper/
 # results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
 # real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)

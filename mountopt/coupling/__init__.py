@@ -12,7 +12,10 @@ a frequency grid:
   forces and chassis accelerations (:mod:`.response`), the closed forms (29), (33), (36)
   (:mod:`.closed_forms`);
 * idle torque, point loads and ground displacements (:mod:`.excitation`) and the problem-file
-  sections ``[analysis]`` and ``[excitation]`` (:mod:`.settings`).
+  sections ``[analysis]`` and ``[excitation]`` (:mod:`.settings`);
+* frequency-dependent mounts (issue 14): K*(ω) in every block (:mod:`.dynamic`), idle
+  isolation and engine shake (:mod:`.isolation`, ``[dynamic_analysis]`` in
+  :mod:`.dynamic_settings`), all of it in one call (:func:`analyze_dynamic`).
 
 Every sweep uses one eigendecomposition per system (:mod:`.resolvent`); :mod:`.naive` holds the
 per-frequency reference loops the fast paths are tested and benchmarked against.
@@ -47,7 +50,10 @@ from .coupling_matrix import (
     onset_frequency,
     spectral_radius,
 )
+from .dynamic import DynamicCouplingModel
+from .dynamic_run import DynamicAnalysis, analyze_dynamic
 from .excitation import Excitation, ground_displacement, idle_torque, point_load
+from .isolation import EngineShake, IdleIsolation, engine_shake, idle_isolation
 from .model import CouplingModel, coupling_model
 from .order import (
     NOT_REACHED,
@@ -78,11 +84,16 @@ __all__ = [
     "CouplingSettings",
     "CouplingSpectrum",
     "CouplingSweep",
+    "DynamicAnalysis",
+    "DynamicCouplingModel",
+    "EngineShake",
     "Excitation",
+    "IdleIsolation",
     "NOT_REACHED",
     "Resolvent",
     "accelerations",
     "analyze_coupling",
+    "analyze_dynamic",
     "assemble_coupling_matrix",
     "bands_below_one",
     "blocked_response",
@@ -98,8 +109,10 @@ __all__ = [
     "coupling_spectrum",
     "coupling_sweep",
     "determinant_identity",
+    "engine_shake",
     "exact_response",
     "ground_displacement",
+    "idle_isolation",
     "idle_torque",
     "kinetic_energy_distribution",
     "mount_forces",
