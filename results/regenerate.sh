@@ -27,4 +27,4 @@ mountopt analyze results/hydro-4cyl/hydro-4cyl.toml --dynamic --out results/hydr
 mountopt reproduce --quiet                                   # results/paper/
 # results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
 # real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)
-python -m pytest -q tests/test_html_browser.py
+MOUNTOPT_SCREENSHOT_DIR=results/browser python -m pytest -q tests/test_html_browser.py
