@@ -128,6 +128,22 @@ def test_bad_dynamic_analysis_keys_give_one_line(hydro, tmp_path, capsys, text, 
     assert not (tmp_path / "o").exists()  # refused before any work
 
 
+def test_idle_isolation_without_a_chassis_is_refused_by_name(hydro, tmp_path, capsys):
+    source = hydro.read_text(encoding="utf-8")
+    source = source[:source.index("[chassis]")] + source[source.index("[analysis]"):]
+    source = source[:source.index("[dynamic_analysis.engine_shake]")]
+    path = tmp_path / "no-chassis.toml"
+    path.write_text(source, encoding="utf-8")
+    assert main(["analyze", str(path), "--dynamic", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "dynamic_analysis.idle_isolation" in err and "needs a [chassis]" in err
+    # Without --dynamic the grounded complex modes are still reported.
+    assert main(["analyze", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "Complex modes of the grounded powerplant" in out
+    assert "Complex modes of the coupled vehicle" not in out
+
+
 def test_out_needs_coupling_or_dynamic(hydro, capsys):
     assert main(["analyze", str(hydro), "--out", "x"]) == 2
     assert "only applies with --coupling or --dynamic" in capsys.readouterr().err

@@ -108,7 +108,9 @@ def analyze_dynamic(problem, method: str = "auto", sweeps: bool = True) -> Dynam
         A bad ``[dynamic_analysis]`` key (engine shake without a chassis among them).
     """
     vehicle = problem.vehicle
-    settings = read_dynamic_settings(problem)
+    # [dynamic_analysis] is read only when its sweeps are asked for, as [analysis] is read only
+    # by the coupling sweep.
+    settings = read_dynamic_settings(problem) if sweeps else DynamicAnalysisSettings(None, None)
     dynamic = dynamic_vehicle(vehicle)
     systems = ("grounded", "blocked_chassis", "coupled") if vehicle.has_chassis \
         else ("grounded",)
@@ -116,7 +118,7 @@ def analyze_dynamic(problem, method: str = "auto", sweeps: bool = True) -> Dynam
     for name in systems:
         modes[name] = complex_modes(dynamic.system(name), vehicle.conventions, method=method)
     idle = shake = None
-    if sweeps and (settings.idle is not None or settings.shake is not None):
+    if settings.idle is not None or settings.shake is not None:
         model = coupling_model(problem)
         if settings.idle is not None:
             s = settings.idle

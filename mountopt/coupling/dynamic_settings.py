@@ -184,6 +184,10 @@ def read_dynamic_settings(problem) -> DynamicAnalysisSettings:
     table = reader.table(_section(problem), SECTION, _TOP)
     idle = shake = None
     if "idle_isolation" in table:
+        if problem.vehicle.chassis is None:
+            raise reader.error(f"{SECTION}.idle_isolation", table["idle_isolation"],
+                               "idle isolation (forces on the chassis, its acceleration) needs "
+                               "a [chassis] with suspensions")
         idle = _read_idle(reader, table["idle_isolation"], f"{SECTION}.idle_isolation")
     if "engine_shake" in table:
         shake = _read_shake(reader, table["engine_shake"], f"{SECTION}.engine_shake",
