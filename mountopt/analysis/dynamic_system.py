@@ -134,12 +134,13 @@ def has_dynamic_mounts(vehicle: Vehicle) -> bool:
 
 
 def _constant_form(model):
-    """``(d0, d1)`` of a model ``K*(s) = d0 + d1 s`` (complex d0 for a loss factor), or None."""
+    """``(k, η, c)`` of a model ``K* = k (1 + jη) + jωc`` that does not depend on ω otherwise
+    (a :class:`ConstantStiffness`, a rational model without states), or None."""
     if isinstance(model, ConstantStiffness):
-        return complex(model.rate, model.rate * model.loss_factor), float(model.damping)
+        return float(model.rate), float(model.loss_factor), float(model.damping)
     r = model.rational()
     if r is not None and r.order == 0:
-        return complex(r.d0), float(r.d1)
+        return float(r.d0), 0.0, float(r.d1)
     return None
 
 
@@ -266,9 +267,7 @@ def dynamic_vehicle(vehicle, models: dict | None = None,
                 dynamic_axes.append(i)
                 k[i] = c[i] = eta[i] = 0.0
             else:
-                d0, d1 = constant
-                k[i], c[i] = d0.real, d1
-                eta[i] = d0.imag / d0.real if d0.real else 0.0
+                k[i], eta[i], c[i] = constant
         etas = set(eta[k != 0.0].tolist())
         shared = etas.pop() if len(etas) == 1 else 0.0
         for i in range(3):
