@@ -76,8 +76,8 @@ class ComplexMode:
 
     @property
     def damped_frequency_hz(self) -> float:
-        """Damped frequency ``Im s / 2π`` [Hz]."""
-        return float(hz_from_rad_s(self.pole.imag))
+        """Damped frequency ``|Im s| / 2π`` [Hz] (≈ 0 for a real pole, whose sign means nothing)."""
+        return float(hz_from_rad_s(abs(self.pole.imag)))
 
     @property
     def damping_ratio(self) -> float:
