@@ -21,6 +21,11 @@ mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baselin
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
 mountopt study problems/study-4cyl-mounts.toml --quiet --executor serial  # results/study-4cyl-mounts/
+# The hydraulic engine mount (issue 14, docs/frequency-dependent.md): tuned, then the baseline
+# and the tuned mount analysed with K*(ω): complex modes, idle isolation, engine shake.
+mountopt solve problems/hydro-4cyl.toml --quiet              # results/hydro-4cyl/
+mountopt analyze problems/hydro-4cyl.toml --dynamic --out results/hydro-4cyl-baseline-dynamic >/dev/null
+mountopt analyze results/hydro-4cyl/hydro-4cyl.toml --dynamic --out results/hydro-4cyl-optimum-dynamic >/dev/null
 mountopt reproduce --quiet                                   # results/paper/
 # results/browser/analysis-paper-4cyl-tra.png: the screenshot of the HTML report written by the
 # real-browser test (needs chromium, chromium-driver and the browser extra; docs/figures.md)
