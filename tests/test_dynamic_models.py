@@ -1,6 +1,7 @@
 """The frequency-dependent mount models (mountopt.model.dynamic, docs/dynamic-mounts.md).
 
-Reference tier: the hydraulic mount's limits and its notch, resonance and loss-peak frequencies
+Reference tier: the hydraulic mount's limits and its fluid zero, notch, resonance and loss-peak
+frequencies
 against their closed forms; parity tier: every rational form against its model's own formula,
 the constant model against today's complex stiffness to 1e-12.
 """
@@ -112,12 +113,12 @@ def test_hydraulic_limits_match_their_formulas():
     assert K.imag / (2 * np.pi * 1e6) == pytest.approx(model.main_damping, rel=1e-8)
 
 
-def test_hydraulic_notch_and_resonance_frequencies_match_their_formulas():
+def test_hydraulic_fluid_zero_and_resonance_frequencies_match_their_formulas():
     model = hydro()
     p = list(model.parameters)
-    p[5] = 0.0  # R = 0: the fluid force vanishes at the notch and diverges at the resonance.
-    w_z = 2 * np.pi * model.notch_frequency_hz
-    assert model.notch_frequency_hz == pytest.approx(
+    p[5] = 0.0  # R = 0: the fluid force vanishes at f_z and diverges at the resonance.
+    w_z = 2 * np.pi * model.fluid_zero_frequency_hz
+    assert model.fluid_zero_frequency_hz == pytest.approx(
         1 / (2 * np.pi * math.sqrt(model.track_inertia * model.lower_compliance)), rel=1e-15)
     re, im = hydraulic_parts(p, w_z)
     assert re == pytest.approx(model.main_rate, rel=1e-9)  # round-off of A²/C1 − β·(1/C2)/κ… ≈ 1e-12
@@ -127,6 +128,27 @@ def test_hydraulic_notch_and_resonance_frequencies_match_their_formulas():
         assert abs(re_side) > 1e4 * model.high_frequency_rate
     assert np.sign(hydraulic_parts(p, w_p * (1 - 1e-6))[0]) != np.sign(
         hydraulic_parts(p, w_p * (1 + 1e-6))[0])
+
+
+def test_hydraulic_notch_is_the_zero_of_k_star_and_the_argmin_of_its_magnitude():
+    model = hydro()
+    k_r, C1, C2, A, inertia = (model.main_rate, model.upper_compliance, model.lower_compliance,
+                               model.piston_area, model.track_inertia)
+    kappa = 1 / C1 + 1 / C2
+    f_a = math.sqrt((k_r * kappa + A ** 2 / (C1 * C2)) / (inertia * (k_r + A ** 2 / C1))) / (2 * np.pi)
+    assert model.notch_frequency_hz == pytest.approx(f_a, rel=1e-15)
+    assert model.fluid_zero_frequency_hz < model.notch_frequency_hz < model.resonance_frequency_hz
+    # b_r = R = 0: K* is real and vanishes at f_a (relative to K∞, round-off of the cancellation).
+    p = list(model.parameters)
+    p[1] = p[5] = 0.0
+    re, im = hydraulic_parts(p, 2 * np.pi * f_a)
+    assert abs(re) <= 1e-9 * model.high_frequency_rate and im == 0.0
+    # Small damping (b_r = 0, R = 1e-3 N·s/m⁵): the minimum of |K*| on the 1e-4 Hz grid is within
+    # one spacing of f_a (the shift of the minimum by R is O(R²), far below the spacing).
+    light = hydro(main_damping=0.0, track_resistance=1e-3)
+    i = np.argmin(np.abs(light.complex_stiffness(GRID)))
+    assert 0 < i < GRID.size - 1
+    assert light.notch_frequency_hz == pytest.approx(GRID[i], abs=1.5e-4)
 
 
 @pytest.mark.parametrize("main_damping", [0.0, 150.0, 600.0])

@@ -587,10 +587,29 @@ class HydraulicMount(DynamicStiffness):
         return self.main_rate + self.piston_area ** 2 / self.upper_compliance
 
     @property
-    def notch_frequency_hz(self) -> float:
-        """``f_z = 1 / (2π √(I C2))`` [Hz]: the zero of the fluid force when R = 0."""
-        self._no_decoupler("the notch frequency")
+    def fluid_zero_frequency_hz(self) -> float:
+        """``f_z = 1 / (2π √(I C2))`` [Hz]: the zero of the fluid branch alone when R = 0.
+
+        There the fluid's force ``A p1`` vanishes and ``K' = k_r``; it is *not* the notch of
+        ``|K*|`` (:attr:`notch_frequency_hz`), which lies between ``f_z`` and ``f_p``.
+        """
+        self._no_decoupler("the fluid branch's zero")
         return 1.0 / (TWO_PI * math.sqrt(self.track_inertia * self.lower_compliance))
+
+    @property
+    def notch_frequency_hz(self) -> float:
+        """The anti-resonance (dynamic-stiffness notch) ``f_a`` [Hz]: the zero of ``K*`` at b_r = R = 0.
+
+        ``K*(jω) = K∞ − β / (κ − Iω²)`` vanishes at
+        ``f_a = (1/2π) √((k_r κ + A²/(C1 C2)) / (I (k_r + A²/C1)))``, with
+        ``f_z < f_a < f_p``; with small damping it is the minimum of ``|K*|``.
+        """
+        self._no_decoupler("the notch frequency")
+        k_r, C1, C2 = self.main_rate, self.upper_compliance, self.lower_compliance
+        area, inertia = self.piston_area, self.track_inertia
+        kappa = 1.0 / C1 + 1.0 / C2
+        numerator = k_r * kappa + area ** 2 / (C1 * C2)
+        return math.sqrt(numerator / (inertia * (k_r + area ** 2 / C1))) / TWO_PI
 
     @property
     def resonance_frequency_hz(self) -> float:
