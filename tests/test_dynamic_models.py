@@ -194,6 +194,17 @@ def test_passivity_test_finds_an_active_model():
     assert dense_passivity_check(active, np.geomspace(0.01, 100, 100)) < 0.0
 
 
+def test_passivity_test_refuses_a_negative_static_rate():
+    # K* = 1e5 − 1e3/(s + 1e-3): K'' = 1e3 ω/(ω² + 1e-6) > 0 at every ω > 0, but the static rate
+    # K(0) = 1e5 − 1e6 < 0 (the residue of K*/s at 0 is negative): not passive, reported at 0 Hz.
+    slow = RationalModel(a=[[-1e-3]], b=[1.0], c=[-1e3], d0=1e5)
+    assert dense_passivity_check(slow, np.geomspace(1e-6, 1e3, 1000)) > 0.0
+    assert slow.complex_stiffness(0.0)[0].real == pytest.approx(1e5 - 1e6, rel=1e-12)
+    assert passivity_violation(slow) == 0.0
+    # The same branch with K(0) = 1e5 − 1e2 > 0 is passive.
+    assert passivity_violation(RationalModel(a=[[-1e-3]], b=[1.0], c=[-1e-1], d0=1e5)) is None
+
+
 def test_rational_model_refuses_an_unstable_state_matrix():
     with pytest.raises(ModelError, match="stable"):
         RationalModel(a=[[1.0]], b=[1.0], c=[1.0], d0=1.0)
@@ -294,6 +305,30 @@ def test_fit_refuses_a_bad_order(order, message):
 
     with pytest.raises(ModelError, match=message):
         fit_rational(sheet(), order=order)
+
+
+def test_fit_refuses_a_pole_far_below_the_band():
+    # A constant loss angle is not rational: the order-1 vector fit puts its pole at ~1e-14 rad/s
+    # (K(0) ≈ −1e20 N/m before this check), 1e-3 of the band's lowest ω is 6.3e-3 rad/s.
+    from mountopt.model.dynamic_fit import fit_rational
+
+    flat = TabulatedStiffness(np.geomspace(1.0, 50.0, 12), np.full(12, 2e5),
+                              np.radians(np.full(12, 20.0)))
+    with pytest.raises(ModelError, match="pole at .* below 0.001 of the band's lowest"):
+        fit_rational(flat, order=1)
+
+
+def test_fit_refuses_an_error_above_the_limits():
+    # One pole cannot follow the datasheet's hydraulic peak: 26 % and 16° (the order-3 fit meets
+    # the limits); the limits are FIT_MAGNITUDE_LIMIT = 2 % and FIT_LOSS_ANGLE_LIMIT_DEG = 1°.
+    from mountopt.model.dynamic_fit import FIT_LOSS_ANGLE_LIMIT_DEG, FIT_MAGNITUDE_LIMIT, fit_rational
+
+    assert (FIT_MAGNITUDE_LIMIT, FIT_LOSS_ANGLE_LIMIT_DEG) == (0.02, 1.0)
+    with pytest.raises(ModelError, match=r"above the limits 2 % and 1°"):
+        fit_rational(sheet(), order=1)
+    fitted = fit_rational(sheet(), order=3)
+    assert fitted.magnitude_error <= FIT_MAGNITUDE_LIMIT
+    assert math.degrees(fitted.loss_angle_error) <= FIT_LOSS_ANGLE_LIMIT_DEG
 
 
 def test_fit_refuses_an_order_the_table_cannot_support():

@@ -214,7 +214,9 @@ def passivity_violation(model: RationalModel, rtol: float = 1e-9):
     ``K''(ω) · |D(jω)|² = Im(N(jω) D(−jω)) = ω P(ω²)`` with ``P`` a real polynomial. The model
     is passive (``K'' ≥ 0`` for every ω > 0) iff ``P(u) ≥ 0`` for every ``u ≥ 0`` and
     ``d1 ≥ 0``; ``P`` can change sign only at its real positive roots, so it is evaluated at
-    0, between and beyond them.
+    0, between and beyond them. The limit ω → 0 adds the static condition
+    ``K(0) = d0 − c a⁻¹ b ≥ 0`` (the residue of ``K*(s)/s`` at ``s = 0``, which positive realness
+    requires to be ≥ 0); a violation there is reported at 0 Hz.
 
     Parameters
     ----------
@@ -227,8 +229,15 @@ def passivity_violation(model: RationalModel, rtol: float = 1e-9):
     Returns
     -------
     float or None
-        A frequency [Hz] where ``K''`` is negative, or None when the model is passive.
+        A frequency [Hz] where ``K''`` is negative (0.0 for a negative static rate), or None
+        when the model is passive.
     """
+    # ω → 0: K''(ω)/ω → the residue of K*/s at s = 0, which must be ≥ 0 too, i.e. the static rate
+    # K(0) = d0 − c a⁻¹ b ≥ 0 (a pole of K/s on the axis with a negative residue is not positive
+    # real, and a negative static rate delivers energy quasi-statically).
+    terms = (model.c * np.linalg.solve(model.a, model.b)) if model.order else np.zeros(0)
+    if model.d0 - float(np.sum(terms)) < -rtol * (abs(model.d0) + float(np.sum(np.abs(terms)))):
+        return 0.0
     N, D = model.polynomials()
     Dm = D * (-1.0) ** np.arange(len(D) - 1, -1, -1)  # D(−s), highest power first
     Q = np.polymul(N, Dm)[::-1]  # ascending powers of s

@@ -18,8 +18,11 @@ table's points. The method is Gustavsen & Semlyen's vector fitting (IEEE Trans. 
 
 Passivity is then **checked**, not assumed: the exact test
 (:func:`~mountopt.model.dynamic.passivity_violation`, the sign of ``Im N(jω) D(−jω)`` on the
-whole axis) and a dense sample of the band. A fit that fails it is refused with the frequency of
-the violation; the caller may try another order. NumPy only (least squares and eigenvalues).
+whole axis and the static rate ``K(0) ≥ 0``) and a dense sample of the band. A fit that fails it
+is refused with the frequency of the violation, as is a fit with a pole far below the band
+(:data:`SLOW_POLE_RATIO`) or a fit error above :data:`FIT_MAGNITUDE_LIMIT` /
+:data:`FIT_LOSS_ANGLE_LIMIT_DEG`; the caller may try another order. NumPy only
+(least squares and eigenvalues).
 """
 
 from __future__ import annotations
@@ -38,7 +41,20 @@ from .dynamic import (
     passivity_violation,
 )
 
-__all__ = ["fit_rational", "FIT_ITERATIONS"]
+__all__ = ["fit_rational", "FIT_ITERATIONS", "FIT_MAGNITUDE_LIMIT", "FIT_LOSS_ANGLE_LIMIT_DEG",
+           "SLOW_POLE_RATIO"]
+
+FIT_MAGNITUDE_LIMIT = 0.02
+"""Largest relative ``| |K_fit| − |K_table| | / |K_table|`` over the table's points that a fit may
+have (issue 14's acceptance: 2 %); a worse fit is refused, not used."""
+
+FIT_LOSS_ANGLE_LIMIT_DEG = 1.0
+"""Largest loss-angle error [deg] over the table's points that a fit may have (issue 14: 1°)."""
+
+SLOW_POLE_RATIO = 1e-3
+"""A fitted pole slower than this fraction of the band's lowest (non-zero) ω is refused: the
+data cannot determine it, and such a pole (e.g. −6·10⁻¹⁵ rad/s for a constant-loss table at order
+1) makes the static rate K(0) a huge number of either sign while looking right in the band."""
 
 FIT_ITERATIONS = 30
 """Pole-relocation steps; vector fitting converges in a handful on smooth data, and the
@@ -120,8 +136,10 @@ def fit_rational(table: TabulatedStiffness, order: int = 4, *,
     Raises
     ------
     ModelError
-        For a bad order, too few points, or a fit that is not passive (the message gives the
-        frequency of the violation).
+        For a bad order, too few points, a fit that is not passive (the message gives the
+        frequency of the violation; 0 Hz for a negative static rate K(0)), a fit with a pole
+        slower than :data:`SLOW_POLE_RATIO` of the band's lowest ω, or a fit whose error exceeds
+        :data:`FIT_MAGNITUDE_LIMIT` in ``|K*|`` or :data:`FIT_LOSS_ANGLE_LIMIT_DEG` in loss angle.
     """
     if not isinstance(order, int) or not 1 <= order <= 20:
         raise ModelError(f"fit: order must be an integer from 1 to 20, got {order!r}.")
@@ -130,26 +148,40 @@ def fit_rational(table: TabulatedStiffness, order: int = 4, *,
         raise ModelError(f"fit: order {order} needs at least {order + 2} table points, the table "
                          f"has {f.size}.")
     measured = table.complex_stiffness(f)
+    slowest_allowed = SLOW_POLE_RATIO * TWO_PI * float(f[f > 0.0][0])  # [rad/s]
     fits, refusals = [], []
     for resonant in (True, False):
         model = _vector_fit(f, measured, order, iterations, resonant)
+        slow = float(np.min(np.abs(model.poles())))
+        if slow < slowest_allowed:
+            refusals.append(f"it has a pole at {slow:.3g} rad/s, below {SLOW_POLE_RATIO:g} of the "
+                            f"band's lowest ω ({TWO_PI * float(f[f > 0.0][0]):.4g} rad/s), which "
+                            "the data cannot determine")
+            continue
         violation = passivity_violation(model)
         if violation is None:
             dense = model.complex_stiffness(np.linspace(f[0], f[-1], 20 * f.size))
             if np.min(dense.imag) < 0.0:  # pragma: no cover - the exact test decides first
                 violation = float(f[0])
         if violation is not None:
-            refusals.append(violation)
+            refusals.append("it is not passive (" + ("static rate K(0) < 0" if violation == 0.0
+                                                     else f"K'' < 0 near {violation:.4g} Hz") + ")")
             continue
         error = np.max(np.abs(model.complex_stiffness(f) - measured) / np.abs(measured))
         fits.append((float(error), model))
     if not fits:
-        raise ModelError(f"fit: the order-{order} fit is not passive (K'' < 0 near "
-                         f"{refusals[0]:.4g} Hz); try another order.")
+        raise ModelError(f"fit: the order-{order} fit is refused: {refusals[0]}; try another "
+                         "order.")
     model = min(fits, key=lambda pair: pair[0])[1]
     fitted = model.complex_stiffness(f)
     magnitude_error = float(np.max(np.abs(np.abs(fitted) - np.abs(measured)) / np.abs(measured)))
     angle_error = float(np.max(np.abs(loss_angle(fitted) - loss_angle(measured))))
+    if magnitude_error > FIT_MAGNITUDE_LIMIT or math.degrees(angle_error) > FIT_LOSS_ANGLE_LIMIT_DEG:
+        raise ModelError(f"fit: the order-{order} fit's error over the table is "
+                         f"{100 * magnitude_error:.3g} % in |K*| and "
+                         f"{math.degrees(angle_error):.3g}° in loss angle, above the limits "
+                         f"{100 * FIT_MAGNITUDE_LIMIT:g} % and {FIT_LOSS_ANGLE_LIMIT_DEG:g}°; try "
+                         "another order.")
     return FittedStiffness(table=table, fit=model, magnitude_error=magnitude_error,
                            loss_angle_error=angle_error)
 
