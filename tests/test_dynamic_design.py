@@ -192,6 +192,9 @@ CASES = [
      "optimize.variables[0].dynamic", "layout NLP only"),
     (lambda o, d: o["constraints"][0].update(mount="3 (torque rod)"),
      "optimize.constraints[0].axis", "has a fitted model"),
+    (lambda o, d: d["mounts"][1]["dynamic"]["u"].update(main_damping_N_s_per_mm=2.0,
+                                                         track_resistance_N_s_per_m5=1.0e9),
+     "optimize.constraints[0].axis", "no loss-angle peak"),
     (lambda o, d: o["constraints"][0].pop("within_hz"),
      "optimize.constraints[0].within_hz", "half-width"),
     (lambda o, d: o["constraints"][0].update(mode="bounse"),
@@ -217,6 +220,23 @@ def test_bad_design_entries_are_one_line_errors(change, key, message):
     assert "\n" not in text
     assert text.startswith(f"dyn.toml: key '{key}'"), text
     assert message in text, text
+
+
+def test_the_verifier_refuses_a_design_point_without_loss_peak():
+    # b_r = 2 N·s/mm: the baseline track (R = 4.5e8) has its peak at 9.15 Hz, the box's corner
+    # R = 1e9 N·s/m⁵ has none (the loss angle rises steadily): that row is n/a, not verified.
+    def heavy_rubber(o, d):
+        d["mounts"][1]["dynamic"]["u"].update(main_damping_N_s_per_mm=2.0)
+
+    problem = design_problem(parse_problem(_optimize(heavy_rubber), source="dyn.toml"))
+    x = problem.space.baseline.copy()
+    peak_name = "peak on bounce: loss peak of mount 2 u − grounded mode 'bounce'"
+    assert math.isfinite({c.name: c for c in verify(problem, x).checks}[peak_name].value)
+    fields = [v.field for v in problem.space.variables]
+    x[fields.index(RESISTANCE)] = 1.0e9
+    result = verify(problem, x)
+    check = {c.name: c for c in result.checks}[peak_name]
+    assert math.isnan(check.value) and not check.satisfied and not result.feasible
 
 
 def test_a_decoupler_axis_is_refused_by_the_peak_constraint():

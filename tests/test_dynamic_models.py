@@ -387,3 +387,42 @@ def test_every_prony_model_is_passive_and_equals_its_rational_form(k0, branches)
     assert np.max(np.abs(model.rational().complex_stiffness(f) - K) / np.abs(K)) <= 1e-12
     assert np.min(K.imag) >= 0.0
     assert passivity_violation(model.rational()) is None
+
+
+def _over_file_range(key: str, zero_ok: bool):
+    """A hydraulic parameter [SI] log-uniform over 12 decades below its io/ranges.py limit."""
+    from mountopt.io.dynamic import HYDRAULIC_FILE_KEYS
+    from mountopt.io.ranges import range_of
+
+    _, factor, _ = HYDRAULIC_FILE_KEYS[key]
+    limit = range_of(key).limit * factor
+    values = _log_uniform(1e-12 * limit, limit)
+    return (st.just(0.0) | values) if zero_ok else values
+
+
+def _file_range_parameters():
+    from mountopt.io.dynamic import HYDRAULIC_FILE_KEYS
+
+    return st.tuples(*(_over_file_range(key, zero_ok)
+                       for key, (_, _, zero_ok) in HYDRAULIC_FILE_KEYS.items()))
+
+
+@given(p=_file_range_parameters())
+def test_the_loss_peak_is_a_maximum_of_the_loss_angle_or_refused(p):
+    # Over the whole range a problem file accepts: either a ModelError (no peak: e.g. heavy
+    # rubber damping, the loss angle rising steadily), or a true local maximum of φ = arg K*.
+    from mountopt.model.dynamic import hydraulic_loss_peak_omega
+
+    try:
+        omega = hydraulic_loss_peak_omega(p)
+    except ModelError as exc:
+        assert "no loss-angle peak" in str(exc)
+        return
+    omegas = omega * np.array([1 - 1e-5, 1.0, 1 + 1e-5])
+    re, im = hydraulic_parts(p, omegas)
+    phi = np.arctan2(im, re)
+    # A maximum: the neighbours 1e-5 away (10× the model's own probes, through arg K* instead
+    # of its slope) are not higher, up to the round-off of arg K* (K' loses up to
+    # ~1e-16 · (A²/C1)/|K*| to the cancellation of its two fluid terms).
+    noise = 1e-13 * (1.0 + p[6] ** 2 / p[2] / np.abs(re[1] + 1j * im[1]))
+    assert phi[1] >= max(phi[0], phi[2]) - noise

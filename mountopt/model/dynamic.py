@@ -480,10 +480,13 @@ def _poly_value(p, u):
     return value
 
 
-HYDRAULIC_PEAK_NEWTON_STEPS = 12
-"""Newton steps that polish the loss-angle peak from its closed form at b_r = 0
-(:func:`hydraulic_loss_peak_omega`); quadratic convergence from a start a few per cent off makes
-12 far more than double precision needs, and a fixed count keeps the CasADi graph fixed."""
+HYDRAULIC_PEAK_STAGES = 8
+"""Continuation stages in the rubber damping b_r (:func:`hydraulic_loss_peak_omega`): each
+moves the root by a fraction of its total shift, so each stage's Newton steps start close."""
+
+HYDRAULIC_PEAK_NEWTON_STEPS = 6
+"""Newton steps per continuation stage; quadratic convergence from a start a few per cent off
+makes 6 more than double precision needs, and a fixed count keeps the CasADi graph fixed."""
 
 
 def hydraulic_loss_peak_omega(p):
@@ -501,12 +504,26 @@ def hydraulic_loss_peak_omega(p):
     steps on ``g``. The derivative of a converged Newton iterate with respect to ``p`` is the
     implicit-function derivative of the root, so the result has exact derivatives in CasADi.
 
+    On numbers the result is **checked** after the Newton steps, on the loss angle's slope
+    ``h = K' dK''/dω − K'' dK'/dω`` written term by term (no cancelling polynomial
+    coefficients, ``dφ/dω = h/|K*|²``): ``|h(ω)|`` below :data:`HYDRAULIC_PEAK_RESIDUAL` of its
+    terms, and ``h > 0`` just below and ``h < 0`` just above (:data:`HYDRAULIC_PEAK_PROBE`), a maximum;
+    else :class:`~mountopt.errors.ModelError` says the mount has no loss-angle peak there (with
+    heavy rubber damping the loss angle may rise steadily: no local maximum at all). On CasADi
+    symbols the expression is returned unchecked; the verifier re-checks the final numbers.
+
     Returns
     -------
     omega : scalar [rad/s]
         The local maximum of the loss angle next to the fluid resonance.
+
+    Raises
+    ------
+    ModelError
+        On numbers, when the converged point is not a loss-angle maximum.
     """
     k_r, b_r, C1, C2, inertia, resistance, area = (p[i] for i in range(7))
+    symbolic = bk.is_symbolic(*(p[i] for i in range(7)))
     kappa = 1.0 / C1 + 1.0 / C2
     beta = area * area / (C1 * C1)
     k_inf = k_r + area * area / C1
@@ -514,19 +531,80 @@ def hydraulic_loss_peak_omega(p):
     gamma = k_inf * (resistance * resistance - 2.0 * kappa * inertia) + beta * inertia
     delta = kappa * (k_inf * kappa - beta)
     u = (-gamma + bk.sqrt(gamma * gamma + 12.0 * alpha * delta)) / (6.0 * alpha)
-    if not bk.is_symbolic(b_r) and float(b_r) == 0.0:
-        return bk.sqrt(u)
+    if not symbolic:
+        u = np.float64(u)  # IEEE arithmetic: a zero slope gives inf/nan, refused below
     b_poly = [kappa, -inertia]
     d2 = _poly_add(_poly_mul(b_poly, b_poly), [0.0, resistance * resistance])
-    P_i = _poly_add(_poly_scale(d2, b_r), [beta * resistance])
     P_r = _poly_add(_poly_scale(d2, k_inf), _poly_scale(b_poly, -beta))
     u_poly = [0.0, 2.0]
-    g = _poly_add(_poly_mul(_poly_add(P_i, _poly_mul(u_poly, _poly_derivative(P_i))), P_r),
-                  _poly_scale(_poly_mul(_poly_mul(u_poly, P_i), _poly_derivative(P_r)), -1.0))
-    dg = _poly_derivative(g)
-    for _ in range(HYDRAULIC_PEAK_NEWTON_STEPS):
-        u = u - _poly_value(g, u) / _poly_value(dg, u)
+
+    def stationarity(P_i):
+        return _poly_add(
+            _poly_mul(_poly_add(P_i, _poly_mul(u_poly, _poly_derivative(P_i))), P_r),
+            _poly_scale(_poly_mul(_poly_mul(u_poly, P_i), _poly_derivative(P_r)), -1.0))
+
+    # g is linear in b_r: g = g_fluid + b_r g_rubber. The root is followed from b_r = 0 (the
+    # closed form) along b_r·t, t = 1/S … 1 (S = HYDRAULIC_PEAK_STAGES), so that Newton stays on
+    # the peak's branch even when the rubber's damping moves it far from the closed form.
+    g_fluid = stationarity([beta * resistance])
+    g_rubber = stationarity(d2)
+    if symbolic or float(b_r) != 0.0:  # at b_r = 0 the closed form is the root itself
+        with np.errstate(all="ignore"):
+            for stage in range(1, HYDRAULIC_PEAK_STAGES + 1):
+                g = _poly_add(g_fluid, _poly_scale(g_rubber, b_r * stage / HYDRAULIC_PEAK_STAGES))
+                dg = _poly_derivative(g)
+                for _ in range(HYDRAULIC_PEAK_NEWTON_STEPS):
+                    u = u - _poly_value(g, u) / _poly_value(dg, u)
+    if not symbolic:
+        _check_loss_peak(float(u), p)
     return bk.sqrt(u)
+
+
+HYDRAULIC_PEAK_RESIDUAL = 1e-8
+"""Largest ``|h(ω)|`` (the slope of the loss angle, :func:`_loss_slope`) relative to its two terms'
+size at an accepted peak: a converged Newton iterate reaches ~1e-15; a polynomial root of
+round-off (``g``'s coefficients cancel when the fluid term is tiny beside ``b_r ω``) does not."""
+
+HYDRAULIC_PEAK_PROBE = 1e-6
+"""Relative distance ``ε`` of the two probes of the curvature test: the loss angle's slope must
+be > 0 at ``ω(1 − ε)`` and < 0 at ``ω(1 + ε)``, each by more than round-off of its terms."""
+
+
+def _loss_slope(p, omega: float) -> tuple[float, float]:
+    """``h = K' dK''/dω − K'' dK'/dω`` (the sign of ``d tan φ/dω``) and the size of its terms.
+
+    Written from the closed form without decoupler (docs/dynamic-mounts.md), term by term, with
+    no polynomial coefficients to cancel: ``b = κ − Iω²``, ``d = b² + R²ω²``.
+    """
+    k_r, b_r, C1, C2, inertia, resistance, area = (float(p[i]) for i in range(7))
+    kappa, beta = 1.0 / C1 + 1.0 / C2, area * area / (C1 * C1)
+    b = kappa - inertia * omega * omega
+    d = b * b + resistance * resistance * omega * omega
+    dd = -4.0 * inertia * omega * b + 2.0 * resistance * resistance * omega
+    re = k_r + area * area / C1 - beta * b / d
+    im = b_r * omega + beta * resistance * omega / d
+    dre = -beta * (-2.0 * inertia * omega * d - b * dd) / (d * d)
+    dim = b_r + beta * resistance * (d - omega * dd) / (d * d)
+    return re * dim - im * dre, abs(re * dim) + abs(im * dre)
+
+
+def _check_loss_peak(u: float, p):
+    """Refuse a Newton iterate ``u = ω²`` that is not a loss-angle maximum (numbers only)."""
+    with np.errstate(all="ignore"):
+        ok = math.isfinite(u) and u > 0.0
+        if ok:
+            omega = math.sqrt(u)
+            h, scale = _loss_slope(p, omega)
+            below, below_scale = _loss_slope(p, omega * (1.0 - HYDRAULIC_PEAK_PROBE))
+            above, above_scale = _loss_slope(p, omega * (1.0 + HYDRAULIC_PEAK_PROBE))
+            ok = (abs(h) <= HYDRAULIC_PEAK_RESIDUAL * scale
+                  and below > HYDRAULIC_PEAK_RESIDUAL * below_scale
+                  and above < -HYDRAULIC_PEAK_RESIDUAL * above_scale)
+    if not ok:
+        names = ", ".join(f"{name} = {float(value):.6g}" for name, value in
+                          zip(HYDRAULIC_PARAMETERS, (p[i] for i in range(7))))
+        raise ModelError(f"hydraulic model: no loss-angle peak (the loss angle has no local "
+                         f"maximum next to the fluid resonance) for {names} (SI).")
 
 
 @dataclass(frozen=True)

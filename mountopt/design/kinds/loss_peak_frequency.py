@@ -4,7 +4,8 @@ The peak is the local maximum of the loss angle next to the fluid resonance,
 :func:`mountopt.model.dynamic.hydraulic_loss_peak_omega`: a closed form at zero main-rubber
 damping, polished by a fixed number of Newton steps otherwise, written once over the backend, so
 the verifier gets a number and the NLP an expression of the hydraulic parameters with exact
-derivatives (docs/dynamic-mounts.md, "Designing with it"). The mode is the ordinary modal
+derivatives (docs/dynamic-mounts.md, "Designing with it"). A file whose mount has no peak is
+refused; a design point without one is not verified (its row is n/a). The mode is the ordinary modal
 analysis's, with the dynamic axes at their reference frequency (``Mount.dynamic``).
 
 Not convex (and not in the SDP's variables): the stiffness stage refuses it by name.
@@ -12,8 +13,10 @@ Not convex (and not in the SDP's variables): the stiffness stage refuses it by n
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from ...errors import ModelError
 from ...io.validate import MISSING
 from ...model.dynamic import HydraulicMount, hydraulic_loss_peak_omega
 from . import fields
@@ -77,6 +80,13 @@ class LossPeakFrequencyKind(ConstraintKind):
                                f"axis {AXES[axis]} of mount '{mount}' has {found}; "
                                f"{self.kind} needs a hydraulic model without decoupler (its "
                                "peak has a closed form)")
+        try:
+            _ = model.loss_peak_frequency_hz  # the baseline must have a peak
+        except ModelError as exc:
+            raise reader.error(f"{key}.axis", entry["axis"],
+                               f"axis {AXES[axis]} of mount '{mount}': "
+                               f"{str(exc).removeprefix('hydraulic model: ')}; {self.kind} needs "
+                               "a mount whose loss angle peaks") from None
         _, mode = fields.mode(reader, problem, entry, key, required=True)
         if "within_hz" not in entry:
             raise reader.error(f"{key}.within_hz", MISSING, "give the half-width Δ in Hz")
@@ -85,7 +95,12 @@ class LossPeakFrequencyKind(ConstraintKind):
                                  name=entry.get("name"))
 
     def rows(self, c, ctx):
-        peak_hz = hydraulic_loss_peak_omega(ctx.hydraulic_parameters(c.mount, c.axis)) / TWO_PI
+        try:
+            peak_hz = hydraulic_loss_peak_omega(ctx.hydraulic_parameters(c.mount, c.axis)) / TWO_PI
+        except ModelError:
+            # Numbers only (the verifier): the design has no loss-angle peak, so the row is
+            # n/a and the check fails; the NLP's expression is never refused.
+            peak_hz = math.nan
         gap = peak_hz - ctx.mode(c.mode, str(c.mode)).frequency_hz
         return [Row(row_label(c, f"loss peak of mount {c.mount} {AXES[c.axis]} − {c.mode}"),
                     gap, -c.within_hz, c.within_hz, "Hz")]
