@@ -500,9 +500,11 @@ def hydraulic_loss_peak_omega(p):
 
         u* = (−γ + √(γ² + 12αδ)) / (6α)
 
-    is the closed form; with ``b_r > 0`` it starts :data:`HYDRAULIC_PEAK_NEWTON_STEPS` Newton
-    steps on ``g``. The derivative of a converged Newton iterate with respect to ``p`` is the
-    implicit-function derivative of the root, so the result has exact derivatives in CasADi.
+    is the closed form; with ``b_r > 0`` it starts a continuation in ``b_r``
+    (:data:`HYDRAULIC_PEAK_STAGES` stages of :data:`HYDRAULIC_PEAK_NEWTON_STEPS` Newton steps on
+    ``g`` with the damping ``b_r t``, t = 1/S … 1). The derivative of a converged Newton iterate
+    with respect to ``p`` is the implicit-function derivative of the root, so the result has
+    exact derivatives in CasADi.
 
     On numbers the result is **checked** after the Newton steps, on the loss angle's slope
     ``h = K' dK''/dω − K'' dK'/dω`` written term by term (no cancelling polynomial

@@ -2,7 +2,7 @@
 
 The peak is the local maximum of the loss angle next to the fluid resonance,
 :func:`mountopt.model.dynamic.hydraulic_loss_peak_omega`: a closed form at zero main-rubber
-damping, polished by a fixed number of Newton steps otherwise, written once over the backend, so
+damping, followed by a fixed continuation of Newton steps otherwise, written once over the backend, so
 the verifier gets a number and the NLP an expression of the hydraulic parameters with exact
 derivatives (docs/dynamic-mounts.md, "Designing with it"). A file whose mount has no peak is
 refused; a design point without one is not verified (its row is n/a). The mode is the ordinary modal
