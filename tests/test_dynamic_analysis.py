@@ -34,7 +34,12 @@ from mountopt.coupling.dynamic import DynamicCouplingModel, dynamic_resolvent
 from mountopt.coupling.isolation import engine_shake, idle_isolation
 from mountopt.coupling.resolvent import Resolvent
 from mountopt.errors import ModelError
-from mountopt.model.dynamic import DynamicStiffness, HydraulicMount, TabulatedStiffness
+from mountopt.model.dynamic import (
+    ConstantStiffness,
+    DynamicStiffness,
+    HydraulicMount,
+    TabulatedStiffness,
+)
 from mountopt.units import rad_s_from_hz
 
 SWEEP_KEYS = ("exact", "blocked", "chassis_first_order", "chassis_inertia", "mount_forces",
@@ -74,6 +79,39 @@ def test_constant_models_through_the_new_path_equal_todays_results(viscous):
         assert np.allclose(b.modes[name].frequencies_hz, a.modes[name].frequencies_hz,
                            rtol=1e-12, atol=0.0), name
         assert b.modes[name].labels == a.modes[name].labels
+
+
+@pytest.mark.parametrize("per_frequency", (False, True))
+def test_one_mount_with_loss_factor_axes_equals_the_plain_loss_factor_mount(per_frequency):
+    """ConstantStiffness(rate, loss_factor=η) on one mount's three axes, the other mounts plain:
+    folded into H (the constant path) or evaluated as K*(ω) at every frequency (each axis seen
+    only through complex_stiffness), the FRF, transmitted forces, D(ω) and the coupling order
+    equal the same vehicle with a plain mount of loss factor η."""
+    today = demo_vehicle()
+    m = today.mounts[1]
+    assert m.loss_factor > 0.0
+    axes = tuple(ConstantStiffness(rate=k, loss_factor=m.loss_factor) for k in m.stiffness)
+    dyn = dataclasses.replace(m, dynamic=axes, loss_factor=0.0, reference_frequency_hz=10.0)
+    vehicle = dataclasses.replace(today, mounts=(today.mounts[0], dyn) + today.mounts[2:])
+    models = None
+    if per_frequency:
+        models = {(n.name, a): (_Opaque(n.dynamic[i]) if n is dyn else None)
+                  for n in vehicle.mounts if n.dynamic is not None
+                  for i, a in enumerate("uvw")}
+    old, new = coupling_model(today), coupling_model(vehicle, models=models)
+    assert new.is_constant != per_frequency
+    f = np.linspace(1.0, 50.0, 400)
+    a = coupling_sweep(old, f, _excitation(today))
+    b = coupling_sweep(new, f, _excitation(vehicle))
+    # 1e-12: the issue's figure. Folded, it is the same walk (exact here); per frequency, the
+    # batched solves of the same matrices, round-off times κ(Z) ≤ 1e-12 on this vehicle.
+    for key in SWEEP_KEYS:
+        assert relative_rows(getattr(b, key), getattr(a, key)) <= 1e-12, key
+    for field in ("spectral_radius", "norm_frobenius", "norm_2"):
+        x, y = getattr(b.spectrum, field), getattr(a.spectrum, field)
+        assert np.max(np.abs(x - y) / y) <= 1e-12, field
+    assert np.array_equal(b.order.powerplant, a.order.powerplant)
+    assert np.array_equal(b.order.chassis, a.order.chassis)
 
 
 class _Opaque(DynamicStiffness):

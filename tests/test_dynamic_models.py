@@ -63,18 +63,26 @@ def test_mount_without_dynamic_axis_keeps_todays_local_complex_stiffness():
     assert not mount.is_dynamic
 
 
-def test_mount_with_constant_dynamic_axes_equals_the_plain_mount_to_1e_12():
+@pytest.mark.parametrize("eta", (0.0, 0.15))
+def test_mount_with_constant_dynamic_axes_equals_the_plain_mount_to_1e_12(eta):
+    # Viscous (η = 0) and hysteretic (η > 0, with c = 0 as a problem file allows) axes; the
+    # analysis layer's version is tests/test_dynamic_analysis.py
+    # ::test_one_mount_with_loss_factor_axes_equals_the_plain_loss_factor_mount.
+    damping = [0.0] * 3 if eta else [10.0, 20.0, 30.0]
     plain = Mount(name="m", position=[0, 0, 0], rotation=np.eye(3), stiffness=[1e5, 2e5, 3e5],
-                  damping=[10.0, 20.0, 30.0])
+                  damping=damping, loss_factor=eta)
     dynamic = Mount(name="m", position=[0, 0, 0], rotation=np.eye(3), stiffness=[0, 0, 0],
-                    dynamic=tuple(ConstantStiffness(k, damping=c)
+                    dynamic=tuple(ConstantStiffness(k, loss_factor=eta, damping=c)
                                   for k, c in zip(plain.stiffness, plain.damping)),
                     reference_frequency_hz=12.0)
     f = np.linspace(0.0, 100.0, 101)
     assert np.max(np.abs(dynamic.local_complex_stiffness(f)
                          - plain.local_complex_stiffness(f))) <= 1e-12 * 3e5
     assert np.allclose(dynamic.stiffness, plain.stiffness, rtol=1e-15, atol=0.0)
-    assert np.allclose(dynamic.damping, plain.damping, rtol=1e-12, atol=0.0)
+    # Mount.damping of a dynamic axis is K''(f_ref)/ω_ref (docs/dynamic-mounts.md §5): the
+    # viscous c itself, or η k / ω_ref for a hysteretic axis.
+    expected = plain.damping + eta * plain.stiffness / (2 * np.pi * 12.0)
+    assert np.allclose(dynamic.damping, expected, rtol=1e-12, atol=0.0)
 
 
 def test_dynamic_axis_rate_and_damping_are_its_value_at_the_reference_frequency():
