@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mountopt.errors import ProblemFileError
+from mountopt.errors import ModelError, ProblemFileError
 from mountopt.io import dumps_problem, load_problem, parse_problem
 from mountopt.model.dynamic import (
     ConstantStiffness,
@@ -57,8 +57,10 @@ def test_fixture_round_trips_through_the_writer():
     for a, b in zip(vehicle.mounts, back.mounts):
         assert b.reference_frequency_hz == a.reference_frequency_hz
         assert [type(d) for d in a.dynamic] == [type(d) for d in b.dynamic]
-        # 12 significant digits in the file: the models come back to ~1e-12 relative.
-        Ka, Kb = a.local_complex_stiffness(GRID), b.local_complex_stiffness(GRID)
+        # 12 significant digits in the file: the models come back to ~1e-12 relative. The
+        # fitted table refuses frequencies outside its 1–50 Hz band (extrapolation = "refuse").
+        f = GRID[(GRID >= 1.0) & (GRID <= 50.0)] if a.name.startswith("3") else GRID
+        Ka, Kb = a.local_complex_stiffness(f), b.local_complex_stiffness(f)
         assert np.max(np.abs(Ka - Kb)) <= 1e-11 * np.max(np.abs(Ka))
     ma, mb = vehicle_matrices(vehicle), vehicle_matrices(back)
     assert np.max(np.abs(ma.K_e - mb.K_e)) <= 1e-11 * np.max(np.abs(ma.K_e))
@@ -105,7 +107,20 @@ CASES = [
      "mounts[2].dynamic.u.fit_order", "needs at least 8 table points"),
     (lambda d: (d["mounts"][2]["dynamic"]["u"].pop("fit_order"),
                 d["mounts"][2].update(reference_frequency_hz=80.0)),
-     "mounts[2].dynamic.u", "outside the measured band [1, 50] Hz"),
+     "mounts[2].reference_frequency_hz", "got 80.0; axis u (table): table: frequency 80 Hz is "
+     "outside the measured band [1, 50] Hz"),
+    # The fitted table keeps the table's policy (it used to evaluate the fit at 200 Hz).
+    (lambda d: d["mounts"][2].update(reference_frequency_hz=200.0),
+     "mounts[2].reference_frequency_hz", "got 200.0; axis u (table): table: frequency 200 Hz is "
+     "outside the measured band [1, 50] Hz; extrapolation is refused"),
+    # An unknown key is reported against its model's keys only.
+    (lambda d: d["mounts"][1]["dynamic"]["u"].update(fit_order=2),
+     "mounts[1].dynamic.u.fit_order", "allowed keys here are ['decoupler_inertia_kg_per_m4', "
+     "'decoupler_resistance_N_s_per_m5', 'lower_compliance_mm5_per_N', 'main_damping_N_s_per_mm', "
+     "'main_rate_N_per_mm', 'model', 'piston_area_mm2', 'track_inertia_kg_per_m4', "
+     "'track_resistance_N_s_per_m5', 'upper_compliance_mm5_per_N']"),
+    (lambda d: d["mounts"][1]["dynamic"]["u"].pop("model"),
+     "mounts[1].dynamic.u.model", "this key is required"),
     (lambda d: d["mounts"][0]["dynamic"]["w"].update(relaxation_times_s=[0.005]),
      "mounts[0].dynamic.w.relaxation_times_s", "expected 2 relaxation times"),
     (lambda d: d["mounts"][0]["dynamic"]["v"].update(damping_N_s_per_mm=0.2),
@@ -121,6 +136,17 @@ def test_bad_dynamic_keys_give_one_line_naming_file_key_and_allowed(change, key,
     assert "\n" not in text
     assert text.startswith(f"dyn.toml: key '{key}'"), text
     assert message in text, text
+
+
+def test_fitted_table_with_held_extrapolation_uses_the_fit_and_says_so():
+    data = _broken(lambda d: (d["mounts"][2].update(reference_frequency_hz=80.0),
+                              d["mounts"][2]["dynamic"]["u"].update(extrapolation="hold")))
+    model = parse_problem(data).vehicle.mounts[2].dynamic[0]
+    assert "the fit extrapolated outside the band" in model.describe()
+    assert model.complex_stiffness(80.0)[0] == model.fit.complex_stiffness(80.0)[0]
+    refusing = load_problem(FIXTURE).vehicle.mounts[2].dynamic[0]
+    with pytest.raises(ModelError, match="outside the measured band"):
+        refusing.complex_stiffness([10.0, 80.0])
 
 
 def test_table_with_held_extrapolation_is_stated_and_accepted():

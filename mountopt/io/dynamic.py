@@ -219,16 +219,21 @@ def read_dynamic(reader: FileReader, value: dict, key: str):
             models.append(None)
             continue
         entry_key = f"{key}.dynamic.{axis}"
-        entry = reader.table(table[axis], entry_key,
-                             ("model",) + tuple(k for keys in MODEL_KEYS.values() for k in keys),
+        raw = table[axis]
+        # `model` first, so that an unknown key is reported against that model's keys only.
+        entry = reader.table(raw, entry_key, list(raw) if isinstance(raw, dict) else (),
                              required=("model",))
         model = reader.choice(entry["model"], f"{entry_key}.model", MODEL_KEYS)
         reader.table(entry, entry_key, ("model",) + MODEL_KEYS[model])
         try:
             found = _READERS[model](reader, entry, entry_key)
-            K = complex(found.complex_stiffness(np.array([f_ref]))[0])
         except ModelError as exc:
             raise reader.error(entry_key, dict(entry), str(exc)) from None
+        try:
+            K = complex(found.complex_stiffness(np.array([f_ref]))[0])
+        except ModelError as exc:  # e.g. a table's band that does not hold f_ref
+            raise reader.error(f"{key}.reference_frequency_hz", value["reference_frequency_hz"],
+                               f"axis {axis} ({model}): {exc}") from None
         if K.real < 0.0:
             raise reader.error(entry_key, dict(entry),
                                f"its rate Re K* is negative ({K.real / N_PER_MM:.6g} N/mm) at "

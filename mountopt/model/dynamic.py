@@ -378,8 +378,9 @@ class TabulatedStiffness(DynamicStiffness):
         """``(first, last)`` measured frequency [Hz]."""
         return float(self.frequency_hz[0]), float(self.frequency_hz[-1])
 
-    def complex_stiffness(self, frequency_hz) -> np.ndarray:
-        f = _frequencies(frequency_hz)
+    def refuse_outside(self, f: np.ndarray, held: str = "to hold the end values"):
+        """Raise :class:`ModelError` if ``extrapolation = "refuse"`` and a frequency [Hz] of ``f``
+        lies outside the band (the one check of the table and of its fit)."""
         lo, hi = self.band
         outside = (f < lo) | (f > hi)
         if np.any(outside) and self.extrapolation == "refuse":
@@ -387,7 +388,11 @@ class TabulatedStiffness(DynamicStiffness):
             raise ModelError(
                 f"table: frequency {float(bad[0]):g} Hz is outside the measured band "
                 f"[{lo:g}, {hi:g}] Hz; extrapolation is refused (set extrapolation = \"hold\" "
-                "to hold the end values)")
+                f"{held})")
+
+    def complex_stiffness(self, frequency_hz) -> np.ndarray:
+        f = _frequencies(frequency_hz)
+        self.refuse_outside(f)
         magnitude = np.interp(f, self.frequency_hz, self.magnitude)
         phi = np.interp(f, self.frequency_hz, self.loss_angle)
         return magnitude * np.exp(1j * phi)
@@ -836,8 +841,11 @@ class FittedStiffness(DynamicStiffness):
     table : TabulatedStiffness
         The measurement (kept for reports and the fit error).
     fit : RationalModel
-        The fit (:func:`mountopt.model.dynamic_fit.fit_rational`), which this model evaluates at
-        every frequency, inside the band or not.
+        The fit (:func:`mountopt.model.dynamic_fit.fit_rational`). :meth:`complex_stiffness`
+        applies the table's ``extrapolation``: ``"refuse"`` raises for a frequency outside the
+        band; ``"hold"`` evaluates the fit there (a rational model cannot hold end values; the
+        description says the fit is extrapolated). The state-space analysis uses :meth:`rational`
+        on the whole axis (docs/dynamic-mounts.md, "Fitting a table").
     magnitude_error : float [-]
         Largest relative ``| |K_fit| − |K_table| | / |K_table|`` over the table's points.
     loss_angle_error : float [rad]
@@ -850,14 +858,28 @@ class FittedStiffness(DynamicStiffness):
     loss_angle_error: float
     model: str = field(default="fitted", init=False, repr=False)
 
+    @property
+    def band(self) -> tuple[float, float]:
+        """The table's ``(first, last)`` measured frequency [Hz]."""
+        return self.table.band
+
+    @property
+    def extrapolation(self) -> str:
+        """The table's policy outside its band (``"refuse"`` or ``"hold"``)."""
+        return self.table.extrapolation
+
     def complex_stiffness(self, frequency_hz) -> np.ndarray:
-        return self.fit.complex_stiffness(frequency_hz)
+        f = _frequencies(frequency_hz)
+        self.table.refuse_outside(f, "to use the fit's extrapolation")
+        return self.fit.complex_stiffness(f)
 
     def rational(self) -> RationalModel:
         return self.fit
 
     def describe(self) -> str:
         lo, hi = self.table.band
+        extrapolated = ("; the fit extrapolated outside the band"
+                        if self.extrapolation == "hold" else "")
         return (f"table {lo:g}–{hi:g} Hz fitted to order {self.fit.order} "
                 f"(max error {100 * self.magnitude_error:.2f} % in |K*|, "
-                f"{math.degrees(self.loss_angle_error):.2f}° in loss angle)")
+                f"{math.degrees(self.loss_angle_error):.2f}° in loss angle{extrapolated})")

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.dynamic import TabulatedStiffness, loss_angle
+from ..model.dynamic import FittedStiffness, TabulatedStiffness, loss_angle
 from ..units import N_PER_MM
 from .plotting import fixed_title_builder, log_minor_ticks, new_figure, png_bytes
 
@@ -87,7 +87,7 @@ def dynamic_stiffness_curves(vehicle, frequency_hz) -> list:
             K = np.full(f.size, np.nan + 0j)
             held = np.zeros(f.size, dtype=bool)
             inside = np.ones(f.size, dtype=bool)
-            if isinstance(model, TabulatedStiffness):
+            if isinstance(model, (TabulatedStiffness, FittedStiffness)):
                 lo, hi = model.band
                 inside = (f >= lo) & (f <= hi)
                 if model.extrapolation == "hold":
