@@ -11,10 +11,9 @@ import numpy as np
 from ..errors import ProblemFileError
 from ..io.problem_file import Problem
 from ..io.validate import MISSING, FileReader
-from ..model.engine import firing_frequency_hz
 from ..units import DEG, MM, N_PER_MM
 from .kinds import CONSTRAINT_KINDS, OBJECTIVE_KINDS
-from .kinds.fields import SYSTEMS, mount_name
+from .kinds.fields import SYSTEMS, idle_excitation, mount_name
 from .robust import ROBUST_TOLERANCES, RobustDesign, RobustSettings
 from .space import DesignSpaceBuilder
 from .spec import DesignProblem, IdleExcitation, Objective, SolverSettings
@@ -141,22 +140,7 @@ def _settings(reader: FileReader, section) -> SolverSettings:
 
 
 def _idle(reader: FileReader, value) -> IdleExcitation:
-    key = "optimize.idle"
-    reader.table(value, key, ("cylinders", "rpm", "frequency_hz", "torque_N_m"))
-    torque = reader.number(value.get("torque_N_m", 1.0), f"{key}.torque_N_m", exclusive_minimum=0)
-    if "frequency_hz" in value:
-        if "rpm" in value or "cylinders" in value:
-            raise reader.error(f"{key}.frequency_hz", value["frequency_hz"],
-                               "give either frequency_hz or cylinders and rpm, not both")
-        return IdleExcitation(reader.number(value["frequency_hz"], f"{key}.frequency_hz",
-                                            exclusive_minimum=0.0), torque)
-    for name in ("cylinders", "rpm"):
-        if name not in value:
-            raise reader.error(f"{key}.{name}", MISSING,
-                               "give cylinders and rpm (or frequency_hz) for the idle excitation")
-    cylinders = reader.integer(value["cylinders"], f"{key}.cylinders", minimum=1, maximum=16)
-    rpm = reader.number(value["rpm"], f"{key}.rpm", exclusive_minimum=0.0)
-    return IdleExcitation(firing_frequency_hz(cylinders, rpm), torque)
+    return IdleExcitation(*idle_excitation(reader, value))
 
 
 def _space(reader, problem, section):

@@ -14,6 +14,7 @@ import numpy as np
 from ...io.validate import MISSING
 from ...loads.settings import read_load_settings
 from ...model.curves import AXES
+from ...model.engine import firing_frequency_hz
 from ...units import DEG, G0, MM
 from .base import ModeSelector
 
@@ -167,3 +168,24 @@ def axis_limits(reader, entry, key, name: str, unit: float) -> tuple:
     if all(math.isinf(v) for v in values):
         raise reader.error(f"{key}.{name}", entry[name], "expected at least one finite limit")
     return tuple(float(v) * unit for v in values)
+
+
+def idle_excitation(reader, value) -> tuple[float, float]:
+    """``(firing frequency [Hz], torque [N·m])`` of an ``[optimize.idle]`` table: the one reader
+    of it (the design parser and the ``dynamic_stiffness`` kind's ``at_idle``)."""
+    key = "optimize.idle"
+    reader.table(value, key, ("cylinders", "rpm", "frequency_hz", "torque_N_m"))
+    torque = reader.number(value.get("torque_N_m", 1.0), f"{key}.torque_N_m", exclusive_minimum=0)
+    if "frequency_hz" in value:
+        if "rpm" in value or "cylinders" in value:
+            raise reader.error(f"{key}.frequency_hz", value["frequency_hz"],
+                               "give either frequency_hz or cylinders and rpm, not both")
+        return reader.number(value["frequency_hz"], f"{key}.frequency_hz",
+                             exclusive_minimum=0.0), torque
+    for name in ("cylinders", "rpm"):
+        if name not in value:
+            raise reader.error(f"{key}.{name}", MISSING,
+                               "give cylinders and rpm (or frequency_hz) for the idle excitation")
+    cylinders = reader.integer(value["cylinders"], f"{key}.cylinders", minimum=1, maximum=16)
+    rpm = reader.number(value["rpm"], f"{key}.rpm", exclusive_minimum=0.0)
+    return firing_frequency_hz(cylinders, rpm), torque
