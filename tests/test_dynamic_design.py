@@ -201,6 +201,15 @@ CASES = [
      "optimize.constraints[0].mode", "did you mean 'bounce'"),
     (lambda o, d: o["constraints"][2].update(axis="w"),
      "optimize.constraints[2].axis", "has a prony model, which is fixed data"),
+    (lambda o, d: o["constraints"][2].update(axis="v"),
+     "optimize.constraints[2].axis", "has a constant dynamic model (model = \"constant\" under "
+     "[mounts.dynamic.v]), which is fixed data: no design variable moves its |K*|; expected a "
+     "hydraulic axis, or an axis without a dynamic model"),
+    # [optimize.idle] has one reader: the kind's at_idle reports the parser's own messages.
+    (lambda o, d: o.update(idle={"cylinders": 4, "torque_N_m": 30.0}),
+     "optimize.idle.rpm", "give cylinders and rpm (or frequency_hz)"),
+    (lambda o, d: o.update(idle={"frequency_hz": 25.0, "rpm": 750}),
+     "optimize.idle.frequency_hz", "not both"),
     (lambda o, d: o["constraints"][1].update(frequency_hz=25.0),
      "optimize.constraints[1].frequency_hz", "exactly one of frequency_hz and at_idle"),
     (lambda o, d: o.pop("idle"),

@@ -22,8 +22,8 @@ import numpy as np
 from ...io.validate import MISSING
 from ...model import backend as bk
 from ...model.dynamic import HydraulicMount, hydraulic_parts
-from ...model.engine import firing_frequency_hz
 from ...units import N_PER_MM
+from . import fields
 from .base import TWO_PI, ConstraintKind, ConvexForm, NamedConstraint, Posed, Row, register, \
     row_label
 from .loss_peak_frequency import AXES, hydraulic_axis_entry
@@ -61,21 +61,12 @@ class DynamicStiffnessLimit(NamedConstraint):
 
 
 def _idle_frequency(reader, problem, key) -> float:
-    """The idle firing frequency of ``[optimize.idle]`` [Hz] (validated as the parser does)."""
+    """The idle firing frequency of ``[optimize.idle]`` [Hz] (:func:`fields.idle_excitation`)."""
     idle = problem.sections.get("optimize", {}).get("idle")
     if not isinstance(idle, dict):
         raise reader.error(f"{key}.frequency_hz", MISSING,
                            "give frequency_hz, or at_idle = true with an [optimize.idle] table")
-    if "frequency_hz" in idle:
-        return reader.number(idle["frequency_hz"], "optimize.idle.frequency_hz",
-                             exclusive_minimum=0.0)
-    for name in ("cylinders", "rpm"):
-        if name not in idle:
-            raise reader.error(f"optimize.idle.{name}", MISSING,
-                               "give cylinders and rpm (or frequency_hz) for the idle excitation")
-    return firing_frequency_hz(
-        reader.integer(idle["cylinders"], "optimize.idle.cylinders", minimum=1, maximum=16),
-        reader.number(idle["rpm"], "optimize.idle.rpm", exclusive_minimum=0.0))
+    return fields.idle_excitation(reader, idle)[0]
 
 
 @register
@@ -92,10 +83,14 @@ class DynamicStiffnessKind(ConstraintKind):
     def parse(self, reader, problem, entry, key):
         mount, axis, model = hydraulic_axis_entry(reader, problem, entry, key, self.kind)
         if model is not None and not isinstance(model, HydraulicMount):
+            what = ("a constant dynamic model (model = \"constant\" under "
+                    f"[mounts.dynamic.{AXES[axis]}])" if model.model == "constant"
+                    else f"a {model.model} model")
             raise reader.error(f"{key}.axis", entry["axis"],
-                               f"axis {AXES[axis]} of mount '{mount}' has a {model.model} "
-                               "model, which is fixed data: no design variable moves its |K*| "
-                               "(give a hydraulic axis or a constant-spring axis)")
+                               f"axis {AXES[axis]} of mount '{mount}' has {what}, which is fixed "
+                               "data: no design variable moves its |K*|; expected a hydraulic "
+                               "axis, or an axis without a dynamic model (its rate from the "
+                               "mount's stiffness_N_per_mm)")
         at_idle = reader.boolean(entry.get("at_idle", False), f"{key}.at_idle")
         if at_idle == ("frequency_hz" in entry):
             raise reader.error(f"{key}.frequency_hz", entry.get("frequency_hz", MISSING),
