@@ -16,7 +16,9 @@ directly (10 ms) and calls the same driver with the same arguments as ``scipy.li
 Same routine, same inputs, same library: the digits are SciPy's (``tests/test_lapack.py``
 checks them bit for bit). If the extension cannot be loaded this way (another SciPy layout, a
 platform that needs SciPy's own DLL set-up), the module falls back to importing it through
-``scipy.linalg``, with the same result and the old cost. A leaf: it imports nothing of mountopt.
+``scipy.linalg``, with the same result and the old cost; if the extension no longer has these
+drivers or their keywords (a future SciPy), every call goes to ``scipy.linalg.eigh`` itself.
+A leaf: it imports nothing of mountopt.
 """
 
 from __future__ import annotations
@@ -110,7 +112,24 @@ def eigh(a, b=None, *, eigvals_only: bool = False):
     if n == 0:
         empty = np.empty(0, dtype=np.float64)
         return empty if eigvals_only else (empty, np.empty((0, 0), dtype=np.float64))
-    lapack = _flapack()
+    try:
+        w, v, info, routine = _drivers(_flapack(), a1, b, eigvals_only)
+    except (AttributeError, TypeError):  # the extension's drivers moved or changed keywords
+        import scipy.linalg
+
+        return scipy.linalg.eigh(a, b, eigvals_only=eigvals_only)
+    if info != 0:
+        if b is not None and info > n:
+            raise np.linalg.LinAlgError(f"The leading minor of order {info - n} of B is not "
+                                        "positive definite (LAPACK dsygvd)")
+        raise np.linalg.LinAlgError(f"LAPACK {routine} failed (info = {info})")
+    return w if eigvals_only else (w, v)
+
+
+def _drivers(lapack, a1: np.ndarray, b, eigvals_only: bool):
+    """``(w, v, info, routine)`` of ``dsyevr`` (``b`` None) or ``dsygvd``, called as
+    ``scipy.linalg.eigh`` calls them."""
+    n = a1.shape[0]
     if b is None:
         work, iwork, info = lapack.dsyevr_lwork(n=n, lower=True)
         if info != 0:
@@ -126,9 +145,4 @@ def eigh(a, b=None, *, eigvals_only: bool = False):
         w, v, info = lapack.dsygvd(a=a1, b=b1, overwrite_a=False, uplo="L",
                                    jobz="N" if eigvals_only else "V")
         routine = "dsygvd"
-    if info != 0:
-        if b is not None and info > n:
-            raise np.linalg.LinAlgError(f"The leading minor of order {info - n} of B is not "
-                                        "positive definite (LAPACK dsygvd)")
-        raise np.linalg.LinAlgError(f"LAPACK {routine} failed (info = {info})")
-    return w if eigvals_only else (w, v)
+    return w, v, info, routine

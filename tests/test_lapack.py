@@ -108,3 +108,21 @@ def test_fallback_when_the_extension_cannot_be_loaded_alone(monkeypatch):
         assert np.array_equal(w, w_s) and np.array_equal(v, v_s)
     finally:
         lapack._flapack.cache_clear()
+
+
+def test_fallback_to_scipy_eigh_when_the_drivers_change(monkeypatch):
+    """A future SciPy whose extension lacks the drivers (or renamed their keywords):
+    ``scipy.linalg.eigh`` itself answers, with its own digits, and LAPACK errors still raise."""
+    import types
+
+    import mountopt.lapack as lapack
+
+    monkeypatch.setattr(lapack, "_flapack", lambda: types.SimpleNamespace())  # no drivers
+    a, b = _pair(6, 8)
+    for args in ((a, b), (a, None)):
+        w, v = eigh(*args)
+        w_s, v_s = scipy.linalg.eigh(*args)
+        assert np.array_equal(w, w_s) and np.array_equal(v, v_s)
+    assert np.array_equal(eigh(a, b, eigvals_only=True), scipy.linalg.eigh(a, b, eigvals_only=True))
+    with pytest.raises(np.linalg.LinAlgError):
+        eigh(a, -b)  # not positive definite: scipy's LinAlgError, not swallowed
