@@ -25,8 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eig
-from scipy.optimize import linear_sum_assignment
 
 from ..units import hz_from_rad_s
 from .dynamic_system import FrequencyDependentSystem, rational_at
@@ -160,6 +158,8 @@ def _frozen(system: FrequencyDependentSystem, s_eval: complex, evaluation: str):
     companion[:n, n:] = np.eye(n)
     companion[n:, :n] = -M_inv @ K
     companion[n:, n:] = -M_inv @ b.C
+    from scipy.linalg import eig  # here: `analyze` without dynamic mounts never imports it
+
     poles, vectors = eig(companion)
     return poles, vectors[:n]
 
@@ -280,6 +280,8 @@ def complex_modes(system: FrequencyDependentSystem, conventions, method: str = "
     poles, W = np.linalg.eig(ss.A)
     keep = _positive_half(poles)
     cost = np.abs(np.array([s for s, _, _ in iterated])[:, None] - poles[keep][None, :])
+    from scipy.optimize import linear_sum_assignment  # here, as eig above: imported on use
+
     rows, cols = linear_sum_assignment(cost)
     structural = {int(keep[c]): r for r, c in zip(rows, cols)}
     modes = []

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.linalg import eigh
+from ..lapack import eigh
 
 from ..errors import ModelError
 from ..model.assembly import coupled_matrix, mount_blocks, mount_global_matrix
