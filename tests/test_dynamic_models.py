@@ -273,7 +273,8 @@ def _check_fit(fitted, table):
     assert np.max(fitted.fit.poles().real) < 0.0
     assert passivity_violation(fitted.fit) is None
     dense = np.linspace(0.0, 10 * table.band[1], 20001)
-    assert np.min(fitted.complex_stiffness(dense).imag) >= 0.0
+    # The rational model itself, beyond the band (the FittedStiffness refuses outside it).
+    assert np.min(fitted.fit.complex_stiffness(dense).imag) >= 0.0
     return magnitude, angle
 
 
