@@ -129,6 +129,8 @@ def test_curve_scale_multiplies_force_and_rate():
     ([0.0, 2.0, 1.0], [0.0, 1.0, 2.0], 2, "deflection", "must increase"),
     ([0.0, 1.0, 2.0, 3.0], [0.0, 5.0, 4.0, 9.0], 2, "force", "monotone"),
     ([0.0, 1.0, 2.0], [0.0, 1.0], None, "force", "same length"),
+    # found by the fuzz test: a spacing of 1e-300 overflowed the interpolant's division
+    ([-4.0, -1e-300, 0.0, 2.0], [-4.0, -1.0, 0.0, 2.0], 2, "deflection", "closer than 1e-09"),
 ])
 def test_curve_problem_names_the_offending_point(x, y, index, which, words):
     problem = curve_problem(x, y)

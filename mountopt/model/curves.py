@@ -48,6 +48,10 @@ MIN_POINTS = 3
 """Fewest points of a tabulated curve (two points are a straight line: give a linear rate)."""
 
 
+MIN_RELATIVE_SPACING = 1e-9
+"""Smallest spacing of two adjacent deflections of a table, relative to the table's span."""
+
+
 def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
     """Why a tabulated curve cannot be used, or None if it can.
 
@@ -80,6 +84,13 @@ def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
         if x[k] < x[k - 1]:
             return k, "deflection", (f"deflections must increase: point {k} ({x[k]:g}) comes after "
                        f"point {k - 1} ({x[k - 1]:g})")
+    span = x[-1] - x[0]
+    for k in range(1, x.size):
+        # The interpolant divides by the spacing twice: closer points mean nothing physically
+        # and overflow in floating point.
+        if x[k] - x[k - 1] < MIN_RELATIVE_SPACING * span:
+            return k, "deflection", (f"points {k - 1} and {k} ({x[k - 1]:g}, {x[k]:g}) are closer "
+                       f"than {MIN_RELATIVE_SPACING:g} of the table's span; merge them")
     for k in range(1, y.size):
         if y[k] <= y[k - 1]:
             return k, "force", (f"force must increase strictly with deflection (a monotone curve): "
