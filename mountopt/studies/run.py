@@ -32,7 +32,8 @@ from .sample import variants as design_variants
 from .spec import StudySpec
 
 __all__ = ["StudyResult", "run_study", "output_columns", "analysis_row", "variant_vehicle",
-           "BLOCK", "BATCHED_BLOCK", "TRA_COLUMNS"]
+           "load_columns", "load_row", "study_loads", "BLOCK", "BATCHED_BLOCK", "TRA_COLUMNS",
+           "LOAD_QUANTITIES"]
 
 BLOCK = 25
 """Variants per task when every variant is analysed (a few ms each: tasks of ~0.1 s)."""
@@ -45,7 +46,11 @@ TRA_COLUMNS = ("tra_residual", "tra_rayleigh_frequency_Hz", "tra_mode", "tra_mod
 """The TRA metrics of every row (:class:`~mountopt.analysis.tra.TRAResult`; ``tra_mode``
 1-based, as the frequency columns)."""
 
-_UNIT_KEYS = {"N/mm": "N_per_mm", "kg·m²": "kg_m2"}
+LOAD_QUANTITIES = ("deflection_mm", "force_N", "travel_margin_mm", "force_margin_N")
+"""The keys of :func:`mountopt.loads.tables.table_rows` a study tabulates per case, mount and
+axis (a margin only where the axis has that limit)."""
+
+_UNIT_KEYS = {"N/mm": "N_per_mm", "kg·m²": "kg_m2", "N·m": "N_m"}
 
 
 def _systems(vehicle) -> tuple:
@@ -53,27 +58,90 @@ def _systems(vehicle) -> tuple:
 
 
 def factor_column(parameter) -> str:
-    """``mounts[1].stiffness.u_N_per_mm``: the factor's name and its engineer's unit."""
+    """``mounts[1].stiffness.u_N_per_mm``: the factor's name and its engineer's unit (the name
+    alone for a dimensionless factor, a curve scale)."""
+    if not parameter.unit:
+        return parameter.name
     return f"{parameter.name}_{_UNIT_KEYS.get(parameter.unit, parameter.unit)}"
 
 
-def output_columns(vehicle) -> list:
-    """The output columns of a vehicle's study rows, in table order."""
+def study_loads(problem):
+    """The load cases a study solves for every variant, or None.
+
+    Present when the problem has ``[[load_cases]]`` or its vehicle has rate curves (whose modes
+    are those at the ``[loads] modes_at`` equilibrium, as ``mountopt analyze``): the
+    :class:`~mountopt.loads.settings.LoadSettings` of ``mountopt loads``.
+    """
+    from ..loads.operating import is_nonlinear
+    from ..loads.settings import read_load_settings
+
+    if "load_cases" in problem.sections or is_nonlinear(problem.vehicle):
+        return read_load_settings(problem)
+    return None
+
+
+def load_columns(vehicle, loads) -> list:
+    """The load-case columns: per case ``loads.<case>.status``, then per mount and axis
+    ``loads.<case>.<mount>.<axis>_<quantity>`` (:data:`LOAD_QUANTITIES`; a margin only where
+    the axis has a travel or force limit)."""
+    from ..loads.equilibrium import characteristic_of
+    from ..model.curves import AXES
+
+    if loads is None:
+        return []
+    limits = {"travel_margin_mm": "travel_limit", "force_margin_N": "force_limit"}
+    columns = []
+    for case in loads.cases:
+        columns.append(f"loads.{case.name}.status")
+        for mount in vehicle.mounts:
+            law_set = characteristic_of(mount)
+            for a, axis in enumerate(AXES):
+                columns += [f"loads.{case.name}.{mount.name}.{axis}_{q}" for q in LOAD_QUANTITIES
+                            if q not in limits or np.isfinite(getattr(law_set, limits[q])[a])]
+    return columns
+
+
+def load_row(equilibria, names) -> list:
+    """The values of :func:`load_columns` ``names`` from a variant's equilibria.
+
+    The numbers are :func:`mountopt.loads.tables.table_rows`, as ``mountopt loads`` reports
+    them; a case that failed (no equilibrium within its curves) is ``failed`` with NaN values.
+    """
+    from ..loads.tables import table_rows
+
+    status = {eq.case.name: eq.ok for eq in equilibria}
+    found = {}
+    for row in table_rows(equilibria):
+        stem = f"loads.{row['case']}.{row['mount']}.{row['axis']}_"
+        for q in LOAD_QUANTITIES:
+            value = row[q]
+            found[stem + q] = value if status[row["case"]] and value is not None else np.nan
+    for case, ok in status.items():
+        found[f"loads.{case}.status"] = "ok" if ok else "failed"
+    return [found[name] for name in names]
+
+
+def output_columns(vehicle, loads=None) -> list:
+    """The output columns of a vehicle's study rows, in table order (``loads``: the
+    :func:`study_loads` of the problem, adding :func:`load_columns`)."""
     columns = []
     for system in _systems(vehicle):
         n = 6 if system != "coupled" else 12
         columns += [f"{system}_f{i}_Hz" for i in range(1, n + 1)]
         columns += [f"{system}_label{i}" for i in range(1, n + 1)]
         columns += [f"{system}_ked{i}_percent" for i in range(1, n + 1)]
-    return columns + list(TRA_COLUMNS)
+    return columns + list(TRA_COLUMNS) + load_columns(vehicle, loads)
 
 
-def analysis_row(analysis) -> list:
+def analysis_row(analysis, vehicle=None) -> list:
     """The outputs of one :class:`~mountopt.analysis.run.Analysis`, in :func:`output_columns` order.
 
     ``ked`` is each mode's dominant kinetic-energy share [%] (its purity), ``label`` the dof that
-    holds it.
+    holds it. ``analysis`` None (the ``modes_at`` case of a vehicle with rate curves has no
+    equilibrium): NaN numbers and empty labels, for ``vehicle``'s columns.
     """
+    if analysis is None:
+        return [("" if "_label" in name else np.nan) for name in output_columns(vehicle)]
     row = []
     for result in analysis.systems.values():
         row += [float(f) for f in result.frequencies_hz]
@@ -99,11 +167,38 @@ def _columns_of_rows(rows: list, names: list) -> dict:
     return {name: np.array([row[j] for row in rows]) for j, name in enumerate(names)}
 
 
+def _variant_row(vehicle, factors, value, loads, names) -> list:
+    """One variant's outputs: its analysis, and with ``loads`` its load cases.
+
+    The load cases are solved on the variant's vehicle and cases by
+    :func:`mountopt.loads.equilibrium.solve_cases`; with rate curves the modes are those of the
+    vehicle linearised at the ``modes_at`` equilibrium (:func:`mountopt.loads.operating.
+    operating_vehicle`), as :func:`mountopt.analyze_loads` and ``mountopt analyze`` give them.
+    """
+    from ..loads.equilibrium import solve_cases
+    from ..loads.operating import is_nonlinear, operating_vehicle
+    from .factors import variant_cases
+
+    variant = variant_vehicle(vehicle, factors, value)
+    if loads is None:
+        return analysis_row(analyze_vehicle(variant))
+    equilibria = solve_cases(variant, variant_cases(loads.cases, factors, value))
+    if is_nonlinear(variant):
+        at = next(eq for eq in equilibria if eq.case.name == loads.modes_at)
+        analysis = analyze_vehicle(operating_vehicle(variant, at), loads.modes_at) if at.ok \
+            else None
+    else:
+        analysis = analyze_vehicle(variant)
+    return analysis_row(analysis, vehicle) + load_row(equilibria, names)
+
+
 def _analysed_block(task) -> dict:
     """One block, one analysis per variant: its output columns."""
-    vehicle, factors, values = task
-    rows = [analysis_row(analyze_vehicle(variant_vehicle(vehicle, factors, v))) for v in values]
-    return _columns_of_rows(rows, output_columns(vehicle))
+    vehicle, factors, values, loads = task
+    names = output_columns(vehicle, loads)
+    load_names = load_columns(vehicle, loads)
+    rows = [_variant_row(vehicle, factors, v, loads, load_names) for v in values]
+    return _columns_of_rows(rows, names)
 
 
 def _rate_slots(vehicle, factors) -> list:
@@ -150,7 +245,7 @@ def _batched_block(task) -> dict:
     """One block of a rates-only study: one assembly per varied rate, batched eigen-solves."""
     from ..robust.batch import batched_modes, whitening
 
-    vehicle, factors, values = task
+    vehicle, factors, values, _ = task
     values = np.asarray(values, dtype=float)
     slots = _rate_slots(vehicle, factors)
     index = {(name, axis): j for j, (name, axis, _) in enumerate(slots)}
@@ -259,14 +354,17 @@ def run_study(problem, spec: StudySpec | None = None, *, executor=None, progress
 
     spec = spec or read_study(problem)
     vehicle = problem.vehicle
+    loads = study_loads(problem)
+    batchable = spec.rates_only and loads is None
     if batched is None:
-        batched = spec.rates_only
-    elif batched and not spec.rates_only:
-        raise ValueError("the batched path needs every factor to be a mount rate")
+        batched = batchable
+    elif batched and not batchable:
+        raise ValueError("the batched path needs every factor to be a mount rate, linear "
+                         "mounts and no load cases")
     values = design_variants(spec)
     size = BATCHED_BLOCK if batched else BLOCK
     starts = list(range(0, len(values), size))
-    tasks = [(vehicle, spec.factors, values[i:i + size]) for i in starts]
+    tasks = [(vehicle, spec.factors, values[i:i + size], loads) for i in starts]
     settings = executor or ExecutorSettings()
     done = [0]
 
@@ -283,7 +381,7 @@ def run_study(problem, spec: StudySpec | None = None, *, executor=None, progress
     columns = {"variant": np.arange(1, len(values) + 1)}
     for i, p in enumerate(spec.factors):
         columns[factor_column(p)] = values[:, i] / p.scale
-    for name in output_columns(vehicle):
+    for name in output_columns(vehicle, loads):
         columns[name] = np.concatenate([b[name] for b in blocks])
     stats = {"variants": len(values), "tasks": len(tasks), "seconds": seconds,
              "executor": settings.describe(len(tasks)), "path": "batched" if batched else

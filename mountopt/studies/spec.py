@@ -4,7 +4,10 @@ A factor is one scalar component of one or several vehicle fields (:mod:`mountop
 written exactly as an ``[identify]`` parameter (``field`` or ``fields``, ``components``,
 ``factors``) with its range in the engineer's units, ``bounds_<unit>`` (``bounds_N_per_mm``,
 ``bounds_mm``, ``bounds_deg``, ``bounds_kg``, ``bounds_kg_m2``): the one reader of
-:mod:`mountopt.identify.settings` reads both, so the two sections cannot drift apart.
+:mod:`mountopt.identify.settings` reads both, so the two sections cannot drift apart. Two more
+kinds are a study's own (:mod:`.factors`): a mount axis's curve scale
+(``mounts[NAME].curve_scale``) and a load-case parameter (``load_cases[NAME].acceleration``,
+``load_cases[NAME].drive_torque``).
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ class StudySpec:
     Attributes
     ----------
     design : {"full-factorial", "latin-hypercube", "sobol"}
-    factors : tuple of Parameter
+    factors : tuple of Parameter or LoadFactor
         One per scalar factor (:class:`mountopt.identify.settings.Parameter`: its fields,
-        component, ``lower`` and ``upper`` [SI], unit and scale for the table).
+        component, ``lower`` and ``upper`` [SI], unit and scale for the table; a curve scale is
+        one on the mount's stiffness; :class:`.factors.LoadFactor` for a load-case parameter).
     count : int
         Variants of a Latin hypercube or a Sobol design.
     levels : tuple of int
@@ -62,8 +66,8 @@ class StudySpec:
     @property
     def rates_only(self) -> bool:
         """True when every factor is a mount rate (the batched path of :mod:`.run`)."""
-        return all(f.startswith("mounts[") and f.endswith("].stiffness")
-                   for p in self.factors for f in p.fields)
+        return all(p.fields and all(f.startswith("mounts[") and f.endswith("].stiffness")
+                                    for f in p.fields) for p in self.factors)
 
 
 def read_study(problem) -> StudySpec:
@@ -75,6 +79,8 @@ def read_study(problem) -> StudySpec:
         Naming the file, the key, the value and what is allowed.
     """
     from ..identify.settings import _read_parameter
+    from ..loads.settings import read_load_settings
+    from .factors import is_curve_scale, is_load_factor, read_curve_scale, read_load_factor
 
     reader: FileReader = problem.reader()
     if "study" not in problem.sections:
@@ -83,26 +89,31 @@ def read_study(problem) -> StudySpec:
     section = problem.sections["study"]
     reader.table(section, "study", _KEYS, required=("design", "factors"))
     vehicle = problem.vehicle
-    curved = [m.name for m in vehicle.mounts
-              if m.characteristic is not None and not m.characteristic.is_linear]
-    if curved:
-        raise reader.error("study", f"rate curves on mounts {curved}",
-                           "a study of a vehicle with mount rate curves is not supported yet; "
-                           "give linear rates (stiffness_N_per_mm)")
     design = reader.choice(section["design"], "study.design", DESIGNS)
     product_sign = -1.0 if vehicle.conventions.product_of_inertia == "integral" else 1.0
     factors = []
+    settings = None
     for i, entry in enumerate(reader.table_list(section["factors"], "study.factors",
                                                 minimum=1)):
-        factors += _read_parameter(reader, entry, f"study.factors[{i}]", vehicle, product_sign)
+        key = f"study.factors[{i}]"
+        if is_load_factor(entry):
+            settings = settings or read_load_settings(problem)
+            factors += read_load_factor(reader, entry, key, settings,
+                                        "load_cases" in problem.sections)
+        elif is_curve_scale(entry):
+            factors += read_curve_scale(reader, entry, key, vehicle)
+        else:
+            factors += _read_parameter(reader, entry, key, vehicle, product_sign)
     seen = {}
     for p in factors:
-        for field in p.fields:
-            if (field, p.index) in seen:
+        slots = [(f, p.index) for f in p.fields] or [(f"load_cases[{p.case}].{p.quantity}",
+                                                      p.index)]
+        for field, index in slots:
+            if (field, index) in seen:
                 raise reader.error("study.factors", p.name, f"this component of '{field}' "
-                                   f"is already varied by factor '{seen[field, p.index]}'; "
+                                   f"is already varied by factor '{seen[field, index]}'; "
                                    "each component may vary once")
-            seen[field, p.index] = p.name
+            seen[field, index] = p.name
     seed = reader.integer(section.get("seed", 0), "study.seed", minimum=0)
     if design == "full-factorial":
         if "count" in section:
