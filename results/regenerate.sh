@@ -21,6 +21,7 @@ mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baselin
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
 mountopt study problems/study-4cyl-mounts.toml --quiet --executor serial  # results/study-4cyl-mounts/
+mountopt study problems/study-4cyl-loads.toml --quiet --executor serial   # results/study-4cyl-loads/
 # The hydraulic engine mount (issue 14, docs/frequency-dependent.md): tuned, then the baseline
 # and the tuned mount analysed with K*(ω): complex modes, idle isolation, engine shake.
 mountopt solve problems/hydro-4cyl.toml --quiet              # results/hydro-4cyl/

@@ -10,7 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 
 HELP = ("Parameter study ([study] section): a full-factorial, Latin-hypercube or Sobol design "
-        "over rates, positions, angles and masses; every output of the analysis in one table.")
+        "over rates, curve scales, positions, angles, masses and load-case parameters; every "
+        "output of the analysis and the load cases in one table.")
 
 
 def add_arguments(parser) -> None:
