@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import ModelError
 from . import backend as bk
 
-__all__ = ["AXES", "MIN_POINTS", "AxisLaw", "MountCharacteristic", "curve_problem", "pchip_slopes",
+__all__ = ["AXES", "MIN_POINTS", "MIN_SPACING", "AxisLaw", "MountCharacteristic", "curve_problem", "pchip_slopes",
            "piece_polynomial"]
 
 AXES = ("u", "v", "w")
@@ -46,6 +46,10 @@ AXES = ("u", "v", "w")
 
 MIN_POINTS = 3
 """Fewest points of a tabulated curve (two points are a straight line: give a linear rate)."""
+
+
+MIN_SPACING = 1e-9
+"""Smallest gap between consecutive deflections of a table, relative to its span."""
 
 
 def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
@@ -80,6 +84,13 @@ def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
         if x[k] < x[k - 1]:
             return k, "deflection", (f"deflections must increase: point {k} ({x[k]:g}) comes after "
                        f"point {k - 1} ({x[k - 1]:g})")
+    span = float(x[-1] - x[0])
+    for k in range(1, x.size):
+        # Breaks closer than this make the secants and the cubic's coefficients (÷ h, ÷ h²)
+        # overflow or lose every digit; no measured curve is that fine.
+        if x[k] - x[k - 1] < MIN_SPACING * span:
+            return k, "deflection", (f"points {k - 1} and {k} ({x[k - 1]:g} and {x[k]:g}) are "
+                       f"closer than {MIN_SPACING:g} of the table's span ({span:g})")
     for k in range(1, y.size):
         if y[k] <= y[k - 1]:
             return k, "force", (f"force must increase strictly with deflection (a monotone curve): "
