@@ -38,8 +38,8 @@ import numpy as np
 from ..errors import ModelError
 from . import backend as bk
 
-__all__ = ["AXES", "MIN_POINTS", "MIN_SPACING", "AxisLaw", "MountCharacteristic", "curve_problem", "pchip_slopes",
-           "piece_polynomial"]
+__all__ = ["AXES", "MIN_POINTS", "MIN_SPACING", "AxisLaw", "MountCharacteristic", "curve_problem",
+           "pchip_slopes", "piece_polynomial"]
 
 AXES = ("u", "v", "w")
 """The mount's local axes, the rows of Π."""
