@@ -40,19 +40,28 @@ def rates():
     return problem, spec, run_study(problem, spec, executor=SERIAL)
 
 
-def test_a_study_in_processes_equals_serial(mounts, rates):
+@pytest.fixture(scope="module")
+def loads():
+    """The shipped load study (rate curves, load-case factors) cut to 60 variants: 3 tasks."""
+    problem = mountopt.load_problem(REPO / "problems" / "study-4cyl-loads.toml")
+    spec = dataclasses.replace(read_study(problem), count=60)
+    return problem, spec, run_study(problem, spec, executor=SERIAL)
+
+
+def test_a_study_in_processes_equals_serial(mounts, rates, loads):
     problem, serial = mounts
     assert _equal(run_study(problem, executor=PROCESSES), serial)
-    problem, spec, serial = rates
-    assert _equal(run_study(problem, spec, executor=PROCESSES), serial)
+    for problem, spec, serial in (rates, loads):
+        assert _equal(run_study(problem, spec, executor=PROCESSES), serial)
 
 
-def test_a_study_on_a_local_cluster_equals_serial(mounts, rates, local_cluster):  # noqa: F811
+def test_a_study_on_a_local_cluster_equals_serial(mounts, rates, loads,
+                                                  local_cluster):  # noqa: F811
     _, settings = local_cluster
     problem, serial = mounts
     assert _equal(run_study(problem, executor=settings), serial)
-    problem, spec, serial = rates
-    assert _equal(run_study(problem, spec, executor=settings), serial)
+    for problem, spec, serial in (rates, loads):
+        assert _equal(run_study(problem, spec, executor=settings), serial)
 
 
 def test_a_killed_dask_worker_in_the_middle_of_a_study_loses_no_row(mounts, local_cluster):  # noqa: F811
