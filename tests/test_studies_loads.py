@@ -93,8 +93,9 @@ def test_rows_equal_single_analyze_loads_runs(problem, small):
     data = tomllib.loads(LOADS.read_text(encoding="utf-8"))
     names = output_columns(problem.vehicle, None)
     load_names = load_columns(problem.vehicle, mountopt.studies.run.study_loads(problem))
-    # 8 cases: a status, 9 axes × (deflection, force), 7 axes with both limits × 2 margins
-    assert len(load_names) == 8 * (1 + 9 * 2 + 7 * 2)
+    # 8 cases: a status, a worst travel margin, 9 axes × (deflection, force), 7 axes with
+    # both limits × 2 margins
+    assert len(load_names) == 8 * (2 + 9 * 2 + 7 * 2)
     for row in (0, 5, 11):
         reference = mountopt.analyze_loads(_reference_problem(data, spec, result.values[row]))
         assert reference.ok
@@ -102,6 +103,8 @@ def test_rows_equal_single_analyze_loads_runs(problem, small):
             _close(result.columns[name][row], value, name)
         table = {f"loads.{r['case']}.{r['mount']}.{r['axis']}_{q}": r[q]
                  for r in reference.table_rows() for q in r}
+        table.update({f"loads.{c['case']}.worst_travel_margin_mm": c["worst_travel_margin_mm"]
+                      for c in reference.case_rows()})
         for name in load_names:
             if name.endswith(".status"):
                 assert result.columns[name][row] == "ok", name

@@ -81,7 +81,8 @@ def study_loads(problem):
 
 
 def load_columns(vehicle, loads) -> list:
-    """The load-case columns: per case ``loads.<case>.status``, then per mount and axis
+    """The load-case columns: per case ``loads.<case>.status`` and (with a travel limit
+    somewhere) ``loads.<case>.worst_travel_margin_mm``, then per mount and axis
     ``loads.<case>.<mount>.<axis>_<quantity>`` (:data:`LOAD_QUANTITIES`; a margin only where
     the axis has a travel or force limit)."""
     from ..loads.equilibrium import characteristic_of
@@ -91,8 +92,12 @@ def load_columns(vehicle, loads) -> list:
         return []
     limits = {"travel_margin_mm": "travel_limit", "force_margin_N": "force_limit"}
     columns = []
+    sets = [characteristic_of(m) for m in vehicle.mounts]
+    travel = any(np.any(np.isfinite(s.travel_limit)) for s in sets)
     for case in loads.cases:
         columns.append(f"loads.{case.name}.status")
+        if travel:
+            columns.append(f"loads.{case.name}.worst_travel_margin_mm")
         for mount in vehicle.mounts:
             law_set = characteristic_of(mount)
             for a, axis in enumerate(AXES):
@@ -104,10 +109,11 @@ def load_columns(vehicle, loads) -> list:
 def load_row(equilibria, names) -> list:
     """The values of :func:`load_columns` ``names`` from a variant's equilibria.
 
-    The numbers are :func:`mountopt.loads.tables.table_rows`, as ``mountopt loads`` reports
-    them; a case that failed (no equilibrium within its curves) is ``failed`` with NaN values.
+    The numbers are :func:`mountopt.loads.tables.table_rows` and ``case_rows``, as
+    ``mountopt loads`` reports them; a case that failed (no equilibrium within its curves) is
+    ``failed`` with NaN values.
     """
-    from ..loads.tables import table_rows
+    from ..loads.tables import case_rows, table_rows
 
     status = {eq.case.name: eq.ok for eq in equilibria}
     found = {}
@@ -116,8 +122,12 @@ def load_row(equilibria, names) -> list:
         for q in LOAD_QUANTITIES:
             value = row[q]
             found[stem + q] = value if status[row["case"]] and value is not None else np.nan
-    for case, ok in status.items():
-        found[f"loads.{case}.status"] = "ok" if ok else "failed"
+    for case in case_rows(equilibria):
+        ok = status[case["case"]]
+        found[f"loads.{case['case']}.status"] = "ok" if ok else "failed"
+        worst = case["worst_travel_margin_mm"]
+        found[f"loads.{case['case']}.worst_travel_margin_mm"] = \
+            worst if ok and worst is not None else np.nan
     return [found[name] for name in names]
 
 

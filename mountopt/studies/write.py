@@ -67,10 +67,11 @@ def table_parquet(columns: dict) -> bytes:
 
 def plotted_columns(result) -> tuple:
     """``(factor columns, output columns)`` of the figures: every factor (at most 6) and the
-    grounded frequencies and the TRA residual."""
+    grounded frequencies, the TRA residual and each load case's worst travel margin."""
     names = list(result.columns)
     factors = names[1:1 + len(result.spec.factors)][:6]
-    outputs = [n for n in names if n.startswith("grounded_f")] + ["tra_residual"]
+    outputs = [n for n in names if n.startswith("grounded_f")] + ["tra_residual"] + \
+        [n for n in names if n.endswith(".worst_travel_margin_mm")]
     return factors, outputs
 
 
@@ -89,7 +90,9 @@ def scatter_png(result) -> bytes:
             ax.plot(result.columns[fac][::step], result.columns[out][::step], ".",
                     markersize=2.0, color="tab:blue", alpha=0.5, rasterized=True)
             if j == 0:
-                ax.set_ylabel(out.replace("grounded_", "").replace("_Hz", " [Hz]"), fontsize=7)
+                ax.set_ylabel(out.replace("grounded_", "").replace("_Hz", " [Hz]")
+                              .replace(".worst_travel_margin_mm", "\nmargin [mm]")
+                              .replace("loads.", ""), fontsize=7)
             if i == len(outputs) - 1:
                 ax.set_xlabel(fac, fontsize=6)
             ax.tick_params(labelsize=6)
@@ -115,7 +118,7 @@ def parallel_png(result) -> bytes:
     figure = new_figure((max(6.0, 0.9 * len(names)), 5.0), left=0.06, right=0.98, bottom=0.4,
                         top=0.92)
     ax = figure.add_subplot()
-    colour = scaled[:, -1]
+    colour = scaled[:, names.index("tra_residual")]
     lines = LineCollection([np.column_stack([x, s]) for s in scaled], linewidths=0.4,
                            alpha=0.35, colors=colormaps["viridis"](np.nan_to_num(colour)))
     ax.add_collection(lines)
