@@ -25,7 +25,7 @@ _EXPORTS = {
     "parse_problem": ".io.problem_file",
     "Chassis": ".model.bodies", "Conventions": ".model.bodies", "Mount": ".model.bodies",
     "RigidBody": ".model.bodies", "Suspension": ".model.bodies", "Vehicle": ".model.bodies",
-    "design_problem": ".solve_api", "solve": ".solve_api",
+    "design_problem": ".solve_api", "solve": ".solve_api", "pareto_front": ".solve_api",
     "LoadsAnalysis": ".loads_api", "analyze_loads": ".loads_api",
 }
 
@@ -59,6 +59,7 @@ __all__ = [
     "design_problem",
     "load_problem",
     "parse_problem",
+    "pareto_front",
     "solve",
     "__version__",
 ]

@@ -17,7 +17,7 @@ import dataclasses
 from .design import DesignProblem, design_problem
 from .io.problem_file import Problem
 
-__all__ = ["solve", "design_problem"]
+__all__ = ["solve", "design_problem", "pareto_front"]
 
 
 def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts: int | None = None,
@@ -54,3 +54,44 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         design = dataclasses.replace(design,
                                      settings=dataclasses.replace(design.settings, **settings))
     return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress)
+
+
+def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int | None = None,
+                 mapper=None, progress=None):
+    """The verified Pareto front of 2 or 3 objective terms by ε-constraint sweeps
+    (``docs/pareto.md``).
+
+    Parameters
+    ----------
+    problem : Problem or DesignProblem
+        A loaded problem file with ``[optimize.pareto]``, or a design problem (then give
+        ``settings``).
+    settings : ParetoSettings, optional
+        Which terms and how many ε values (default: the file's ``[optimize.pareto]``).
+    points : int, optional
+        Overrides ``settings.points`` (ε values per constrained term, 2 … 50).
+    mapper : callable, optional
+        The executor, ``mapper(function, tasks, names, progress) -> list`` in task order
+        (default: serial, :func:`mountopt.pareto.serial_map`).
+    progress : callable, optional
+        ``progress(done, total, text)`` as tasks complete.
+
+    Returns
+    -------
+    ParetoFront
+        ``front`` (the verified non-dominated points), ``points`` (every solve), ``payoff``,
+        ``ideal``, ``nadir``, ``reference``, ``hypervolume``, ``evaluations``.
+    """
+    from .design.pareto import pareto_settings
+    from .pareto import pareto_front as sweep, serial_map
+
+    if isinstance(problem, Problem):
+        design = design_problem(problem)
+        settings = settings or pareto_settings(problem, design)
+    else:
+        design = problem
+        if settings is None:
+            raise ValueError("a DesignProblem needs settings=ParetoSettings(objectives, points)")
+    if points is not None:
+        settings = dataclasses.replace(settings, points=int(points))
+    return sweep(design, settings, mapper=mapper or serial_map, progress=progress)

@@ -55,9 +55,12 @@ def _overrides(cls, base, name) -> bool:
 
 
 def test_the_shipped_problem_uses_every_registered_kind(every_kind, repo_root):
-    # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead.
+    # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead,
+    # objective_limit by problems/pareto-4cyl.toml (docs/pareto.md).
     loads = design_problem(load_problem(repo_root / "problems" / "loads-4cyl-tra.toml"))
-    used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints}
+    pareto = design_problem(load_problem(repo_root / "problems" / "pareto-4cyl.toml"))
+    used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints
+            + pareto.constraints}
     assert used == set(CONSTRAINT_KINDS)
     assert {o.kind for o in every_kind.objectives + loads.objectives} == set(OBJECTIVE_KINDS)
 

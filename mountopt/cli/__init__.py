@@ -23,6 +23,8 @@ COMMANDS = {
                                     "deflections, forces, margins"),
     "identify": ("mountopt.cli.identify", "model updating: identify parameters from target frequencies"),
     "solve": ("mountopt.cli.solve", "optimise the mount layout ([optimize]) with IPOPT, verified"),
+    "pareto": ("mountopt.cli.pareto", "Pareto front of 2-3 objective terms ([optimize.pareto]): "
+                                      "verified ε-constraint sweeps, hypervolume"),
     "tolerance": ("mountopt.cli.tolerance", "tolerance analysis: certified ranges, Monte Carlo, "
                   "reliability, Sobol, sensitivities ([tolerances])"),
     "reproduce": ("mountopt.cli.reproduce", "regenerate results/paper/ (Tables 3-4, Figures 4-9)"),

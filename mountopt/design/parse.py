@@ -46,7 +46,8 @@ def design_problem(problem: Problem) -> DesignProblem:
     section = reader.table(
         problem.sections["optimize"], "optimize",
         ("stage", "starts", "seed", "max_iter", "tolerance", "normalize",
-         "feasibility_tolerance", "idle", "variables", "links", "constraints", "objectives"),
+         "feasibility_tolerance", "idle", "variables", "links", "constraints", "objectives",
+         "pareto"),  # [optimize.pareto]: read by design/pareto.py (docs/pareto.md)
         required=("variables",),
     )
     settings = _settings(reader, section)

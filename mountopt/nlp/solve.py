@@ -19,7 +19,11 @@ from ..verify import Verification, objective_scales, verify
 from .formulation import LayoutNLP, build_layout_nlp
 from .status import SUCCESS, map_status
 
-__all__ = ["StartRecord", "LayoutResult", "solve_layout", "start_points", "violation"]
+__all__ = ["StartRecord", "LayoutResult", "solve_layout", "start_points", "violation",
+           "EVALUATIONS"]
+
+EVALUATIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
+"""The model evaluations IPOPT asks CasADi for (its ``n_call_<name>`` statistics)."""
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,10 @@ class StartRecord:
         The verifier's verdict at ``x``.
     violation : float [-]
         Largest constraint violation at ``x``, relative to the constraint's bound (0 if feasible).
+    evaluations : dict
+        CasADi's count of IPOPT's model evaluations in this run (:data:`EVALUATIONS`: objective,
+        constraints, their gradient and Jacobian, the Lagrangian's Hessian); empty when IPOPT
+        raised. Not in :meth:`to_dict` (the solve report's schema is unchanged).
     """
 
     index: int
@@ -62,6 +70,7 @@ class StartRecord:
     objective: float
     feasible: bool
     violation: float
+    evaluations: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON-ready record."""
@@ -171,8 +180,10 @@ def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers)
         nlp_f = float(out["f"])
         lam = {"lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel()}
         iterations = int(stats.get("iter_count", 0))
+        evaluations = {name: int(stats.get(f"n_call_{name}", 0)) for name in EVALUATIONS}
     except RuntimeError as exc:  # CasADi raises on an evaluation error inside IPOPT
         return_status, w, nlp_f, lam, iterations = f"exception: {exc}", None, np.nan, {}, 0
+        evaluations = {}
     seconds = time.perf_counter() - started
     x = nlp.x_of(w) if w is not None and np.all(np.isfinite(w)) else np.asarray(x0, float)
     try:
@@ -182,7 +193,7 @@ def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers)
         x = np.asarray(x0, float)
     record = StartRecord(index, origin, np.asarray(x0, float), x, return_status,
                          map_status(return_status), iterations, seconds, nlp_f,
-                         check.objective, check.feasible, violation(check))
+                         check.objective, check.feasible, violation(check), evaluations)
     return record, check, lam
 
 

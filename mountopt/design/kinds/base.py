@@ -233,6 +233,8 @@ class ObjectiveKind:
         File keys besides ``kind`` and ``weight``.
     needs_idle, needs_chassis : bool
         Checked by the parser for every kind.
+    unit : str
+        The SI unit of the term's value (:meth:`value`), as tables print it.
     doc_term : str
         The kind's row of the objective table in ``docs/optimize.md``.
     doc_order : int
@@ -243,6 +245,7 @@ class ObjectiveKind:
     keys: tuple = ()
     needs_idle: bool = False
     needs_chassis: bool = False
+    unit: str = "-"
     doc_term: str = ""
     doc_order: int = 1000
 
@@ -266,6 +269,13 @@ class ObjectiveKind:
     def minimised(self, objective, ctx):
         """What the NLP minimises for this term when it is not :meth:`value` itself (None: the
         value; e.g. a smoothed form of a term that is not differentiable at its optimum)."""
+        return None
+
+    def limit(self, objective, limit: float):
+        """A constraint of another kind that poses ``term ≤ limit`` [SI] more smoothly than the
+        term's value itself (e.g. the TRA residual's quadratic form), or None: the
+        ``objective_limit`` kind then bounds :meth:`value` (the ε-constraints of a Pareto
+        sweep, :mod:`mountopt.design.kinds.objective_limit`)."""
         return None
 
     def convex_refusal(self, objective, problem, active: int) -> str | None:

@@ -178,6 +178,7 @@ class ChassisCouplingKind(ConstraintKind):
 @register
 class ChassisCouplingObjective(ObjectiveKind):
     kind = "chassis_coupling"
+    unit = "m²/s⁴/rad²"
     doc_order = 70
     needs_chassis = True
     doc_term = ("`fᵀ M(c)⁻¹ f / m_c`, `f = K(ce) q_TRA` [m²/s⁴ per rad²]: approximation "

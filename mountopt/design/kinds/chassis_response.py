@@ -13,6 +13,7 @@ from .base import ObjectiveKind, register
 @register
 class ChassisResponseObjective(ObjectiveKind):
     kind = "chassis_response"
+    unit = "m/s²"
     doc_order = 10
     keys = ("order",)
     needs_idle = True

@@ -15,6 +15,7 @@ from .base import ObjectiveKind, register
 @register
 class LoadTravelObjective(ObjectiveKind):
     kind = "load_travel"
+    unit = "m"
     doc_order = 90
     keys = ("case", "mounts", "axes")
     doc_term = ("`max |δ|` over the listed `mounts` (default all) and `axes` (default u, v, w) "

@@ -9,6 +9,7 @@ from .base import ObjectiveKind, register
 @register
 class TotalStiffnessObjective(ObjectiveKind):
     kind = "total_stiffness"
+    unit = "N/m"
     doc_order = 60
     doc_term = "sum of every local mount stiffness [N/m]"
 

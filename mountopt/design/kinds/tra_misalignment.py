@@ -99,11 +99,16 @@ class TRAMisalignmentKind(ConstraintKind):
 @register
 class TRAMisalignmentObjective(ObjectiveKind):
     kind = "tra_misalignment_deg"
+    unit = "deg"
     doc_order = 45
     doc_term = "TRA–eTRA misalignment [deg]"
 
     def value(self, objective, ctx):
         return _angle_deg(ctx)
+
+    def limit(self, objective, limit):
+        # The constraint's smooth pair (sin² ≤ sin² max, cos ≥ 0), not the angle itself.
+        return TRAMisalignmentLimit(min(max(float(limit), 1e-9), 89.999))
 
     def minimised(self, objective, ctx):
         cross_sq, _, norm_sq = _terms(ctx)

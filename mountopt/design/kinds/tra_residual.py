@@ -94,6 +94,11 @@ class TRAResidualObjective(ObjectiveKind):
     def value(self, objective, ctx):
         return ctx.tra_residual()
 
+    def limit(self, objective, limit):
+        # ρ ≤ max as the constraint poses it (the quadratic form; kept > 0 so that it never
+        # becomes the equations of eq. 27, which a problem may already pose).
+        return TRAResidualLimit(min(max(float(limit), 1e-12), 1.0))
+
     def minimised(self, objective, ctx):
         residual, image, _ = ctx.tra_whitened()
         squared = bk.dot(residual, residual) / bk.dot(image, image)

@@ -9,6 +9,7 @@ from .base import ObjectiveKind, register
 @register
 class TransmittedForceObjective(ObjectiveKind):
     kind = "transmitted_force"
+    unit = "N"
     doc_order = 20
     needs_idle = True
     needs_chassis = True

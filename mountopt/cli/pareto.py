@@ -1,0 +1,66 @@
+"""``mountopt pareto FILE``: the Pareto front of the terms named in ``[optimize.pareto]``.
+
+ε-constraint sweeps with IPOPT, every point verified (``docs/pareto.md``). Writes
+``results/pareto-<problem>/`` (or ``--out DIR``) atomically: ``front.csv``, ``points.csv``,
+``front.json``, ``summary.md``, ``front.png`` and ``points/point-NN.toml``. Exit status: 0
+when the front has at least two verified points, 1 otherwise (its tables are still written),
+2 for bad input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+HELP = ("Pareto front of 2 or 3 objective terms ([optimize.pareto]): ε-constraint sweeps with "
+        "IPOPT, every point verified; tables, figure, hypervolume, a problem file per point.")
+
+
+def add_arguments(parser) -> None:
+    """Set up the arguments of ``mountopt pareto``."""
+    parser.add_argument("file", help="problem file with [optimize] and [optimize.pareto] "
+                                     "(docs/pareto.md)")
+    parser.add_argument("--out", metavar="DIR",
+                        help="output folder (default: results/pareto-<problem name>)")
+    parser.add_argument("--points", type=int, metavar="N",
+                        help="ε values per constrained term, 2 … 50 (overrides "
+                             "[optimize.pareto] points)")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="do not draw front.png (the tables are still written)")
+
+
+def run(args) -> int:
+    """Sweep, verify, write; return 0 (a front of ≥ 2 verified points) or 1."""
+    import dataclasses
+
+    from ..design import design_problem
+    from ..design.pareto import pareto_settings
+    from ..io.problem_file import load_problem
+    from ..io.validate import FileReader
+    from ..pareto import pareto_front, serial_map
+    from ..report.pareto_report import write_pareto_results
+    from ..report.progress import Progress
+    from .checks import output_folder, plausibility
+
+    if args.points is not None:
+        FileReader("command line").integer(args.points, "--points", minimum=2, maximum=50)
+    problem = load_problem(args.file)
+    warnings = plausibility(problem, args, "pareto")
+    design = design_problem(problem)
+    settings = pareto_settings(problem, design)
+    if args.points is not None:
+        settings = dataclasses.replace(settings, points=args.points)
+    out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
+    output_folder(out)  # before the sweep: never lose a run to a bad --out
+    progress = None if args.quiet else Progress("pareto", unit="tasks")
+    front = pareto_front(design, settings, mapper=serial_map,
+                         progress=None if progress is None else
+                         (lambda done, total, text: progress(done, total, text)))
+    write_pareto_results(out, problem, design, front, warnings, plots=args.plots)
+    verified = sum(p.status == "optimal" for p in front.points)
+    print(f"Pareto front of {', '.join(front.keys)}: {len(front.front)} non-dominated points "
+          f"of {verified} verified ({len(front.points)} solved), normalised hypervolume "
+          f"{front.hypervolume_normalised:.6f}, {front.evaluations} model evaluations")
+    print(f"wrote {out}/ (front.csv, points.csv, front.json, summary.md"
+          f"{', front.png' if args.plots else ''}, points/point-NN.toml)")
+    return 0 if len(front.front) >= 2 else 1

@@ -1,0 +1,84 @@
+"""Read ``[optimize.pareto]``: which objective terms a Pareto front trades off, and how finely.
+
+The keys are documented in ``docs/pareto.md``. The terms are entries of
+``[[optimize.objectives]]``, named by their key (``"chassis_response"``,
+``"load_travel[full_load_first]"``, as the verifier's ``terms`` name them) or by their 1-based
+position in that list; their weights are ignored by the front.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..io.problem_file import Problem
+from ..io.validate import MISSING
+from .kinds import objective_kind
+from .spec import DesignProblem
+
+__all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS"]
+
+DEFAULT_POINTS = {2: 9, 3: 5}
+"""ε values per constrained term when ``points`` is not given: 9 points for two terms, a
+5 × 5 grid for three."""
+
+
+@dataclass(frozen=True)
+class ParetoSettings:
+    """The front to compute.
+
+    Attributes
+    ----------
+    objectives : tuple of int
+        0-based indices into ``DesignProblem.objectives``, 2 or 3 of them; the first is
+        minimised, the others become ε-constraints.
+    points : int
+        ε values per constrained term (a line of ``points`` for two terms, a ``points × points``
+        grid for three).
+    """
+
+    objectives: tuple
+    points: int
+
+    def terms(self, design: DesignProblem) -> tuple:
+        """The :class:`~mountopt.design.spec.Objective` of each traded-off term, in order."""
+        return tuple(design.objectives[i] for i in self.objectives)
+
+
+def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
+    """The ``[optimize.pareto]`` table of a problem file (already read into ``design``).
+
+    Raises
+    ------
+    ProblemFileError
+        No such table, or a bad key: one line naming file, key, value and what is allowed.
+    """
+    reader = problem.reader()
+    key = "optimize.pareto"
+    section = problem.sections.get("optimize", {})
+    if "pareto" not in section:
+        raise reader.error(key, MISSING, "an [optimize.pareto] table is needed for a Pareto "
+                                         "front (docs/pareto.md)")
+    table = reader.table(section["pareto"], key, ("objectives", "points"),
+                         required=("objectives",))
+    names = [objective_kind(o).key(o) for o in design.objectives]
+    raw = table["objectives"]
+    if not isinstance(raw, list) or len(raw) not in (2, 3):
+        raise reader.error(f"{key}.objectives", raw,
+                           f"expected a list of 2 or 3 objective terms out of {names} (their "
+                           "keys, or their 1-based positions in [[optimize.objectives]])")
+    chosen = []
+    for i, item in enumerate(raw):
+        where = f"{key}.objectives[{i}]"
+        if isinstance(item, int) and not isinstance(item, bool) and 1 <= item <= len(names):
+            index = item - 1
+        elif isinstance(item, str) and item in names:
+            index = names.index(item)
+        else:
+            raise reader.error(where, item, f"expected one of {names} or a position 1 … "
+                                            f"{len(names)} in [[optimize.objectives]]")
+        if index in chosen:
+            raise reader.error(where, item, "expected each objective term once")
+        chosen.append(index)
+    points = reader.integer(table.get("points", DEFAULT_POINTS[len(chosen)]), f"{key}.points",
+                            minimum=2, maximum=50)
+    return ParetoSettings(tuple(chosen), points)

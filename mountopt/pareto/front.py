@@ -1,0 +1,300 @@
+"""Pareto fronts of 2 or 3 objective terms by ε-constraint sweeps of the layout NLP.
+
+1. **Payoff table**: each traded-off term is minimised alone (IPOPT multi-start, verified);
+   row ``i`` holds every term at term ``i``'s optimum. The ideal of term ``j`` is its own
+   optimum, its nadir the worst value in its column (the usual payoff estimate).
+2. **ε grid**: the first term is minimised with each other term bounded, ``f_j ≤ ε_j``
+   (:func:`~mountopt.design.kinds.objective_limit.limit_constraint`: the objective kind's own
+   definition, posed as a constraint), ``ε_j`` from the nadir (loose) to the ideal (tight) in
+   ``points`` equal steps (``ε = nadir − (nadir − ideal) i / points``, i = 0 … points − 1: the
+   ideal itself is the payoff row's point); for three terms a ``points × points`` grid.
+3. **Chains**: the grid is swept in chains, loose to tight, each point warm-started from its
+   neighbour (its design and IPOPT's multipliers, :func:`mountopt.nlp.solve_layout`); a point
+   whose warm start does not end at a verified optimum is solved again by the full multi-start
+   (``[optimize] starts``), until one such point stays unverified: the tighter points after it
+   in the chain get their warm start only.
+   Two terms: one chain; three: one chain per ε of the third term. The chains (and the payoff
+   rows) are the independent tasks handed to the executor, so the front is the same whatever
+   runs them and however many workers there are.
+4. Every point counts only once the NumPy verifier accepts it (``status == "optimal"``);
+   points that no start makes feasible are reported as ``infeasible``. Dominated points are
+   dropped; the hypervolume is exact (:mod:`.hypervolume`) against the reference point
+   ``nadir + 0.1 (nadir − ideal)``, in SI and normalised (``(f − ideal)/(nadir − ideal)``,
+   reference 1.1 in each term).
+
+Model evaluations are counted honestly: for each IPOPT run, CasADi's counts of objective,
+constraint, gradient, Jacobian and Hessian evaluations
+(:data:`~mountopt.nlp.solve.EVALUATIONS`), plus one per verifier call.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..design.kinds import objective_kind
+from ..design.kinds.objective_limit import limit_constraint
+from ..design.pareto import ParetoSettings
+from ..design.spec import DesignProblem
+from ..nlp.solve import LayoutResult, solve_layout
+from ..verify import objective_scales, objective_terms
+from .hypervolume import hypervolume, non_dominated
+
+__all__ = ["ParetoPoint", "ParetoFront", "pareto_front", "serial_map", "REFERENCE_MARGIN"]
+
+REFERENCE_MARGIN = 0.1
+"""The hypervolume's reference point is ``nadir + REFERENCE_MARGIN × (nadir − ideal)``."""
+
+_SAME = 1e-5
+"""Points whose terms all differ by less than this fraction of their range (ideal to nadir) are
+one point (the first is kept): an ε-point whose limit is inactive reproduces its neighbour to
+IPOPT's tolerance (on pareto-4cyl, 1.2e-6 of the misalignment's range), and must not count as
+a second point of the front."""
+
+
+def serial_map(function, tasks, names=None, progress=None) -> list:
+    """The serial executor: ``[function(t) for t in tasks]``, in order, with progress."""
+    results = []
+    for i, task in enumerate(tasks):
+        results.append(function(task))
+        if progress is not None:
+            progress(i + 1, len(tasks), names[i] if names else None)
+    return results
+
+
+@dataclass(frozen=True)
+class ParetoPoint:
+    """One solved point of the sweep (or of the payoff table).
+
+    Attributes
+    ----------
+    index : int
+        1-based, in the order of the table (payoff rows first, then the chains).
+    role : {"payoff", "epsilon"}
+    limits : tuple of float [SI]
+        ``ε_j`` of the constrained terms (empty for a payoff row).
+    status : {"optimal", "infeasible", "failed"}
+        ``optimal`` only when the verifier accepts the point (every ε row included).
+    terms : tuple of float [SI]
+        The verified value of each traded-off term at ``x``.
+    x : (n,) array [SI]
+    result : LayoutResult
+        The verified solve (its vehicle is the optimised problem of the point).
+    evaluations : int
+        Model evaluations spent on this point (IPOPT's and the verifier's).
+    attempts : int
+        1: the warm start (or the payoff multi-start); 2: the warm start failed and the full
+        multi-start ran.
+    on_front : bool
+        Verified and not dominated by another verified point.
+    """
+
+    index: int
+    role: str
+    limits: tuple
+    status: str
+    terms: tuple
+    x: np.ndarray
+    result: LayoutResult = field(repr=False)
+    evaluations: int
+    attempts: int
+    on_front: bool = False
+
+
+@dataclass(frozen=True)
+class ParetoFront:
+    """The outcome of :func:`pareto_front`.
+
+    Attributes
+    ----------
+    keys, units : tuple of str
+        Term keys (the verifier's) and their SI units, in the order of ``[optimize.pareto]``.
+    payoff : (k, k) array [SI]
+        Row ``i``: every term at term ``i``'s verified optimum (NaN if that solve failed).
+    ideal, nadir, reference : (k,) arrays [SI]
+    points : tuple of ParetoPoint
+    hypervolume : float
+        In the product of the terms' units, against ``reference``.
+    hypervolume_normalised : float [-]
+        Of ``(f − ideal)/(nadir − ideal)`` against ``1 + REFERENCE_MARGIN`` in each term.
+    evaluations : int
+        Every model evaluation of the run.
+    seconds : float [s]
+        Wall time.
+    settings : ParetoSettings
+    reference_margin : float [-]
+        :data:`REFERENCE_MARGIN`, recorded with the front.
+    """
+
+    keys: tuple
+    units: tuple
+    payoff: np.ndarray
+    ideal: np.ndarray
+    nadir: np.ndarray
+    reference: np.ndarray
+    points: tuple
+    hypervolume: float
+    hypervolume_normalised: float
+    evaluations: int
+    seconds: float
+    settings: ParetoSettings
+    reference_margin: float = REFERENCE_MARGIN
+
+    @property
+    def front(self) -> tuple:
+        """The points on the front (verified, non-dominated), in table order."""
+        return tuple(p for p in self.points if p.on_front)
+
+    @property
+    def values(self) -> np.ndarray:
+        """``(len(front), k)`` terms of the front [SI]."""
+        return np.array([p.terms for p in self.front], dtype=float).reshape(-1, len(self.keys))
+
+
+def _evaluations(result: LayoutResult) -> int:
+    """IPOPT's model evaluations over the starts, plus the verifier's calls (one per start
+    and the baseline)."""
+    ipopt = sum(sum(r.evaluations.values()) for r in result.starts)
+    return int(ipopt + len(result.starts) + 1)
+
+
+def _single(design: DesignProblem, index: int) -> DesignProblem:
+    """The design with term ``index`` as its only objective (weight 1)."""
+    term = dataclasses.replace(design.objectives[index], weight=1.0)
+    return dataclasses.replace(design, objectives=(term,))
+
+
+def _payoff_task(task) -> tuple:
+    """One row of the payoff table: term ``index`` alone, multi-start (an executor task)."""
+    design, index = task
+    result = solve_layout(_single(design, index), progress=False)
+    return result, _evaluations(result), 1
+
+
+def _bounded(design, primary, constrained, limits, scales) -> DesignProblem:
+    """The ε-problem: minimise the primary term with ``f_j ≤ ε_j`` for the others."""
+    extra = tuple(limit_constraint(design.objectives[j], eps,
+                                   scales[objective_kind(design.objectives[j]).key(
+                                       design.objectives[j])])
+                  for j, eps in zip(constrained, limits))
+    single = _single(design, primary)
+    return dataclasses.replace(single, constraints=design.constraints + extra)
+
+
+def _chain_task(task) -> list:
+    """A chain of ε points, loose to tight, each warm-started from the last verified one."""
+    design, primary, constrained, chain, x_start, scales = task
+    warm, out, retry_allowed = x_start, [], True
+    for limits in chain:
+        bounded = _bounded(design, primary, constrained, limits, scales)
+        result = solve_layout(bounded, x0=warm, starts=1, progress=False)
+        evaluations, attempts = _evaluations(result), 1
+        if result.status != "optimal" and retry_allowed:
+            retry = solve_layout(bounded, progress=False)  # the full seeded multi-start
+            evaluations += _evaluations(retry)
+            attempts = 2
+            if retry.status == "optimal" or retry.stats.get("feasible_starts", 0) > \
+                    result.stats.get("feasible_starts", 0):
+                result = retry
+            # The chain tightens: once the multi-start too finds no verified point, the
+            # tighter points after it get their warm start only.
+            retry_allowed = result.status == "optimal"
+        if result.status == "optimal":
+            warm = result
+        out.append((tuple(limits), result, evaluations, attempts))
+    return out
+
+
+def _terms(design, keys, result) -> tuple:
+    """Every traded-off term at the result's design, from its own verified analysis."""
+    values = objective_terms(design, result.x, result.verification.analysis)
+    return tuple(float(values[k]) for k in keys)
+
+
+def pareto_front(design: DesignProblem, settings: ParetoSettings, *, mapper=serial_map,
+                 progress=None) -> ParetoFront:
+    """The Pareto front of ``settings.objectives`` by an ε-constraint sweep.
+
+    Parameters
+    ----------
+    design : DesignProblem
+        Its constraints hold at every point; its objectives list the terms
+        (``settings.objectives`` indexes them; weights are ignored).
+    settings : ParetoSettings
+    mapper : callable, optional
+        ``mapper(function, tasks, names, progress) -> list`` in task order: the executor
+        (default :func:`serial_map`). Tasks are picklable tuples; the front does not depend on
+        how they are run.
+    progress : callable, optional
+        ``progress(done, total, text)`` as tasks complete.
+
+    Returns
+    -------
+    ParetoFront
+    """
+    began = time.perf_counter()
+    chosen = settings.objectives
+    k = len(chosen)
+    keys = tuple(objective_kind(design.objectives[i]).key(design.objectives[i]) for i in chosen)
+    units = tuple(objective_kind(design.objectives[i]).unit for i in chosen)
+    scales = objective_scales(design)
+    evaluations = 1  # the baseline terms behind the scales
+
+    def stage(what, total):
+        if progress is None:
+            return None
+        return lambda done, _total, name: progress(done, total,
+                                                   f"{what} {done}/{total}: {name}")
+
+    names = [f"minimise {keys[i]} alone" for i in range(k)]
+    payoff_results = mapper(_payoff_task, [(design, i) for i in chosen], names,
+                            stage("payoff", k))
+    payoff = np.full((k, k), np.nan)
+    points = []
+    for i, (result, spent, attempts) in enumerate(payoff_results):
+        evaluations += spent
+        terms = _terms(design, keys, result)
+        if result.status == "optimal":
+            payoff[i] = terms
+        points.append(ParetoPoint(len(points) + 1, "payoff", (), result.status, terms, result.x,
+                                  result, spent, attempts))
+    if np.isnan(payoff[0]).any():
+        raise RuntimeError(f"the payoff row of {keys[0]} has no verified optimum "
+                           f"({payoff_results[0][0].message}); no front can be swept from it")
+    ideal = np.array([payoff[i, i] for i in range(k)])
+    nadir = np.nanmax(payoff, axis=0)
+    # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff row's
+    # own optimum meets it, and that point is on the table already.
+    t = np.arange(settings.points) / settings.points
+    levels = [nadir[j] - (nadir[j] - ideal[j]) * t for j in range(1, k)]
+    constrained = tuple(chosen[1:])
+    if k == 2:
+        chains = [[(e,) for e in levels[0]]]
+    else:
+        chains = [[(e2, e3) for e2 in levels[0]] for e3 in levels[1]]
+    start = payoff_results[0][0].x
+    tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
+    names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})" if k == 3
+                                 else "") for c, chain in enumerate(chains)]
+    for chain_out in mapper(_chain_task, tasks, names, stage("chain", len(tasks))):
+        for limits, result, spent, attempts in chain_out:
+            evaluations += spent
+            points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
+                                      _terms(design, keys, result), result.x, result, spent,
+                                      attempts))
+    span = np.where(nadir > ideal, nadir - ideal, np.maximum(np.abs(ideal), 1.0))
+    values = np.array([p.terms if p.status == "optimal" else (np.nan,) * k for p in points])
+    mask = non_dominated(values, tolerance=_SAME * span)
+    points = [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
+    reference = nadir + REFERENCE_MARGIN * span
+    front = values[mask]
+    return ParetoFront(keys=keys, units=units, payoff=payoff, ideal=ideal, nadir=nadir,
+                       reference=reference, points=tuple(points),
+                       hypervolume=hypervolume(front, reference),
+                       hypervolume_normalised=hypervolume((front - ideal) / span,
+                                                          np.full(k, 1.0 + REFERENCE_MARGIN)),
+                       evaluations=int(evaluations), seconds=time.perf_counter() - began,
+                       settings=settings)
