@@ -61,7 +61,7 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
 
 
 def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int | None = None,
-                 mapper=None, progress=None):
+                 executor=None, progress=None):
     """The verified Pareto front of 2 or 3 objective terms by ε-constraint sweeps
     (``docs/pareto.md``).
 
@@ -74,9 +74,9 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
         Which terms and how many ε values (default: the file's ``[optimize.pareto]``).
     points : int, optional
         Overrides ``settings.points`` (ε values per constrained term, 2 … 50).
-    mapper : callable, optional
-        The executor, ``mapper(function, tasks, names, progress) -> list`` in task order
-        (default: serial, :func:`mountopt.pareto.serial_map`).
+    executor : ExecutorSettings, optional
+        Where the payoff rows and the chains run (:mod:`mountopt.executor`: serial, local
+        processes, Dask; default ``auto``); the front is the same on every executor.
     progress : callable, optional
         ``progress(done, total, text)`` as tasks complete.
 
@@ -87,7 +87,7 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
         ``ideal``, ``nadir``, ``reference``, ``hypervolume``, ``evaluations``.
     """
     from .design.pareto import pareto_settings
-    from .pareto import pareto_front as sweep, serial_map
+    from .pareto import pareto_front as sweep
 
     if isinstance(problem, Problem):
         design = design_problem(problem)
@@ -98,4 +98,4 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
             raise ValueError("a DesignProblem needs settings=ParetoSettings(objectives, points)")
     if points is not None:
         settings = dataclasses.replace(settings, points=int(points))
-    return sweep(design, settings, mapper=mapper or serial_map, progress=progress)
+    return sweep(design, settings, executor=executor, progress=progress)

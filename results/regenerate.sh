@@ -16,6 +16,7 @@ mountopt compare problems/paper-4cyl-tra.toml results/paper-4cyl-tra/paper-4cyl-
     --markdown results/paper-4cyl-tra/compare.md --csv results/paper-4cyl-tra/compare.csv
 mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/
 mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cyl-tra/
+mountopt pareto problems/pareto-4cyl.toml --quiet             # results/pareto-4cyl-trade-off/
 mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/

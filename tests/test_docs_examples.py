@@ -1,9 +1,9 @@
 """The documentation's examples run, and print what the documentation says they print.
 
-* ``docs/api.md``, ``docs/paper-deviations.md`` and ``docs/loads.md``: every ```python block is
-  executed in order, in one namespace per page, from the repository root. When a block is
-  followed directly by a ```text block, that block is the expected standard output, compared
-  exactly (after stripping trailing spaces).
+* ``docs/api.md``, ``docs/paper-deviations.md``, ``docs/loads.md`` and ``docs/pareto.md``: every
+  ```python block is executed in order, in one namespace per page, from the repository root.
+  When a block is followed directly by a ```text block, that block is the expected standard
+  output, compared exactly (after stripping trailing spaces).
 * ``docs/problem-format.md``: the annotated example is a valid problem file.
 """
 
@@ -41,7 +41,7 @@ def _normalise(output: str) -> str:
     return "\n".join(line.rstrip() for line in output.strip("\n").splitlines())
 
 
-@pytest.mark.parametrize("page", ["api.md", "paper-deviations.md", "loads.md"])
+@pytest.mark.parametrize("page", ["api.md", "paper-deviations.md", "loads.md", "pareto.md"])
 def test_python_blocks_run_and_print_what_the_page_shows(page, repo_root, monkeypatch):
     monkeypatch.chdir(repo_root)  # the examples use paths relative to the repository root
     examples = _examples((repo_root / "docs" / page).read_text(encoding="utf-8"))

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .executor_flags import add_executor_arguments, executor_settings
+
 HELP = ("Pareto front of 2 or 3 objective terms ([optimize.pareto]): ε-constraint sweeps with "
         "IPOPT, every point verified; tables, figure, hypervolume, a problem file per point.")
 
@@ -27,6 +29,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.add_argument("--no-plots", dest="plots", action="store_false",
                         help="do not draw front.png (the tables are still written)")
+    add_executor_arguments(parser)
 
 
 def run(args) -> int:
@@ -37,13 +40,14 @@ def run(args) -> int:
     from ..design.pareto import pareto_settings
     from ..io.problem_file import load_problem
     from ..io.validate import FileReader
-    from ..pareto import pareto_front, serial_map
+    from ..pareto import pareto_front
     from ..report.pareto_report import write_pareto_results
     from ..report.progress import Progress
     from .checks import output_folder, plausibility
 
     if args.points is not None:
         FileReader("command line").integer(args.points, "--points", minimum=2, maximum=50)
+    executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "pareto")
     design = design_problem(problem)
@@ -53,9 +57,7 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
     output_folder(out)  # before the sweep: never lose a run to a bad --out
     progress = None if args.quiet else Progress("pareto", unit="tasks")
-    front = pareto_front(design, settings, mapper=serial_map,
-                         progress=None if progress is None else
-                         (lambda done, total, text: progress(done, total, text)))
+    front = pareto_front(design, settings, executor=executor, progress=progress)
     write_pareto_results(out, problem, design, front, warnings, plots=args.plots)
     verified = sum(p.status == "optimal" for p in front.points)
     print(f"Pareto front of {', '.join(front.keys)}: {len(front.front)} non-dominated points "

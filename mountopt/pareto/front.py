@@ -14,8 +14,10 @@
    (``[optimize] starts``), until one such point stays unverified: the tighter points after it
    in the chain get their warm start only.
    Two terms: one chain; three: one chain per ε of the third term. The chains (and the payoff
-   rows) are the independent tasks handed to the executor, so the front is the same whatever
-   runs them and however many workers there are.
+   rows) are the independent tasks handed to the executor (:func:`mountopt.executor.run_tasks`:
+   serial, local processes, Dask); the solves inside a task run serially in its process. A task
+   depends on nothing but its data, so the front is the same bit for bit, apart from timings,
+   whatever runs the tasks and however many workers there are.
 4. Every point counts only once the NumPy verifier accepts it (``status == "optimal"``);
    points that no start makes feasible are reported as ``infeasible``. Dominated points are
    dropped; the hypervolume is exact (:mod:`.hypervolume`) against the reference point
@@ -39,11 +41,12 @@ from ..design.kinds import objective_kind
 from ..design.kinds.objective_limit import limit_constraint
 from ..design.pareto import ParetoSettings
 from ..design.spec import DesignProblem
+from ..executor import ExecutorSettings, run_tasks
 from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms
 from .hypervolume import hypervolume, non_dominated
 
-__all__ = ["ParetoPoint", "ParetoFront", "pareto_front", "serial_map", "REFERENCE_MARGIN"]
+__all__ = ["ParetoPoint", "ParetoFront", "pareto_front", "REFERENCE_MARGIN"]
 
 REFERENCE_MARGIN = 0.1
 """The hypervolume's reference point is ``nadir + REFERENCE_MARGIN × (nadir − ideal)``."""
@@ -55,14 +58,8 @@ IPOPT's tolerance (on pareto-4cyl, 1.2e-6 of the misalignment's range), and must
 a second point of the front."""
 
 
-def serial_map(function, tasks, names=None, progress=None) -> list:
-    """The serial executor: ``[function(t) for t in tasks]``, in order, with progress."""
-    results = []
-    for i, task in enumerate(tasks):
-        results.append(function(task))
-        if progress is not None:
-            progress(i + 1, len(tasks), names[i] if names else None)
-    return results
+_INSIDE = ExecutorSettings("serial")
+"""The solves inside one task run in the task's own process: the tasks are what is spread."""
 
 
 @dataclass(frozen=True)
@@ -170,7 +167,7 @@ def _single(design: DesignProblem, index: int) -> DesignProblem:
 def _payoff_task(task) -> tuple:
     """One row of the payoff table: term ``index`` alone, multi-start (an executor task)."""
     design, index = task
-    result = solve_layout(_single(design, index), progress=False)
+    result = solve_layout(_single(design, index), progress=False, executor=_INSIDE)
     return result, _evaluations(result), 1
 
 
@@ -190,10 +187,11 @@ def _chain_task(task) -> list:
     warm, out, retry_allowed = x_start, [], True
     for limits in chain:
         bounded = _bounded(design, primary, constrained, limits, scales)
-        result = solve_layout(bounded, x0=warm, starts=1, progress=False)
+        result = solve_layout(bounded, x0=warm, starts=1, progress=False, executor=_INSIDE)
         evaluations, attempts = _evaluations(result), 1
         if result.status != "optimal" and retry_allowed:
-            retry = solve_layout(bounded, progress=False)  # the full seeded multi-start
+            retry = solve_layout(bounded, progress=False,  # the full seeded multi-start
+                                 executor=_INSIDE)
             evaluations += _evaluations(retry)
             attempts = 2
             if retry.status == "optimal" or retry.stats.get("feasible_starts", 0) > \
@@ -214,8 +212,8 @@ def _terms(design, keys, result) -> tuple:
     return tuple(float(values[k]) for k in keys)
 
 
-def pareto_front(design: DesignProblem, settings: ParetoSettings, *, mapper=serial_map,
-                 progress=None) -> ParetoFront:
+def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
+                 executor: ExecutorSettings | None = None, progress=None) -> ParetoFront:
     """The Pareto front of ``settings.objectives`` by an ε-constraint sweep.
 
     Parameters
@@ -224,12 +222,11 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *, mapper=seri
         Its constraints hold at every point; its objectives list the terms
         (``settings.objectives`` indexes them; weights are ignored).
     settings : ParetoSettings
-    mapper : callable, optional
-        ``mapper(function, tasks, names, progress) -> list`` in task order: the executor
-        (default :func:`serial_map`). Tasks are picklable tuples; the front does not depend on
-        how they are run.
+    executor : ExecutorSettings, optional
+        Where the tasks (payoff rows, chains) run (:func:`mountopt.executor.run_tasks`; default
+        ``auto``). The front does not depend on it.
     progress : callable, optional
-        ``progress(done, total, text)`` as tasks complete.
+        ``progress(done, total, text)`` in this process as tasks complete.
 
     Returns
     -------
@@ -243,15 +240,15 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *, mapper=seri
     scales = objective_scales(design)
     evaluations = 1  # the baseline terms behind the scales
 
-    def stage(what, total):
-        if progress is None:
-            return None
-        return lambda done, _total, name: progress(done, total,
-                                                   f"{what} {done}/{total}: {name}")
+    def run(what, function, tasks, names):
+        def shown(done, total, index, _result):
+            progress(done, total, f"{what} {done}/{total}: {names[index]}")
+
+        return run_tasks(function, tasks, settings=executor, names=names,
+                         progress=None if progress is None else shown)
 
     names = [f"minimise {keys[i]} alone" for i in range(k)]
-    payoff_results = mapper(_payoff_task, [(design, i) for i in chosen], names,
-                            stage("payoff", k))
+    payoff_results = run("payoff", _payoff_task, [(design, i) for i in chosen], names)
     payoff = np.full((k, k), np.nan)
     points = []
     for i, (result, spent, attempts) in enumerate(payoff_results):
@@ -279,7 +276,7 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *, mapper=seri
     tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
     names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})" if k == 3
                                  else "") for c, chain in enumerate(chains)]
-    for chain_out in mapper(_chain_task, tasks, names, stage("chain", len(tasks))):
+    for chain_out in run("chain", _chain_task, tasks, names):
         for limits, result, spent, attempts in chain_out:
             evaluations += spent
             points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
