@@ -113,3 +113,22 @@ def test_a_file_without_a_pareto_table_is_refused(repo_root, capsys):
     status = main(["pareto", str(repo_root / "problems" / "paper-4cyl-tra.toml")])
     err = capsys.readouterr().err
     assert status == 2 and "optimize.pareto" in err and err.count("\n") == 1
+
+
+def test_a_term_without_a_verified_optimum_exits_1_and_writes_nothing(repo_root, tmp_path,
+                                                                       capsys):
+    data = tomllib.loads((repo_root / "problems" / "pareto-4cyl.toml").read_text("utf-8"))
+    data["optimize"]["starts"] = 1
+    data["optimize"]["max_iter"] = 30
+    # No layout of this box has every grounded mode above 40 Hz (the rates are at most
+    # 360 N/mm): every term's payoff row is infeasible.
+    data["optimize"]["constraints"][0].update(min_hz=40.0, max_hz=60.0)
+    data["optimize"]["pareto"] = {"objectives": [1, 3], "points": 2}
+    path = tmp_path / "impossible.toml"
+    path.write_text(dumps_toml(data), encoding="utf-8")
+    out = tmp_path / "front"
+    assert main(["pareto", str(path), "--out", str(out), "--quiet", "--executor", "serial"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out.startswith("mountopt pareto: chassis_response minimised alone has no "
+                                   "verified optimum (infeasible: ")
+    assert not out.exists()

@@ -3,7 +3,8 @@
 ε-constraint sweeps with IPOPT, every point verified (``docs/pareto.md``). Writes
 ``results/pareto-<problem>/`` (or ``--out DIR``) atomically: ``front.csv``, ``points.csv``,
 ``front.json``, ``summary.md``, ``front.png`` and ``points/point-NN.toml``. Exit status: 0
-when the front has at least two verified points, 1 otherwise (its tables are still written),
+when the front has at least two verified points, 1 otherwise (its tables are still written) or
+when a term minimised alone has no verified optimum (nothing to sweep from, nothing written),
 2 for bad input.
 """
 
@@ -41,6 +42,7 @@ def run(args) -> int:
     from ..io.problem_file import load_problem
     from ..io.validate import FileReader
     from ..pareto import pareto_front
+    from ..pareto.front import PayoffFailed
     from ..report.pareto_report import write_pareto_results
     from ..report.progress import Progress
     from .checks import output_folder, plausibility
@@ -57,7 +59,11 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
     output_folder(out)  # before the sweep: never lose a run to a bad --out
     progress = None if args.quiet else Progress("pareto", unit="tasks")
-    front = pareto_front(design, settings, executor=executor, progress=progress)
+    try:
+        front = pareto_front(design, settings, executor=executor, progress=progress)
+    except PayoffFailed as exc:  # a solver failure, not bad input: exit 1, nothing written
+        print(f"mountopt pareto: {exc}")
+        return 1
     write_pareto_results(out, problem, design, front, warnings, plots=args.plots)
     verified = sum(p.status == "optimal" for p in front.points)
     print(f"Pareto front of {', '.join(front.keys)}: {len(front.front)} non-dominated points "

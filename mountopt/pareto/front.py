@@ -41,12 +41,13 @@ from ..design.kinds import objective_kind
 from ..design.kinds.objective_limit import limit_constraint
 from ..design.pareto import ParetoSettings
 from ..design.spec import DesignProblem
+from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
 from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms
 from .hypervolume import hypervolume, non_dominated
 
-__all__ = ["ParetoPoint", "ParetoFront", "pareto_front", "REFERENCE_MARGIN"]
+__all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
 
 REFERENCE_MARGIN = 0.1
 """The hypervolume's reference point is ``nadir + REFERENCE_MARGIN × (nadir − ideal)``."""
@@ -56,6 +57,11 @@ _SAME = 1e-5
 one point (the first is kept): an ε-point whose limit is inactive reproduces its neighbour to
 IPOPT's tolerance (on pareto-4cyl, 1.2e-6 of the misalignment's range), and must not count as
 a second point of the front."""
+
+
+class PayoffFailed(MountoptError, RuntimeError):
+    """A term minimised alone has no verified optimum: its ideal (and so the ε grid) is
+    unknown. The message names the term and carries IPOPT's."""
 
 
 _INSIDE = ExecutorSettings("serial")
@@ -258,9 +264,11 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
             payoff[i] = terms
         points.append(ParetoPoint(len(points) + 1, "payoff", (), result.status, terms, result.x,
                                   result, spent, attempts))
-    if np.isnan(payoff[0]).any():
-        raise RuntimeError(f"the payoff row of {keys[0]} has no verified optimum "
-                           f"({payoff_results[0][0].message}); no front can be swept from it")
+    for i in range(k):
+        if np.isnan(payoff[i]).any():
+            raise PayoffFailed(f"{keys[i]} minimised alone has no verified optimum "
+                               f"({payoff_results[i][0].message}); its ideal is unknown, so no "
+                               "front can be swept")
     ideal = np.array([payoff[i, i] for i in range(k)])
     nadir = np.nanmax(payoff, axis=0)
     # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff row's
