@@ -48,6 +48,7 @@ from method import format_load, load_average, pin_blas_threads  # noqa: E402
 import mountopt  # noqa: E402
 from mountopt.design import design_problem  # noqa: E402
 from mountopt.design.pareto import pareto_settings  # noqa: E402
+from mountopt.executor import ExecutorSettings  # noqa: E402
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.pareto import hypervolume, non_dominated, pareto_front  # noqa: E402
 from mountopt.verify import objective_scales, verify  # noqa: E402
@@ -65,7 +66,8 @@ class VerifierModel:
         self.scales = objective_scales(design)
         self.lower, self.width = design.space.lower, design.space.upper - design.space.lower
         self.calls = 0
-        self.feasible = []  # the archive: terms of every feasible evaluation
+        self.feasible = 0  # feasible evaluations
+        self.archive = np.zeros((0, len(keys)))  # their non-dominated terms, kept as they come
 
     def __call__(self, z):
         self.calls += 1
@@ -78,8 +80,17 @@ class VerifierModel:
         rows = [c for c in check.checks if c.kind != "bounds"]
         g = np.array([1e3 if np.isnan(c.margin) else -c.margin / (c.scale or 1.0) for c in rows])
         if check.feasible:
-            self.feasible.append(f)
+            self.feasible += 1
+            self._archive(f)
         return f, g
+
+    def _archive(self, f):
+        """Keep the archive non-dominated (its hypervolume is that of every feasible point)."""
+        a = self.archive
+        if len(a) and np.any(np.all(a <= f, axis=1)):
+            return  # dominated by (or equal to) an archived point
+        keep = ~(np.all(f <= a, axis=1) & np.any(f < a, axis=1))
+        self.archive = np.vstack([a[keep], f])
 
     @property
     def rows(self) -> int:
@@ -110,7 +121,7 @@ def run_nsga2(design, keys, normalise, population, generations, seed, every):
         def notify(self, algorithm):
             if algorithm.n_gen % every == 0 or algorithm.n_gen == generations:
                 history.append({"generation": int(algorithm.n_gen), "evaluations": model.calls,
-                                "hypervolume_archive": _hv(model.feasible, normalise)})
+                                "hypervolume_archive": _hv(model.archive, normalise)})
 
     began, cpu = time.perf_counter(), time.process_time()
     result = minimize(Problem(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed,
@@ -122,8 +133,10 @@ def run_nsga2(design, keys, normalise, population, generations, seed, every):
             "final_front_points": int(non_dominated(feasible_final).sum()),
             "hypervolume_final": _hv(feasible_final, normalise),
             "hypervolume_final_pymoo": _hv_pymoo(feasible_final, normalise),
-            "archive_feasible_points": len(model.feasible),
-            "hypervolume_archive": _hv(model.feasible, normalise),
+            "feasible_evaluations": model.feasible,
+            "archive_points": len(model.archive),
+            "hypervolume_archive": _hv(model.archive, normalise),
+            "hypervolume_archive_pymoo": _hv_pymoo(model.archive, normalise),
             "history": history}
 
 
@@ -161,7 +174,8 @@ def main(argv=None) -> int:
     design = design_problem(problem)
     settings = pareto_settings(problem, design)
     began, cpu = time.perf_counter(), time.process_time()
-    front = pareto_front(design, settings)
+    # serial: the CPU time of this process is then the sweep's whole CPU time
+    front = pareto_front(design, settings, executor=ExecutorSettings("serial"))
     sweep = {"evaluations": front.evaluations, "seconds": time.perf_counter() - began,
              "cpu_seconds": time.process_time() - cpu, "front_points": len(front.front),
              "solved_points": len(front.points),
