@@ -3,7 +3,8 @@ driven by selenium. The page is loaded from file:// with the network closed by f
 checks there is no console error, that every figure rendered (each plotly div holds data and
 drew its SVG or WebGL layer), that the mode animation runs, and saves a screenshot: in the
 test's temporary folder, or in ``$MOUNTOPT_SCREENSHOT_DIR`` when set (``results/regenerate.sh``
-sets it to results/browser/, so that a test run never rewrites a committed file). Skips, saying why, only where no browser (or selenium / plotly) is installed;
+sets it to results/browser/, so that a test run never rewrites a committed file). Skips,
+saying why, only where no browser (or selenium / plotly) is installed;
 ``.ci/run`` installs one.
 """
 
