@@ -17,11 +17,12 @@ import dataclasses
 from .design import DesignProblem, design_problem
 from .io.problem_file import Problem
 
-__all__ = ["solve", "design_problem", "pareto_front"]
+__all__ = ["solve", "design_problem", "pareto_front", "robust_tolerances"]
 
 
 def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts: int | None = None,
-          seed: int | None = None, x0=None, progress: bool = False, executor=None, **settings):
+          seed: int | None = None, x0=None, progress: bool = False, tolerances=None,
+          reliability_samples: int | None = None, executor=None, **settings):
     """Optimise a layout and verify it (``docs/optimize.md``).
 
     Parameters
@@ -37,6 +38,11 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
         Warm start (a previous result also passes its IPOPT multipliers).
     progress : bool
         One line per start on stderr.
+    tolerances : Tolerances, optional
+        The box of a robust design (``[optimize] robust``); default: the file's
+        ``[tolerances]`` (a :class:`Problem` is needed then).
+    reliability_samples : int, optional
+        Robust design: overrides ``[optimize.robust] reliability_samples`` (0: no Monte Carlo).
     executor : ExecutorSettings, optional
         Where the starts run (:mod:`mountopt.executor`: serial, local processes, Dask; default
         ``auto``); the result is the same on every executor.
@@ -49,6 +55,12 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     LayoutResult
         ``status`` (``"optimal"`` only when the NumPy verifier accepts the point), ``x`` [SI],
         ``vehicle``, ``verification`` (the constraint table), ``baseline``, ``starts``, ``stats``.
+        A robust design (docs/robust-design.md) returns the robust optimum, with the nominal
+        optimum, both box checks and reliabilities in ``stats["robust"]``
+        (:func:`mountopt.robust.optimize.solve_robust` returns them as objects). A
+        :class:`DesignProblem` whose robust box is already filled
+        (:func:`mountopt.robust.optimize.with_box`) and no ``tolerances`` is solved as posed:
+        its vertex rows and exchange points, no exchange loop, no box check.
     """
     from .nlp import solve_design
 
@@ -56,6 +68,13 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     if settings:
         design = dataclasses.replace(design,
                                      settings=dataclasses.replace(design.settings, **settings))
+    if design.robust is not None and (design.robust.box is None or tolerances is not None):
+        from .robust.optimize import solve_robust
+
+        tolerances = tolerances if tolerances is not None else robust_tolerances(problem)
+        return solve_robust(design, tolerances, stage=stage, x0=x0, starts=starts, seed=seed,
+                            progress=progress, reliability_samples=reliability_samples,
+                            executor=executor).robust
     return solve_design(design, stage=stage, x0=x0, starts=starts, seed=seed, progress=progress,
                         executor=executor)
 
@@ -99,3 +118,25 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
     if points is not None:
         settings = dataclasses.replace(settings, points=int(points))
     return sweep(design, settings, executor=executor, progress=progress)
+
+
+def robust_tolerances(problem: Problem):
+    """The ``[tolerances]`` of a robust design's problem file, refused in one line when they
+    scatter no rate (``[optimize] robust = "rates"`` needs rate tolerances).
+
+    Raises
+    ------
+    ProblemFileError
+        Naming the file, the key, the value and what is allowed.
+    """
+    from .robust.tolerances import read_tolerances
+
+    if not isinstance(problem, Problem):
+        raise TypeError("a robust DesignProblem built in Python needs tolerances=Tolerances(...)")
+    tolerances = read_tolerances(problem)
+    if tolerances is None or not tolerances.has_rates:
+        raise problem.reader().error(
+            "tolerances.rate_percent", 0 if tolerances is not None else "missing",
+            "[optimize] robust = \"rates\" needs a rate tolerance > 0 in [tolerances] "
+            "(rate_percent or rate_range_percent; docs/robust-design.md)")
+    return tolerances
