@@ -126,6 +126,8 @@ def test_curve_scale_multiplies_force_and_rate():
 @pytest.mark.parametrize("x, y, index, which, words", [
     ([0.0, 1.0], [0.0, 10.0], None, "deflection", "at least 3 points"),
     ([0.0, 1.0, 1.0, 2.0], [0.0, 1.0, 2.0, 3.0], 2, "deflection", "repeated"),
+    # as good as repeated: the interpolant's slopes would overflow (found by the fuzz test)
+    ([-10.0, -1e-300, 0.0, 10.0], [-5.0, -1.0, 0.0, 5.0], 2, "deflection", "closer than 1e-09"),
     ([0.0, 2.0, 1.0], [0.0, 1.0, 2.0], 2, "deflection", "must increase"),
     ([0.0, 1.0, 2.0, 3.0], [0.0, 5.0, 4.0, 9.0], 2, "force", "monotone"),
     ([0.0, 1.0, 2.0], [0.0, 1.0], None, "force", "same length"),

@@ -48,6 +48,10 @@ MIN_POINTS = 3
 """Fewest points of a tabulated curve (two points are a straight line: give a linear rate)."""
 
 
+CLOSEST = 1e-9
+"""Adjacent deflections closer than this fraction of the table's span are refused as repeated."""
+
+
 def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
     """Why a tabulated curve cannot be used, or None if it can.
 
@@ -74,9 +78,14 @@ def curve_problem(deflection, force) -> tuple[int | None, str, str] | None:
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         bad = int(np.flatnonzero(~(np.isfinite(x) & np.isfinite(y)))[0])
         return bad, "deflection", "every deflection and force must be finite"
+    span = float(np.max(x) - np.min(x))
     for k in range(1, x.size):
         if x[k] == x[k - 1]:
             return k, "deflection", f"deflection {x[k]:g} is repeated (points {k - 1} and {k})"
+        if 0.0 < abs(x[k] - x[k - 1]) < CLOSEST * span:
+            # As good as repeated: the interpolant's slopes divide by the spacing and overflow.
+            return k, "deflection", (f"deflections {x[k - 1]:g} and {x[k]:g} (points {k - 1} "
+                                     f"and {k}) are closer than {CLOSEST:g} of the table's span")
         if x[k] < x[k - 1]:
             return k, "deflection", (f"deflections must increase: point {k} ({x[k]:g}) comes after "
                        f"point {k - 1} ({x[k - 1]:g})")
