@@ -62,10 +62,12 @@ def dynamic_kinds(repo_root):
 
 def test_the_shipped_problem_uses_every_registered_kind(every_kind, dynamic_kinds, repo_root):
     # The load-case kinds (docs/loads.md) are shown by problems/loads-4cyl-tra.toml instead, the
-    # frequency-dependent ones by the dynamic-mounts fixture.
+    # frequency-dependent ones by the dynamic-mounts fixture, objective_limit by
+    # problems/pareto-4cyl.toml (docs/pareto.md).
     loads = design_problem(load_problem(repo_root / "problems" / "loads-4cyl-tra.toml"))
+    pareto = design_problem(load_problem(repo_root / "problems" / "pareto-4cyl.toml"))
     used = {kind_of(c).kind for c in every_kind.constraints + loads.constraints
-            + dynamic_kinds.constraints}
+            + dynamic_kinds.constraints + pareto.constraints}
     assert used == set(CONSTRAINT_KINDS)
     assert {o.kind for o in every_kind.objectives + loads.objectives} == set(OBJECTIVE_KINDS)
 

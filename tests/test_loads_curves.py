@@ -129,6 +129,8 @@ def test_curve_scale_multiplies_force_and_rate():
     ([0.0, 2.0, 1.0], [0.0, 1.0, 2.0], 2, "deflection", "must increase"),
     ([0.0, 1.0, 2.0, 3.0], [0.0, 5.0, 4.0, 9.0], 2, "force", "monotone"),
     ([0.0, 1.0, 2.0], [0.0, 1.0], None, "force", "same length"),
+    # found by the fuzz test: a spacing of 1e-300 overflowed the interpolant's division
+    ([-4.0, -1e-300, 0.0, 2.0], [-4.0, -1.0, 0.0, 2.0], 2, "deflection", "closer than 1e-09"),
 ])
 def test_curve_problem_names_the_offending_point(x, y, index, which, words):
     problem = curve_problem(x, y)
@@ -197,6 +199,9 @@ def test_a_file_with_curves_reads_into_the_mount():
      "point 3 (deflection 5, force -100) is not above point 2"),
     ({"deflection_mm": [-10.0, -5.0, 0.0, 0.0, 10.0]}, "deflection_mm",
      "point 3: deflection 0 is repeated"),
+    ({"deflection_mm": [-10.0, -5.0, -1e-300, 0.0, 10.0],
+      "force_N": [-3000.0, -800.0, -1e-6, 0.0, 3000.0]}, "deflection_mm",
+     "point 3: points 2 and 3 (-1e-300 and 0) are closer than 1e-09 of the table's span (20)"),
     ({"deflection_mm": [-5.0, 0.0], "force_N": [-800.0, 0.0]}, "deflection_mm",
      "at least 3 points"),
     ({"force_N": [-3000.0, -800.0, 0.0, 800.0]}, "force_N", "expected 5 forces"),

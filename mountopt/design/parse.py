@@ -47,7 +47,7 @@ def design_problem(problem: Problem) -> DesignProblem:
         problem.sections["optimize"], "optimize",
         ("stage", "starts", "seed", "max_iter", "tolerance", "normalize",
          "feasibility_tolerance", "idle", "variables", "links", "constraints", "objectives",
-         "robust"),
+         "pareto", "robust"),  # [optimize.pareto]: read by design/pareto.py (docs/pareto.md)
         required=("variables",),
     )
     settings = _settings(reader, section)
