@@ -3,7 +3,8 @@
 Prints the certified frequency ranges under rate scatter, the position/angle bounds, the Monte
 Carlo spread, the reliability of the ``[optimize]`` constraints, the Sobol indices and the
 sensitivity table (docs/robust.md). ``--json`` and ``--plot`` are checked before anything runs
-and written atomically. Exit status 0, or 2 for bad input.
+and written atomically, every table also as CSV beside the JSON. Exit status 0, or 2 for bad
+input.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ HELP = "Tolerance analysis ([tolerances]): certified ranges, Monte Carlo, reliab
 def add_arguments(parser) -> None:
     """Set up the arguments of ``mountopt tolerance``."""
     parser.add_argument("file", help="problem file with a [tolerances] section (docs/robust.md)")
-    parser.add_argument("--json", metavar="FILE", help="write the full report as JSON")
+    parser.add_argument("--json", metavar="FILE",
+                        help="write the full report as JSON, and every table beside it as "
+                             "FILE-<table>.csv")
     parser.add_argument("--plot", metavar="PNG", help="write the sensitivity figure")
     parser.add_argument("--mc-samples", type=int, default=100_000, metavar="N",
                         help="batched Monte Carlo samples of the grounded modes (default 1e5)")
@@ -26,6 +29,14 @@ def add_arguments(parser) -> None:
                         help="SALib base samples (default 512)")
     parser.add_argument("--no-sobol", dest="sobol", action="store_false",
                         help="skip the Sobol indices (they need SALib)")
+
+
+def csv_path(json_path, key: str):
+    """``PATH-<key>.csv`` beside ``--json PATH`` (``tol.json`` → ``tol-certified.csv``)."""
+    from pathlib import Path
+
+    path = Path(json_path)
+    return path.with_name(f"{path.stem}-{key}.csv")
 
 
 def run(args) -> int:
@@ -51,6 +62,10 @@ def run(args) -> int:
     if json_path is not None:
         write_text_atomic(json_path, json.dumps(report.to_dict(), indent=2) + "\n")
         print(f"wrote {json_path}")
+        for key, table in report.tables().items():
+            path = csv_path(json_path, key)
+            write_text_atomic(path, table.to_csv())
+            print(f"wrote {path}")
     if plot_path is not None:
         from ..robust.figure import sensitivity_figure
 

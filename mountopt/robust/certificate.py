@@ -6,7 +6,8 @@
 * :func:`weyl_bound`: a certified bound ``ε ≥ ‖ΔK̃‖₂`` over the position/angle (and rate) box
   of the grounded system, so ``λ_i ∈ [λ_i(k_lo) − ε, λ_i(k_hi) + ε]`` (Weyl's inequality).
 * :func:`geometry_worst_case`: attained extremes of every grounded frequency over the whole
-  box, by batched sampling and L-BFGS-B refinement, with the gap to the outer bound.
+  box, by batched sampling and L-BFGS-B refinement (exact gradients), with the gap to the outer
+  bound.
 """
 
 from __future__ import annotations
@@ -15,11 +16,12 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..analysis.run import analyze
 from ..units import hz_from_rad_s
 from .batch import batched_modes, grounded_stiffness, nominal, rotation_vectors, whitening
+from .derivatives import modal_derivatives, stiffness_derivatives
+from .search import refine
 
 __all__ = ["perturbed_vehicle", "CertifiedRange", "certified_ranges", "weyl_bound",
            "WorstCase", "geometry_worst_case", "ked_worst_case", "box_samples", "unpack"]
@@ -147,8 +149,8 @@ class WorstCase:
     Attributes
     ----------
     found_lower_hz, found_upper_hz : (6,) arrays [Hz]
-        Attained extremes (sampling and L-BFGS-B from several starts): the true extreme is at
-        or beyond them.
+        Attained extremes (sampling and L-BFGS-B with exact gradients from several starts): the
+        true extreme is at or beyond them.
     bound_lower_hz, bound_upper_hz : (6,) arrays [Hz]
         Certified outer bound (rate vertices widened by Weyl's ``ε``).
     epsilon : float [rad²/s²]
@@ -182,26 +184,6 @@ def _hz(lam):
     return hz_from_rad_s(np.sqrt(np.clip(lam, 0.0, None)))
 
 
-def _refine(quantity, u, values, lo, hi, starts: int, sign: float) -> np.ndarray:
-    """Extreme of every column of ``quantity(points)`` over the box: the best of the samples
-    ``u`` (``values = quantity(u)``) refined by L-BFGS-B from the ``starts`` best ones.
-    ``sign = 1``: minimum, ``-1``: maximum."""
-    best = (sign * values).min(axis=0)
-    free = hi > lo
-    if not free.any():
-        return sign * best
-    for i in range(values.shape[1]):
-        for start in u[np.argsort(sign * values[:, i])[:starts]]:
-            def f(z, start=start, i=i):
-                p = start.copy()
-                p[free] = z
-                return sign * quantity(p[None, :])[0, i]
-            res = minimize(f, start[free], method="L-BFGS-B",
-                           bounds=list(zip(lo[free], hi[free])), options={"maxiter": 30})
-            best[i] = min(best[i], res.fun)
-    return sign * best
-
-
 def box_samples(tolerances, samples: int, seed: int) -> np.ndarray:
     """Uniform points of the box, a quarter with the rates at the low vertex and a quarter at
     the high one (random geometry): the flat parameters of :meth:`Tolerances.lower`."""
@@ -217,7 +199,9 @@ def box_samples(tolerances, samples: int, seed: int) -> np.ndarray:
 def ked_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
                    seed: int = 1) -> np.ndarray:
     """Lowest KED purity [%] of every sorted grounded mode over the box, attained (sampling and
-    L-BFGS-B from the ``starts`` worst samples): the true worst is at or below it."""
+    L-BFGS-B with exact gradients from the ``starts`` worst samples): the true worst is at or
+    below it. Per sorted index; :func:`mountopt.robust.worstcase.label_worst_case` follows each
+    labelled mode instead."""
     nom = nominal(vehicle)
     W = whitening(nom.M)
     n = len(vehicle.mounts)
@@ -226,9 +210,15 @@ def ked_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
         rates, pos, ang = unpack(points, n)
         return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).dominant_share
 
+    def evaluate(p):
+        md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)
+        dof = md.energy.argmax(axis=0)  # the purity is the share of the dominant dof
+        modes = np.arange(dof.size)
+        return md.energy[dof, modes], md.d_energy[:, dof, modes].T
+
     u = box_samples(tolerances, samples, seed)
-    return 100.0 * _refine(purity, u, purity(u), tolerances.lower(), tolerances.upper(),
-                           starts, sign=1.0)
+    return 100.0 * refine(evaluate, u, purity(u), tolerances.lower(), tolerances.upper(),
+                          starts, sign=1.0)[0]
 
 
 def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
@@ -236,8 +226,8 @@ def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 
     """Attained and certified extremes of every grounded frequency over the whole box.
 
     Sampling: the two rate vertices with random geometry and ``samples`` uniform points, in one
-    batch; then, for each mode and side, L-BFGS-B (bounded, from the ``starts`` best samples)
-    maximises or minimises λ_i.
+    batch; then, for each mode and side, L-BFGS-B (bounded, from the ``starts`` best samples,
+    exact gradients ``∂λ_i = φ_iᵀ ∂K φ_i``) maximises or minimises λ_i.
     """
     nom = nominal(vehicle)
     W = whitening(nom.M)
@@ -249,9 +239,13 @@ def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 
         rates, pos, ang = unpack(points, n)
         return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).eigenvalues
 
+    def evaluate(p):
+        md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)
+        return md.eigenvalues, md.d_eigenvalues.T
+
     lam = lams(u)
-    found_lo = _refine(lams, u, lam, lo, hi, starts, sign=1.0)
-    found_hi = _refine(lams, u, lam, lo, hi, starts, sign=-1.0)
+    found_lo = refine(evaluate, u, lam, lo, hi, starts, sign=1.0)[0]
+    found_hi = refine(evaluate, u, lam, lo, hi, starts, sign=-1.0)[0]
     eps = weyl_bound(vehicle, tolerances)
     rate_lo = lams(np.concatenate([tolerances.rate_lo, 0 * tolerances.position,
                                    0 * tolerances.angle], 1).ravel()[None, :])[0]

@@ -1,10 +1,15 @@
-"""Exact local sensitivities of the grounded frequencies (docs/robust.md).
+"""Exact local sensitivities of the grounded modes, KED shares and TRA metrics (docs/robust.md).
 
-For a mass-normalised mode φ (``φᵀ M φ = 1``) and a parameter that does not move ``M``,
-``∂λ/∂p = φᵀ (∂K/∂p) φ``. A rate: ``∂K/∂k_j = b_j b_jᵀ``; a position component ``c`` of mount
-*i*: ``∂K/∂p_c = Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with ``∂b_aᵀ = π_a [0 | ∂A/∂r_c]``; an angle
-about the mount's local axis c (``Π' = exp([α]×) Π``, at α = 0): ``∂Π = [e_c]× Π``, so
-``∂b_aᵀ = ([e_c]× Π)_a T``. In both, ``∂λ = 2 Σ_a k_a (b_aᵀφ)(∂b_aᵀφ)``.
+Every derivative comes from :mod:`.derivatives` at the nominal point (no finite differences):
+``∂λ_r = φ_rᵀ ∂K φ_r``, the energy shares from the first-order shape derivative, eq. (27)'s
+residual and the TRA–eTRA misalignment from ``∂(Kq)`` and ``∂(K⁻¹T_A)``. ``∂K`` with respect to
+a rate ``k_j`` is ``b_j b_jᵀ``; to a position component, ``Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with
+``∂b_aᵀ = π_a [0 | ∂A/∂r_c]``; to a rotation about the mount's local axis c
+(``Π' = exp([α]×) Π``, at α = 0), ``∂Π = [e_c]× Π``.
+
+Units of the table: a frequency in % per % of a rate, Hz per mm, Hz per deg; a KED share in
+percentage points per % of a rate, per mm, per deg; the residual ρ [-] and the misalignment
+[deg] per % of a rate, per mm, per deg.
 """
 
 from __future__ import annotations
@@ -13,93 +18,135 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.modal import mode_labels, system_mode_labels
+from ..analysis.tra import tra_direction
+from ..report.tables import Table
 from ..units import DEG, MM
-from .batch import batched_modes, mount_rows, nominal
+from .batch import nominal, whitening
+from .derivatives import modal_derivatives, stiffness_derivatives, tra_derivatives
+from .tolerances import Tolerances
 
-__all__ = ["Sensitivities", "sensitivities"]
+__all__ = ["Sensitivities", "sensitivities", "PER_UNIT", "UNIT_NAMES"]
+
+PER_UNIT = np.array([0.01] * 3 + [MM] * 3 + [DEG] * 3)
+"""The step of each of a mount's 9 parameters the table is per: 1 % of a rate, 1 mm, 1 deg."""
+
+UNIT_NAMES = ("%",) * 3 + ("mm",) * 3 + ("deg",) * 3
 
 
 @dataclass(frozen=True)
 class Sensitivities:
-    """Sensitivities of the 6 grounded frequencies (sorted modes).
+    """Sensitivities of the 6 grounded modes (sorted) and of the TRA metrics.
 
     Attributes
     ----------
     frequencies_hz : (6,) array [Hz]
-    labels : list of str
-        Mode labels at the nominal point (dominant dof index names).
+    labels : tuple of str
+        Nominal mode labels (dominant dof).
+    purity_percent : (6,) array [%]
+        Share of each mode's kinetic energy in its label's dof.
+    tra_residual : float [-]
+    misalignment_deg : float [deg]
     rate_percent_per_percent : (n, 3, 6) array [%/%]
         ``(k / f) ∂f/∂k`` for mount i, local axis a, mode r.
     position_hz_per_mm : (n, 3, 6) array [Hz/mm]
         ``∂f/∂p`` for mount i, global component c, mode r.
     angle_hz_per_deg : (n, 3, 6) array [Hz/deg]
         ``∂f/∂α`` for mount i, rotation about its local axis c, mode r.
+    purity_per_unit : (n, 9, 6) array [percentage points per %, mm, deg]
+        ``∂(purity_r)`` per :data:`PER_UNIT` of each of mount i's 9 parameters.
+    residual_per_unit : (n, 9) array [- per %, mm, deg]
+        ``∂ρ``; nan where ρ = 0 (not differentiable).
+    misalignment_per_unit : (n, 9) array [deg per %, mm, deg]
+        ``∂θ``; nan where θ = 0.
     """
 
     frequencies_hz: np.ndarray
+    labels: tuple
+    purity_percent: np.ndarray
+    tra_residual: float
+    misalignment_deg: float
     rate_percent_per_percent: np.ndarray
     position_hz_per_mm: np.ndarray
     angle_hz_per_deg: np.ndarray
+    purity_per_unit: np.ndarray
+    residual_per_unit: np.ndarray
+    misalignment_per_unit: np.ndarray
+
+    def frequency_per_unit(self) -> np.ndarray:
+        """``(n, 9, 6)``: the three frequency blocks in one array (% per %, Hz/mm, Hz/deg)."""
+        return np.concatenate([self.rate_percent_per_percent, self.position_hz_per_mm,
+                               self.angle_hz_per_deg], axis=1)
+
+    def tables(self, mount_names) -> list:
+        """The two normalised tables (:class:`~mountopt.report.tables.Table`): frequencies,
+        and the KED purities with the TRA residual and misalignment; one row per parameter."""
+        names = Tolerances.parameter_names(mount_names)
+        units = list(UNIT_NAMES) * len(mount_names)
+        f = self.frequency_per_unit().reshape(-1, 6)
+        modes = [f"mode {r + 1}" for r in range(6)]
+        named = "; modes " + ", ".join(f"{r + 1} {lab}" for r, lab in enumerate(self.labels))
+        f_units = ["%/%"] * 3 + ["Hz/mm"] * 3 + ["Hz/deg"] * 3
+        freq = Table(
+            "sensitivity of the grounded frequencies (exact; rates % per %, positions Hz per "
+            "mm, angles Hz per deg); nominal " + ", ".join(f"{x:.3f}" for x in
+                                                           self.frequencies_hz) + " Hz" + named,
+            (("parameter", ""), ("unit", "")) + tuple((m, "") for m in modes),
+            tuple((p, u, *map(float, row)) for p, u, row in
+                  zip(names, f_units * len(mount_names), f)))
+        purity = self.purity_per_unit.reshape(-1, 6)
+        shape = Table(
+            "sensitivity of the KED purities (percentage points per unit), of the TRA residual "
+            "and of the TRA-eTRA misalignment (exact); nominal purity "
+            + ", ".join(f"{x:.1f}" for x in self.purity_percent)
+            + f" %, residual {self.tra_residual:.4f}, misalignment {self.misalignment_deg:.3f} deg"
+            + named,
+            (("parameter", ""), ("per", "")) + tuple((f"purity {r + 1}", "points") for r in range(6))
+            + (("TRA residual", "-"), ("misalignment", "deg")),
+            tuple((p, u, *map(float, row), float(a), float(b)) for p, u, row, a, b in
+                  zip(names, units, purity, self.residual_per_unit.ravel(),
+                      self.misalignment_per_unit.ravel())))
+        return [freq, shape]
 
     def table(self, mount_names) -> str:
-        """The normalised table: one row per parameter, one column per mode."""
-        head = "parameter".ljust(24) + "".join(f"   mode {r + 1:>2}" for r in range(6))
-        lines = [head, "".ljust(24) + "".join(f"{f:10.3f}" for f in self.frequencies_hz)
-                 + "  Hz"]
-        for i, m in enumerate(mount_names):
-            for a, axis in enumerate("uvw"):
-                lines.append(f"{m} k_{axis} [%/%]".ljust(24) + "".join(
-                    f"{v:10.4f}" for v in self.rate_percent_per_percent[i, a]))
-        for i, m in enumerate(mount_names):
-            for c, axis in enumerate("xyz"):
-                lines.append(f"{m} {axis} [Hz/mm]".ljust(24) + "".join(
-                    f"{v:10.4f}" for v in self.position_hz_per_mm[i, c]))
-        for i, m in enumerate(mount_names):
-            for c, axis in enumerate("uvw"):
-                lines.append(f"{m} angle {axis} [Hz/deg]".ljust(24) + "".join(
-                    f"{v:10.4f}" for v in self.angle_hz_per_deg[i, c]))
-        return "\n".join(lines)
+        """Both tables as terminal text."""
+        return "\n".join(t.to_text(4) for t in self.tables(mount_names))
 
     def to_dict(self, mount_names) -> dict:
-        return {"frequencies_hz": self.frequencies_hz.tolist(),
-                "rate_percent_per_percent": {m: self.rate_percent_per_percent[i].tolist()
-                                             for i, m in enumerate(mount_names)},
-                "position_hz_per_mm": {m: self.position_hz_per_mm[i].tolist()
-                                       for i, m in enumerate(mount_names)},
-                "angle_hz_per_deg": {m: self.angle_hz_per_deg[i].tolist()
-                                     for i, m in enumerate(mount_names)}}
-
-
-def _lever_derivatives() -> np.ndarray:
-    """``∂A/∂r_c`` (3, 3, 3) of eq. (5)'s ``A(r)`` (linear in r)."""
-    dA = np.zeros((3, 3, 3))
-    for c in range(3):
-        e = np.zeros(3)
-        e[c] = 1.0
-        dA[c] = mount_rows(e, np.eye(3))[:, 3:]
-    return dA
+        per = lambda a: {m: a[i].tolist() for i, m in enumerate(mount_names)}  # noqa: E731
+        return {"frequencies_hz": self.frequencies_hz.tolist(), "labels": list(self.labels),
+                "purity_percent": self.purity_percent.tolist(),
+                "tra_residual": self.tra_residual, "misalignment_deg": self.misalignment_deg,
+                "rate_percent_per_percent": per(self.rate_percent_per_percent),
+                "position_hz_per_mm": per(self.position_hz_per_mm),
+                "angle_hz_per_deg": per(self.angle_hz_per_deg),
+                "parameters_per_mount": [p.split(" ", 1)[1] for p in
+                                         Tolerances.parameter_names(["m"])],
+                "per": list(UNIT_NAMES),
+                "purity_points_per_unit": per(self.purity_per_unit),
+                "tra_residual_per_unit": per(self.residual_per_unit),
+                "misalignment_deg_per_unit": per(self.misalignment_per_unit)}
 
 
 def sensitivities(vehicle) -> Sensitivities:
-    """Exact ``∂f/∂k`` (normalised) and ``∂f/∂p`` of the grounded modes of a vehicle."""
+    """Exact sensitivities of the grounded modes and TRA metrics of a vehicle (nominal point)."""
     nom = nominal(vehicle)
-    r = nom.positions - nom.cg
-    B = mount_rows(r, nom.rotations)  # (n, 3, 6)
-    K = np.einsum("nai,na,naj->ij", B, nom.stiffness, B)
-    modes = batched_modes(K[None], nom.M)
-    lam, phi = modes.eigenvalues[0], modes.shapes[0]
-    f = np.sqrt(lam) / (2.0 * np.pi)
-    bphi = np.einsum("nai,ir->nar", B, phi)  # b_aᵀ φ_r
-    dlam_dk = bphi**2
-    rate = nom.stiffness[:, :, None] * dlam_dk / (2.0 * lam)  # (k/f) df/dk = (k/2λ) dλ/dk
-    dA = _lever_derivatives()
-    # ∂b_aᵀ φ = π_a ∂A/∂r_c φ_rot;  ∂λ = Σ_a k_a 2 (b_aᵀφ)(∂b_aᵀφ)
-    dbphi = np.einsum("nab,cbd,dr->ncar", nom.rotations, dA, phi[3:, :])
-    dlam_dp = 2.0 * np.einsum("na,nar,ncar->ncr", nom.stiffness, bphi, dbphi)
-    position = dlam_dp / (8.0 * np.pi**2 * f) * MM  # df = dλ / (8π² f), per mm
-    E = np.array([[[0, 0, 0], [0, 0, -1], [0, 1, 0]], [[0, 0, 1], [0, 0, 0], [-1, 0, 0]],
-                  [[0, -1, 0], [1, 0, 0], [0, 0, 0]]], dtype=float)  # [e_c]×
-    dB = mount_rows(r[:, None, :], np.einsum("cab,nbd->ncad", E, nom.rotations))  # (n,c,3,6)
-    dlam_da = 2.0 * np.einsum("na,nar,ncai,ir->ncr", nom.stiffness, bphi, dB, phi)
-    angle = dlam_da / (8.0 * np.pi**2 * f) * DEG
-    return Sensitivities(f, rate, position, angle)
+    n = len(vehicle.mounts)
+    K, dK = stiffness_derivatives(nom, np.zeros(9 * n))
+    md = modal_derivatives(K, dK, nom.M, whitening(nom.M))
+    lam = md.eigenvalues
+    f = np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
+    dlam = md.d_eigenvalues.reshape(n, 9, 6)
+    rate = dlam[:, 0:3] / (2.0 * lam)  # (k/f) ∂f/∂k = (1/2λ) ∂λ/∂ρ (ρ: relative rate)
+    df = dlam / (8.0 * np.pi**2 * f)  # ∂f = ∂λ / (8π² f)
+    dof = md.energy.argmax(axis=0)
+    modes = np.arange(6)
+    purity = 100.0 * md.d_energy[:, dof, modes].reshape(n, 9, 6) * PER_UNIT[:, None]
+    q = tra_direction(nom.M, vehicle.conventions.torque_axis)
+    tra = tra_derivatives(K, dK, nom.M, q, np.linalg.inv(nom.M), q[3:],
+                          np.asarray(vehicle.conventions.torque_axis, dtype=float))
+    labels = mode_labels(100.0 * md.energy, system_mode_labels(vehicle.conventions, "grounded"))
+    return Sensitivities(f, labels, 100.0 * md.energy[dof, modes], tra.residual,
+                         tra.misalignment_deg, rate, df[:, 3:6] * MM, df[:, 6:9] * DEG, purity,
+                         tra.d_residual.reshape(n, 9) * PER_UNIT,
+                         tra.d_misalignment_deg.reshape(n, 9) * PER_UNIT)

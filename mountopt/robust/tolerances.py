@@ -80,7 +80,8 @@ class Tolerances:
         """Upper corner of the parameter box (same order as :meth:`lower`)."""
         return np.concatenate([self.rate_hi, self.position, self.angle], axis=1).ravel()
 
-    def parameter_names(self, mount_names) -> list:
+    @staticmethod
+    def parameter_names(mount_names) -> list:
         """One name per parameter of the box, e.g. ``"1 k_u"``, ``"1 y"``, ``"1 angle v"``."""
         names = []
         for m in mount_names:
