@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import subprocess
@@ -112,6 +113,19 @@ def test_cli_writes_the_report_and_refuses_bad_input(repo_root, tmp_path, write_
     g = report["certified_rate_ranges"]["grounded"]
     assert all(lo <= f <= hi for lo, f, hi in zip(g["lower_hz"], g["nominal_hz"], g["upper_hz"]))
     assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
+    # every table as CSV beside the JSON, units in the headers, the same numbers as the JSON
+    rows = list(csv.reader((tmp_path / "tol-certified.csv").read_text().splitlines()))
+    assert rows[0][:6] == ["system", "mode", "label", "nominal [Hz]", "lower [Hz]", "upper [Hz]"]
+    grounded = [r for r in rows[1:] if r[0] == "grounded"]
+    assert [float(r[4]) for r in grounded] == g["lower_hz"]  # repr: full precision
+    tra = list(csv.reader((tmp_path / "tol-tra-worst-case.csv").read_text().splitlines()))
+    assert float(tra[1][4]) == report["tra_worst_case_grounded"]["residual"]["attained"]
+    labels = list(csv.reader((tmp_path / "tol-ked-by-label.csv").read_text().splitlines()))
+    assert [r[0] for r in labels[1:]] == [w["label"] for w in
+                                          report["ked_worst_case_by_label_grounded"]]
+    for key in ("geometry-worst-case", "ked-worst-case", "monte-carlo",
+                "sensitivity-frequencies", "sensitivity-shapes"):
+        assert (tmp_path / f"tol-{key}.csv").read_text().count("\n") > 1
     assert "certified frequency ranges" in run.stdout
     # bad input: exit 2, one line, no traceback
     data["tolerances"] = {"rate_percent": 150}
