@@ -15,7 +15,7 @@ from .batch import batched_modes, grounded_stiffness, nominal, whitening
 from .certificate import perturbed_vehicle, unpack
 
 __all__ = ["draw", "wilson_interval", "GroundedSpread", "grounded_spread", "Reliability",
-           "reliability"]
+           "reliability", "reliability_tasks", "reliability_chunk", "RELIABILITY_CHUNK"]
 
 RATE_FLOOR = -0.99
 """Lowest rate factor a normal draw is clipped to (a rate stays > 0; docs/robust.md)."""
@@ -113,24 +113,56 @@ class Reliability:
                 "failures_by_constraint": dict(self.failures_by_constraint)}
 
 
-def reliability(design, x, tolerances, samples: int | None = None,
-                seed: int | None = None) -> Reliability:
-    """Monte Carlo reliability of design ``x`` of a :class:`~mountopt.design.spec.DesignProblem`.
+RELIABILITY_CHUNK = 250
+"""Samples per reliability task: the draws of task *t* come from the *t*-th child of
+``SeedSequence(seed)``, so the result depends on the seed and the number of samples only, not
+on how (or where) the tasks run."""
+
+
+def reliability_tasks(design, x, tolerances, samples: int, seed: int) -> list:
+    """The reliability Monte Carlo as independent tasks of at most :data:`RELIABILITY_CHUNK`
+    samples, each carrying its design, point, box, count and seed (plain data)."""
+    counts = [min(RELIABILITY_CHUNK, samples - start)
+              for start in range(0, samples, RELIABILITY_CHUNK)]
+    seeds = np.random.SeedSequence(seed).spawn(len(counts))
+    return [(design, np.asarray(x, dtype=float), tolerances, count, child)
+            for count, child in zip(counts, seeds)]
+
+
+def reliability_chunk(task) -> tuple:
+    """One task of :func:`reliability_tasks`: ``(successes, failures by constraint title)``.
 
     Each sample's vehicle (``design.space.vehicle(x)`` perturbed) is analysed and every
     constraint's rows are checked by the verifier's own rows and tolerance.
     """
-    samples = tolerances.samples if samples is None else samples
-    seed = tolerances.seed if seed is None else seed
+    design, x, tolerances, count, seed = task
     base = design.space.vehicle(x)
-    u = draw(tolerances, samples, np.random.default_rng(seed))
+    u = draw(tolerances, count, np.random.default_rng(seed))
     rates, pos, ang = unpack(u, len(base.mounts))
     ok, failures = 0, {}
-    for s in range(samples):
+    for s in range(count):
         vehicle = perturbed_vehicle(base, rates[s], pos[s], ang[s])
         checks = _constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
         failed = {c.constraint for c in checks if not c.satisfied}
         ok += not failed
         for title in failed:
             failures[title] = failures.get(title, 0) + 1
+    return ok, failures
+
+
+def reliability(design, x, tolerances, samples: int | None = None,
+                seed: int | None = None) -> Reliability:
+    """Monte Carlo reliability of design ``x`` of a :class:`~mountopt.design.spec.DesignProblem`.
+
+    The samples are split into tasks (:func:`reliability_tasks`, seeds per task) whose counts
+    are summed in task order.
+    """
+    samples = tolerances.samples if samples is None else samples
+    seed = tolerances.seed if seed is None else seed
+    ok, failures = 0, {}
+    for task_ok, task_failures in map(reliability_chunk,
+                                      reliability_tasks(design, x, tolerances, samples, seed)):
+        ok += task_ok
+        for title, count in task_failures.items():
+            failures[title] = failures.get(title, 0) + count
     return Reliability(samples, ok, wilson_interval(ok, samples), failures)
