@@ -94,6 +94,29 @@ def test_reliability_of_a_loose_and_of_a_tight_band(paper_tables_data):
     assert list(r.failures_by_constraint.values()) == [60 - r.successes]
 
 
+def test_reliability_is_the_same_on_every_executor(paper_tables_data):
+    """Tasks of 250 samples with a seed each: 600 samples (3 tasks) give the same counts in
+    this process and in 2 worker processes, and the tasks are the ones a direct loop runs."""
+    from mountopt.design.parse import design_problem
+    from mountopt.executor import ExecutorSettings
+    from mountopt.robust.montecarlo import reliability_chunk, reliability_tasks
+
+    problem = _problem(paper_tables_data, {"rate_percent": 10}, optimize={
+        "variables": [{"mount": "1", "position_mm": {"lower": [-300, -500, 200],
+                                                        "upper": [0, 0, 400]}}],
+        "constraints": [{"kind": "frequency_band", "min_hz": 3.6, "max_hz": 50.0}]})
+    design, tol = design_problem(problem), read_tolerances(problem)
+    x = design.space.baseline
+    serial = reliability(design, x, tol, samples=600, seed=3,
+                         executor=ExecutorSettings("serial"))
+    processes = reliability(design, x, tol, samples=600, seed=3,
+                            executor=ExecutorSettings("processes", workers=2))
+    assert serial == processes and 0 < serial.successes < 600
+    tasks = reliability_tasks(design, x, tol, 600, 3)
+    assert [t[3] for t in tasks] == [250, 250, 100]
+    assert sum(reliability_chunk(t)[0] for t in tasks) == serial.successes
+
+
 def _cli(*args, cwd):
     return subprocess.run([sys.executable, "-m", "mountopt", "tolerance", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=600)

@@ -29,6 +29,9 @@ def add_arguments(parser) -> None:
                         help="SALib base samples (default 512)")
     parser.add_argument("--no-sobol", dest="sobol", action="store_false",
                         help="skip the Sobol indices (they need SALib)")
+    from .executor_flags import add_executor_arguments
+
+    add_executor_arguments(parser)
 
 
 def csv_path(json_path, key: str):
@@ -46,18 +49,21 @@ def run(args) -> int:
     from ..io.validate import FileReader
     from ..robust.run import tolerance_analysis
     from .checks import output_file, plausibility
+    from .executor_flags import executor_settings
 
     reader = FileReader("command line")
     reader.integer(args.mc_samples, "--mc-samples", minimum=0, maximum=10_000_000)
     reader.integer(args.sobol_samples, "--sobol-samples", minimum=1, maximum=1_000_000)
     if args.samples is not None:
         reader.integer(args.samples, "--samples", minimum=0, maximum=10_000_000)
+    executor = executor_settings(args)
     json_path, plot_path = output_file(args.json, "--json"), output_file(args.plot, "--plot")
     problem = load_problem(args.file)
     plausibility(problem, args, "tolerance")
     report = tolerance_analysis(problem, mc_samples=args.mc_samples,
                                 reliability_samples=args.samples,
-                                sobol_samples=args.sobol_samples, sobol=args.sobol)
+                                sobol_samples=args.sobol_samples, sobol=args.sobol,
+                                executor=executor)
     print(report.text())
     if json_path is not None:
         write_text_atomic(json_path, json.dumps(report.to_dict(), indent=2) + "\n")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.run import analyze
+from ..executor import run_tasks
 from ..verify.context import NumericContext
 from ..verify.verifier import _constraint_checks
 from .batch import batched_modes, grounded_stiffness, nominal, whitening
@@ -151,17 +152,32 @@ def reliability_chunk(task) -> tuple:
 
 
 def reliability(design, x, tolerances, samples: int | None = None,
-                seed: int | None = None) -> Reliability:
+                seed: int | None = None, *, executor=None) -> Reliability:
     """Monte Carlo reliability of design ``x`` of a :class:`~mountopt.design.spec.DesignProblem`.
 
-    The samples are split into tasks (:func:`reliability_tasks`, seeds per task) whose counts
-    are summed in task order.
+    The samples are split into tasks (:func:`reliability_tasks`, seeds per task) run by the
+    studies executor (:func:`mountopt.executor.run_tasks`, docs/studies.md); their counts are
+    summed in task order, so the result is the same on every executor.
+
+    Parameters
+    ----------
+    design : DesignProblem
+    x : (n,) array
+        The design point (``design.space``).
+    tolerances : Tolerances
+    samples, seed : int, optional
+        Default ``tolerances.samples`` and ``tolerances.seed``.
+    executor : ExecutorSettings, optional
+        Where the tasks run (default ``auto``).
     """
     samples = tolerances.samples if samples is None else samples
     seed = tolerances.seed if seed is None else seed
+    tasks = reliability_tasks(design, x, tolerances, samples, seed)
+    names = [f"reliability samples {RELIABILITY_CHUNK * t + 1}-{RELIABILITY_CHUNK * t + task[3]}"
+             for t, task in enumerate(tasks)]
     ok, failures = 0, {}
-    for task_ok, task_failures in map(reliability_chunk,
-                                      reliability_tasks(design, x, tolerances, samples, seed)):
+    for task_ok, task_failures in run_tasks(reliability_chunk, tasks, settings=executor,
+                                            names=names):
         ok += task_ok
         for title, count in task_failures.items():
             failures[title] = failures.get(title, 0) + count

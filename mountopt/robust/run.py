@@ -222,7 +222,7 @@ class ToleranceReport:
 def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
                        mc_samples: int = 100_000, reliability_samples: int | None = None,
                        sobol_samples: int = 512, worst_case: bool = True,
-                       sobol: bool = True) -> ToleranceReport:
+                       sobol: bool = True, executor=None) -> ToleranceReport:
     """The tolerance study of a loaded problem file.
 
     Parameters
@@ -242,6 +242,9 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
         Run the worst cases (frequencies under position/angle scatter when the box has any,
         KED purity per sorted mode and per label, TRA residual and misalignment) and the Sobol
         indices.
+    executor : ExecutorSettings, optional
+        Where the reliability Monte Carlo's tasks run (:func:`mountopt.executor.run_tasks`;
+        default ``auto``); the result does not depend on it.
 
     Returns
     -------
@@ -275,7 +278,8 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
         from ..design.parse import design_problem
 
         design = design_problem(problem)
-        rel = reliability(design, design.space.baseline, tol, reliability_samples)
+        rel = reliability(design, design.space.baseline, tol, reliability_samples,
+                          executor=executor)
     sob = None
     if sobol and (tol.has_rates or tol.has_geometry):
         sob = sobol_indices(vehicle, tol, sobol_samples, tol.seed)
