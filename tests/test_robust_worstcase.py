@@ -177,4 +177,6 @@ def test_tracking_follows_permuted_modes_and_flags_a_lost_label():
     by_label = {w.label: w for w in label_worst_case(vehicle, tol, samples=1000)}
     roll = by_label["roll about Y"]
     assert roll.lost and "bounce" in roll.lost_to and roll.indices == (3, 4)
-    assert not by_label["lateral"].lost and by_label["lateral"].indices == (1,)
+    assert 0.0 < roll.lost_along <= 1.0  # lost on the way to its worst point, not at nominal
+    lateral = by_label["lateral"]
+    assert not lateral.lost and lateral.indices == (1,) and lateral.lost_along is None

@@ -107,7 +107,10 @@ class ToleranceReport:
                       "at or below):"]
             for w in self.label_worst:
                 lost = (f"; label LOST in {100 * w.lost_fraction:.2f} % of the samples (to "
-                        f"{', '.join(w.lost_to)})") if w.lost else ""
+                        f"{', '.join(w.lost_to)})") if w.lost_fraction > 0.0 else ""
+                if w.lost_along is not None:
+                    lost += (f"; on the line to its worst point, lost from "
+                             f"{100 * w.lost_along:.0f} % of the way")
                 lines.append(f"    {w.label:<26} nominal {w.nominal_percent:6.2f} %, sampled "
                              f"{w.sampled_percent:6.2f} %, attained {w.attained_percent:6.2f} %, "
                              f"min MAC {w.min_mac:.3f}{lost}")
@@ -175,10 +178,13 @@ class ToleranceReport:
                 "lowest KED purity of each labelled grounded mode over the box (MAC tracking)",
                 (("label", ""), ("nominal mode", ""), ("nominal", "%"), ("sampled", "%"),
                  ("attained", "%"), ("min MAC", "-"), ("lost in samples", "%"),
-                 ("lost to", ""), ("sorted modes taken", "")),
+                 ("lost to", ""), ("lost along line to worst", "%"),
+                 ("sorted modes taken", "")),
                 tuple((w.label, w.mode + 1, w.nominal_percent, w.sampled_percent,
                        w.attained_percent, w.min_mac, 100.0 * w.lost_fraction,
-                       "; ".join(w.lost_to), "; ".join(str(i + 1) for i in w.indices))
+                       "; ".join(w.lost_to),
+                       None if w.lost_along is None else 100.0 * w.lost_along,
+                       "; ".join(str(i + 1) for i in w.indices))
                       for w in self.label_worst))
         if self.tra_worst is not None:
             out["tra-worst-case"] = Table(

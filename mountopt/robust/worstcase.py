@@ -175,6 +175,10 @@ class LabelWorstCase:
         The labels the tracked mode carries where it is lost (most frequent first).
     indices : tuple of int
         The sorted indices (0-based) the tracked mode takes over the samples.
+    lost_along : float [-] or None
+        Where the label is lost: the first ``t`` of ``0, 0.01, …, 1`` at which it is lost on the
+        straight line ``t · point`` from the nominal point to the attained worst point (None if
+        it is kept all along).
     """
 
     label: str
@@ -187,10 +191,12 @@ class LabelWorstCase:
     lost_fraction: float
     lost_to: tuple
     indices: tuple
+    lost_along: float | None = None
 
     @property
     def lost(self) -> bool:
-        return self.lost_fraction > 0.0
+        """Lost at a sample or on the line to the worst point."""
+        return self.lost_fraction > 0.0 or self.lost_along is not None
 
     def to_dict(self, parameter_names) -> dict:
         return {"label": self.label, "nominal_mode": self.mode + 1,
@@ -198,7 +204,8 @@ class LabelWorstCase:
                 "attained_percent": self.attained_percent, "min_mac": self.min_mac,
                 "lost_fraction": self.lost_fraction, "lost_to": list(self.lost_to),
                 "sorted_modes_taken": [i + 1 for i in self.indices],
-                "point": dict(zip(parameter_names, self.point.tolist()))}
+                "point": dict(zip(parameter_names, self.point.tolist())),
+                "lost_along_line_to_worst": self.lost_along}
 
 
 def label_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
@@ -226,10 +233,15 @@ def label_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
     u = box_samples(tolerances, samples, seed)
     rates, pos, ang = unpack(u, n)
     sampled = batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W)
-    index, mac = track_modes(phi0, nom.M, sampled.shapes)
-    tracked = np.take_along_axis(sampled.energy, index[:, None, :], -1)  # (S, dof, r)
+
+    def follow(modes_at):
+        """Matched mode, its label dof's share and whether the label is lost, per point."""
+        index, mac = track_modes(phi0, nom.M, modes_at.shapes)
+        tracked = np.take_along_axis(modes_at.energy, index[:, None, :], -1)  # (S, dof, r)
+        return index, mac, tracked, (mac < MAC_LOST) | (tracked.argmax(axis=1) != dof)
+
+    index, mac, tracked, lost = follow(sampled)
     share = tracked[:, dof, modes]
-    lost = (mac < MAC_LOST) | (tracked.argmax(axis=1) != dof)
 
     def evaluate(p):
         md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)
@@ -238,12 +250,18 @@ def label_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
 
     best, where = refine(evaluate, u, share, tolerances.lower(), tolerances.upper(), starts,
                          sign=1.0)
+    t = np.linspace(0.0, 1.0, 101)
     out = []
     for r in modes:
         became = [names[d] for d in tracked[lost[:, r], :, r].argmax(axis=1)]
         lost_to = tuple(sorted(set(became), key=lambda x: -became.count(x)))
+        line = t[:, None] * where[r]
+        rl, pl, al = unpack(line, n)
+        on_line = follow(batched_modes(grounded_stiffness(nom, rl, pl, al), nom.M, W))[3][:, r]
+        along = float(t[on_line.argmax()]) if on_line.any() else None
         out.append(LabelWorstCase(labels[r], int(r), 100.0 * float(base.energy[0][dof[r], r]),
                                   100.0 * float(share[:, r].min()), 100.0 * float(best[r]),
                                   where[r], float(mac[:, r].min()), float(lost[:, r].mean()),
-                                  lost_to, tuple(sorted(set(index[:, r].tolist())))))
+                                  lost_to, tuple(sorted(set(index[:, r].tolist()))),
+                                  along))
     return out
