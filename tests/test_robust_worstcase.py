@@ -160,6 +160,10 @@ def test_worst_cases_reach_a_dense_grid_on_a_one_parameter_box():
         assert lw.attained_percent <= 100 * share.min() + 1e-5  # as above, in %
         assert lw.attained_percent <= lw.sampled_percent <= lw.nominal_percent + 1e-9
         assert lw.label == analyze(vehicle).systems["grounded"].labels[k]
+        g = analysed(lw.point).systems["grounded"]  # the full analysis at the reported point
+        j = track_modes(base.shapes[0], nom.M, g.shapes[None])[0][0, k]
+        # the same quantity by scipy's eigh instead of the batched one: round-off only
+        np.testing.assert_allclose(g.energy_percent[dof[k], j], lw.attained_percent, atol=1e-8)
 
 
 def test_tracking_follows_permuted_modes_and_flags_a_lost_label():
