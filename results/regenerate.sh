@@ -16,11 +16,13 @@ mountopt compare problems/paper-4cyl-tra.toml results/paper-4cyl-tra/paper-4cyl-
     --markdown results/paper-4cyl-tra/compare.md --csv results/paper-4cyl-tra/compare.csv
 mountopt solve problems/all-constraints.toml --quiet         # results/all-constraints/
 mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cyl-tra/
+mountopt pareto problems/pareto-4cyl.toml --quiet             # results/pareto-4cyl-trade-off/
 mountopt solve problems/robust-4cyl-tra.toml --quiet         # results/robust-4cyl-tra/ (10⁵-sample reliability ×2: minutes)
 mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/
 mountopt study problems/study-4cyl-mounts.toml --quiet --executor serial  # results/study-4cyl-mounts/
+mountopt study problems/study-4cyl-loads.toml --quiet --executor serial   # results/study-4cyl-loads/
 # The hydraulic engine mount (issue 14, docs/frequency-dependent.md): tuned, then the baseline
 # and the tuned mount analysed with K*(ω): complex modes, idle isolation, engine shake.
 mountopt solve problems/hydro-4cyl.toml --quiet              # results/hydro-4cyl/
