@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import subprocess
@@ -93,6 +94,29 @@ def test_reliability_of_a_loose_and_of_a_tight_band(paper_tables_data):
     assert list(r.failures_by_constraint.values()) == [60 - r.successes]
 
 
+def test_reliability_is_the_same_on_every_executor(paper_tables_data):
+    """Tasks of 250 samples with a seed each: 600 samples (3 tasks) give the same counts in
+    this process and in 2 worker processes, and the tasks are the ones a direct loop runs."""
+    from mountopt.design.parse import design_problem
+    from mountopt.executor import ExecutorSettings
+    from mountopt.robust.montecarlo import reliability_chunk, reliability_tasks
+
+    problem = _problem(paper_tables_data, {"rate_percent": 10}, optimize={
+        "variables": [{"mount": "1", "position_mm": {"lower": [-300, -500, 200],
+                                                        "upper": [0, 0, 400]}}],
+        "constraints": [{"kind": "frequency_band", "min_hz": 3.6, "max_hz": 50.0}]})
+    design, tol = design_problem(problem), read_tolerances(problem)
+    x = design.space.baseline
+    serial = reliability(design, x, tol, samples=600, seed=3,
+                         executor=ExecutorSettings("serial"))
+    processes = reliability(design, x, tol, samples=600, seed=3,
+                            executor=ExecutorSettings("processes", workers=2))
+    assert serial == processes and 0 < serial.successes < 600
+    tasks = reliability_tasks(design, x, tol, 600, 3)
+    assert [t[3] for t in tasks] == [250, 250, 100]
+    assert sum(reliability_chunk(t)[0] for t in tasks) == serial.successes
+
+
 def _cli(*args, cwd):
     return subprocess.run([sys.executable, "-m", "mountopt", "tolerance", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=600)
@@ -112,6 +136,19 @@ def test_cli_writes_the_report_and_refuses_bad_input(repo_root, tmp_path, write_
     g = report["certified_rate_ranges"]["grounded"]
     assert all(lo <= f <= hi for lo, f, hi in zip(g["lower_hz"], g["nominal_hz"], g["upper_hz"]))
     assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
+    # every table as CSV beside the JSON, units in the headers, the same numbers as the JSON
+    rows = list(csv.reader((tmp_path / "tol-certified.csv").read_text().splitlines()))
+    assert rows[0][:6] == ["system", "mode", "label", "nominal [Hz]", "lower [Hz]", "upper [Hz]"]
+    grounded = [r for r in rows[1:] if r[0] == "grounded"]
+    assert [float(r[4]) for r in grounded] == g["lower_hz"]  # repr: full precision
+    tra = list(csv.reader((tmp_path / "tol-tra-worst-case.csv").read_text().splitlines()))
+    assert float(tra[1][4]) == report["tra_worst_case_grounded"]["residual"]["attained"]
+    labels = list(csv.reader((tmp_path / "tol-ked-by-label.csv").read_text().splitlines()))
+    assert [r[0] for r in labels[1:]] == [w["label"] for w in
+                                          report["ked_worst_case_by_label_grounded"]]
+    for key in ("geometry-worst-case", "ked-worst-case", "monte-carlo",
+                "sensitivity-frequencies", "sensitivity-shapes"):
+        assert (tmp_path / f"tol-{key}.csv").read_text().count("\n") > 1
     assert "certified frequency ranges" in run.stdout
     # bad input: exit 2, one line, no traceback
     data["tolerances"] = {"rate_percent": 150}
