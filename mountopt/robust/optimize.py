@@ -261,8 +261,8 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
     reliability_samples : int, optional
         Overrides ``robust.settings.reliability_samples`` (0: no Monte Carlo).
     executor : ExecutorSettings, optional
-        Where each solve's starts run (:mod:`mountopt.executor`); the result is the same on
-        every executor.
+        Where each solve's starts and the reliability's sample tasks run
+        (:mod:`mountopt.executor`); the result is the same on every executor.
     """
     from ..nlp import solve_design
 
@@ -293,8 +293,10 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
     robust_box = check_box(nominal_design, result.x, final)
     nominal_box = check_box(nominal_design, nominal.x, final)
     n = settings.reliability_samples if reliability_samples is None else reliability_samples
-    rel_nominal = reliability(nominal_design, nominal.x, tolerances, samples=n) if n else None
-    rel_robust = reliability(nominal_design, result.x, tolerances, samples=n) if n else None
+    rel_nominal = (reliability(nominal_design, nominal.x, tolerances, samples=n,
+                               executor=executor) if n else None)
+    rel_robust = (reliability(nominal_design, result.x, tolerances, samples=n,
+                              executor=executor) if n else None)
     outcome = RobustOutcome(nominal, result, nominal_box, robust_box, rel_nominal, rel_robust,
                             exchanges, 0.0, box, settings)
     status, message = result.status, result.message
