@@ -161,8 +161,10 @@ def worst_point(design, x, points, box: RateBox | None = None, steps: int = 30) 
     not rate-monotone.
 
     The lowest relative margin over ``points`` (vertices, corners, samples), then, when ``box``
-    is given, a local minimisation of that margin over the scattered rates (L-BFGS-B within the
-    box, finite-difference gradients, at most ``steps`` iterations) from the worst point.
+    is given, a local minimisation of that margin over the scattered rates from the worst
+    point: Powell's derivative-free method within the box, with the evaluation budget of
+    ``steps`` gradient iterations (``steps × (scattered rates + 1)`` margins). The lowest margin
+    over many rows is not smooth, and no finite-difference derivative is taken.
 
     Returns
     -------
@@ -187,9 +189,9 @@ def worst_point(design, x, points, box: RateBox | None = None, steps: int = 30) 
             return f.reshape(factor.shape)
 
         res = minimize(lambda u: _lowest_margin(design, x, at(u), titles)[0],
-                       factor.ravel()[free], method="L-BFGS-B",
+                       factor.ravel()[free], method="Powell",
                        bounds=list(zip(box.lower.ravel()[free], box.upper.ravel()[free])),
-                       options={"maxiter": steps})
+                       options={"maxfev": steps * (free.size + 1)})
         refined = at(np.clip(res.x, box.lower.ravel()[free], box.upper.ravel()[free]))
         better = _lowest_margin(design, x, refined, titles)
         if better[0] < margin:
