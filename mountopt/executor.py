@@ -42,7 +42,13 @@ KINDS = ("auto", "serial", "processes", "dask")
 
 
 class TaskFailed(MountoptError, RuntimeError):
-    """A task failed on every attempt; ``name`` names it, ``cause`` is its last error."""
+    """A task failed on every attempt; ``name`` names it, ``cause`` is its last error.
+
+    Not bad input: the command line reports it in one line with exit status 1 (a bad input
+    is status 2). A :class:`MountoptError` raised by a task (a problem file's error, found
+    inside the task) is not wrapped in it: it is raised as it is, without a retry, since the
+    same input fails the same way again.
+    """
 
     def __init__(self, name: str, attempts: int, cause: BaseException):
         self.name = name
@@ -137,9 +143,9 @@ def _serial(function, tasks, names, progress, retries):
             try:
                 result = function(task)
                 break
-            except (KeyboardInterrupt, SystemExit):
-                raise
-            except Exception as exc:  # noqa: BLE001 - any task error is retried, then named
+            except (KeyboardInterrupt, SystemExit, MountoptError):
+                raise  # a MountoptError is the input's: the same again on a retry
+            except Exception as exc:  # noqa: BLE001 - any other task error is retried, then named
                 if attempt > retries:
                     raise TaskFailed(names[i], attempt, exc) from exc
         results.append(result)
@@ -212,6 +218,8 @@ def _processes(function, tasks, names, progress, retries, workers):
                         if progress is not None:
                             progress(finished, n, i, results[i])
                     continue
+                if isinstance(exc, MountoptError):
+                    raise exc  # the input's error, as it is (not retried)
                 if isinstance(exc, BrokenProcessPool):
                     # A worker died: its pool is unusable and every unfinished future of that
                     # pool fails with it. Each is re-run on a fresh pool, within its retries.
@@ -285,6 +293,8 @@ def _dask(function, tasks, names, progress, retries, scheduler, workers):
             i = index[future.key]
             if future.status != "finished":
                 exc = future.exception()
+                if isinstance(exc, MountoptError):  # the input's error, as it is (Dask has
+                    raise exc                       # retried it: its retries are per task)
                 raise TaskFailed(names[i], retries + 1, exc) from exc
             results[i] = result
             finished += 1

@@ -58,3 +58,13 @@ def dies_once(task):
 def always_dies(task):
     """Kill the worker process under this task on every attempt."""
     os._exit(17)
+
+
+def refuses_input(task):
+    """Raise a MountoptError (an input's error found inside a task), counting the attempts."""
+    from mountopt.errors import MountoptError
+
+    index, count_file = task
+    with open(count_file, "a", encoding="utf-8") as handle:
+        handle.write("x")
+    raise MountoptError(f"variant {index}: key 'x': got -1; expected ≥ 0")

@@ -59,6 +59,18 @@ def test_a_task_that_always_fails_is_named_after_its_retries(settings, tmp_path)
     assert count.read_text() == "xxx"  # the first attempt and two retries, no more
 
 
+@pytest.mark.parametrize("settings", [SERIAL, PROCESSES], ids=["serial", "processes"])
+def test_an_input_error_in_a_task_is_raised_as_it_is_without_retry(settings, tmp_path):
+    from mountopt.errors import MountoptError
+
+    count = tmp_path / "count"
+    with pytest.raises(MountoptError) as info:
+        run_tasks(helpers.refuses_input, [(3, str(count))], settings=settings, retries=2)
+    assert not isinstance(info.value, TaskFailed)
+    assert str(info.value) == "variant 3: key 'x': got -1; expected ≥ 0"
+    assert count.read_text() == "x"  # one attempt: the same input fails the same way again
+
+
 @pytest.mark.parametrize("victim, n", [(3, 8), (0, 60)], ids=["mid-batch", "while-submitting"])
 def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n):
     runs = tmp_path / "runs"
@@ -104,3 +116,17 @@ def test_bad_settings_say_what_is_allowed(kwargs, message):
 
 def test_no_tasks_no_work():
     assert run_tasks(helpers.seeded, [], settings=PROCESSES) == []
+
+
+def test_the_command_line_reports_a_failed_task_in_one_line_with_status_1(monkeypatch, capsys):
+    import mountopt.cli.analyze as command
+    from mountopt.cli import main
+
+    def run(args):
+        raise TaskFailed("start 3", 2, ValueError("planted"))
+
+    monkeypatch.setattr(command, "run", run)
+    assert main(["analyze", "any.toml"]) == 1  # not 2: a failed task is not bad input
+    err = capsys.readouterr().err
+    assert err == ("mountopt analyze: error: task 'start 3' failed after 2 attempts: "
+                   "ValueError: planted\n")

@@ -107,8 +107,13 @@ def _main(argv: list[str]) -> int:
     parser.add_argument("--strict", action="store_true",
                         help="plausibility warnings (docs/problem-format.md) are errors")
     args = parser.parse_args(argv[1:])
+    from ..executor import TaskFailed
+
     try:
         return int(module.run(args) or 0)
+    except TaskFailed as exc:  # a task of a batch failed: not bad input
+        print(f"mountopt {name}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1
     except MountoptError as exc:
         print(f"mountopt {name}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
