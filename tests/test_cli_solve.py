@@ -37,6 +37,12 @@ def test_feasible_solve_writes_every_output_and_exits_0(write_problem, tmp_path,
     assert report["starts"][0]["ipopt_return_status"] == "Solve_Succeeded"
     (kw,) = [v for v in report["variables"] if v["name"] == "mounts[m1].stiffness.w"]
     assert kw["optimum"] == pytest.approx(k_for(10.0) / 1e3, rel=1e-7)  # N/mm, closed form
+    # the variables table holds plain numbers (NumPy 2 once wrote np.float64(...) here)
+    import csv
+
+    with open(out / "variables.csv", newline="", encoding="utf-8") as handle:
+        (row,) = [r for r in csv.DictReader(handle) if r["variable"] == "mounts[m1].stiffness.w"]
+    assert float(row["optimum [unit]"]) == pytest.approx(kw["optimum"], rel=1e-12)  # as the JSON
     summary = (out / "summary.md").read_text()
     assert "**Status: optimal**" in summary and "| grounded mode 'bounce' in band | 10 |" in summary
     for png in ("frequencies.png", "frf.png"):

@@ -145,8 +145,9 @@ def _design_or_none(problem):
 
 def solve_tables(design, result, document: dict) -> list:
     """``(file name, Table)`` of the solve: variables, constraints, objective, modes."""
-    var_rows = tuple((r["name"], r["unit"], r["lower"], r["upper"], r["baseline"], r["optimum"])
-                     for r in document["variables"])
+    # float(): a NumPy scalar would be written as its repr, np.float64(…), by NumPy ≥ 2
+    var_rows = tuple((r["name"], r["unit"], float(r["lower"]), float(r["upper"]),
+                      float(r["baseline"]), float(r["optimum"])) for r in document["variables"])
     tables = [("variables.csv", Table("design variables", (
         ("variable", ""), ("unit", ""), ("lower", "unit"), ("upper", "unit"),
         ("baseline", "unit"), ("optimum", "unit")), var_rows))]
