@@ -218,7 +218,7 @@ def test_committed_robust_optimum_holds_at_every_corner():
     constraint, checked by the verifier's rows."""
     from mountopt.design.robust import with_rates
     from mountopt.verify.context import NumericContext
-    from mountopt.verify.verifier import _constraint_checks
+    from mountopt.verify.verifier import constraint_checks
 
     optimum = load_problem(RESULT / "robust-4cyl-tra.toml")
     design = dataclasses.replace(design_problem(optimum), robust=None)
@@ -232,7 +232,7 @@ def test_committed_robust_optimum_holds_at_every_corner():
         for (i, a), s in zip(rates, signs):
             factor[i, a] = s
         v = with_rates(vehicle, factor)
-        checks = _constraint_checks(design, NumericContext(design, x, v, mountopt.analyze(v)))
+        checks = constraint_checks(design, NumericContext(design, x, v, mountopt.analyze(v)))
         assert all(c.satisfied for c in checks), [c.name for c in checks if not c.satisfied]
         worst = min(worst, min(c.margin for c in checks))
     assert worst > -1e-6  # the verifier's relative tolerance on bounds of order 1

@@ -109,7 +109,7 @@ def _robust(reader: FileReader, problem, value) -> RobustDesign | None:
     if "tolerances" not in problem.sections:
         raise reader.error(key, value.get("tolerances", ["rates"]),
                            "a robust design needs a [tolerances] section with rate tolerances "
-                           "(docs/robust.md)")
+                           "(docs/robust.md; robust design: docs/robust-design.md)")
     for m in problem.vehicle.mounts:
         # A curve's or a frequency-dependent model's rate is derived from the model, so
         # scaling the rate would not scatter the mount (docs/robust-design.md).

@@ -11,7 +11,7 @@ import numpy as np
 from ..analysis.run import analyze
 from ..executor import run_tasks
 from ..verify.context import NumericContext
-from ..verify.verifier import _constraint_checks
+from ..verify.verifier import constraint_checks
 from .batch import batched_modes, grounded_stiffness, nominal, whitening
 from .certificate import perturbed_vehicle, unpack
 
@@ -143,7 +143,7 @@ def reliability_chunk(task) -> tuple:
     ok, failures = 0, {}
     for s in range(count):
         vehicle = perturbed_vehicle(base, rates[s], pos[s], ang[s])
-        checks = _constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
+        checks = constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
         failed = {c.constraint for c in checks if not c.satisfied}
         ok += not failed
         for title in failed:

@@ -23,7 +23,7 @@ from ..design.kinds import kind_of
 from ..design.robust import RateBox, with_rates
 from ..errors import MountoptError
 from ..verify.context import NumericContext
-from ..verify.verifier import _constraint_checks
+from ..verify.verifier import constraint_checks
 from .montecarlo import reliability
 
 __all__ = ["rate_box", "with_box", "BoxPoint", "BoxCheck", "check_box", "worst_point",
@@ -76,7 +76,7 @@ def _points(design, box: RateBox, samples: int, seed: int, extra=()) -> list:
 def _checks_at(design, x, factor) -> list:
     """The verifier's constraint rows of design ``x`` at rate factors ``factor``."""
     vehicle = with_rates(design.space.vehicle(x), factor)
-    return _constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
+    return constraint_checks(design, NumericContext(design, x, vehicle, analyze(vehicle)))
 
 
 def _relative_violation(check) -> float:

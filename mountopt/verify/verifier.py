@@ -34,8 +34,8 @@ from ..io.dynamic import PARAMETER_UNITS
 from . import quantities as qty
 from .context import NumericContext
 
-__all__ = ["ConstraintCheck", "Verification", "verify", "objective_terms", "objective_scales",
-           "weighted_objective", "chassis_coupling_name", "CHASSIS_COUPLING_UNITS"]
+__all__ = ["ConstraintCheck", "Verification", "verify", "constraint_checks", "objective_terms",
+           "objective_scales", "weighted_objective", "chassis_coupling_name", "CHASSIS_COUPLING_UNITS"]
 
 
 @dataclass(frozen=True)
@@ -173,8 +173,9 @@ def _bound_check(variable, value, tolerance) -> ConstraintCheck:
                   variable.lower / scale, variable.upper / scale, unit, tolerance)
 
 
-def _constraint_checks(problem: DesignProblem, context: NumericContext) -> list:
-    """Every row of every constraint, by its registered kind."""
+def constraint_checks(problem: DesignProblem, context: NumericContext) -> list:
+    """Every row of every constraint, by its registered kind, at ``context`` (a
+    :class:`~mountopt.verify.context.NumericContext`); a list of :class:`ConstraintCheck`."""
     tol = problem.settings.feasibility_tolerance
     return [_check(row.label, kind.kind, row.value, row.lower, row.upper, row.unit, tol,
                    zero_scale=row.zero_scale, constraint=constraint_title(c, i))
@@ -233,7 +234,7 @@ def verify(problem: DesignProblem, x, scales: dict | None = None,
     analysis = analyze(vehicle)
     checks = [_bound_check(v, value, problem.settings.feasibility_tolerance)
               for v, value in zip(problem.space.variables, x)]
-    checks += _constraint_checks(problem, NumericContext(problem, x, vehicle, analysis))
+    checks += constraint_checks(problem, NumericContext(problem, x, vehicle, analysis))
     terms = objective_terms(problem, x, analysis)
     scales = scales or objective_scales(problem)
     idle = {}

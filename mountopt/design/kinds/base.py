@@ -362,6 +362,24 @@ def row_label(constraint, label: str) -> str:
     return f"{constraint.name}: {label}" if constraint.name else label
 
 
+def rate_band_sides(c):
+    """The lower and upper sides of a frequency band ``c`` (fields ``min_hz``, ``max_hz``), for
+    :meth:`ConstraintKind.rate_sides`: each side None when the band has no such bound.
+
+    Each sorted eigenvalue of (K, M), and the Rayleigh quotient along the TRA, is
+    non-decreasing in every rate (Courant–Fischer; docs/robust.md). A band on a labelled mode
+    is exact only while the label stays on one sorted index over the box; the box
+    verification checks the rows by label at its sampled points and corners, not that the
+    index stays the same (docs/robust-design.md).
+    """
+    import dataclasses
+    import math
+
+    lower = dataclasses.replace(c, max_hz=np.inf) if c.min_hz > 0.0 else None
+    upper = dataclasses.replace(c, min_hz=0.0) if math.isfinite(c.max_hz) else None
+    return lower, upper
+
+
 def symmetric_axis_rows(c, label_of, values, limits, unit: str, scale: float = 1.0) -> list:
     """``|value_a| ≤ limit_a`` per local axis a (u, v, w) with a finite limit, in ``unit``.
 

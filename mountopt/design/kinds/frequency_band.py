@@ -7,7 +7,6 @@ bound and the highest mode's upper bound are LMIs too, and nothing else is (docs
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -15,7 +14,7 @@ import numpy as np
 
 from ...units import rad_s_from_hz
 from . import fields
-from .base import ConstraintKind, ConvexForm, ModeSelector, NamedConstraint, frequency_row, \
+from .base import ConstraintKind, rate_band_sides, ConvexForm, ModeSelector, NamedConstraint, frequency_row, \
     register, row_label
 
 __all__ = ["FrequencyBand", "band_sides"]
@@ -94,12 +93,7 @@ class FrequencyBandKind(ConstraintKind):
         return [(c.system, c.min_hz, c.max_hz)] if c.mode is None else []
 
     def rate_sides(self, c):
-        # Each sorted eigenvalue of (K, M) and the Rayleigh quotient along the TRA are
-        # non-decreasing in every rate (Courant–Fischer; docs/robust.md). By label: exact where
-        # the label stays on one index over the box (the box verification checks it).
-        lower = dataclasses.replace(c, max_hz=np.inf) if c.min_hz > 0.0 else None
-        upper = dataclasses.replace(c, min_hz=0.0) if math.isfinite(c.max_hz) else None
-        return lower, upper
+        return rate_band_sides(c)
 
     def convex_refusal(self, c, problem):
         why = band_sides(c, fields.SYSTEM_SIZES[c.system])[2]

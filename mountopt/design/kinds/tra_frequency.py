@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -13,7 +12,8 @@ import numpy as np
 
 from ...units import rad_s_from_hz
 from . import fields
-from .base import ConstraintKind, ConvexForm, NamedConstraint, frequency_row, register, row_label
+from .base import (ConstraintKind, ConvexForm, NamedConstraint, frequency_row, rate_band_sides,
+                   register, row_label)
 
 __all__ = ["TRAFrequencyBand"]
 
@@ -44,12 +44,7 @@ class TRAFrequencyKind(ConstraintKind):
                               c.max_hz, lambda: (ctx.tra_whitened()[2], ctx.tra_eigenvalue_scale()))]
 
     def rate_sides(self, c):
-        # Each sorted eigenvalue of (K, M) and the Rayleigh quotient along the TRA are
-        # non-decreasing in every rate (Courant–Fischer; docs/robust.md). By label: exact where
-        # the label stays on one index over the box (the box verification checks it).
-        lower = dataclasses.replace(c, max_hz=np.inf) if c.min_hz > 0.0 else None
-        upper = dataclasses.replace(c, min_hz=0.0) if math.isfinite(c.max_hz) else None
-        return lower, upper
+        return rate_band_sides(c)
 
     def convex_refusal(self, c, problem):
         return None
