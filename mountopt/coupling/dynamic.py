@@ -27,7 +27,7 @@ import numpy as np
 
 from ..analysis.dynamic_system import DynamicVehicle, FrequencyDependentSystem
 from ..model.assembly import mount_global_matrix
-from .model import CouplingModel, ElementData
+from .model import CouplingModel, ElementData, _Resolvents
 from .resolvent import DEFAULT_MAX_CONDITION, Resolvent
 
 __all__ = ["DynamicCouplingModel", "DynamicElement", "DYNAMIC_METHODS", "dynamic_resolvent"]
@@ -155,7 +155,9 @@ class DynamicCouplingModel(CouplingModel):
 
     @cached_property
     def resolvents(self) -> Mapping:
-        return super().resolvents if self.is_constant else _DynamicResolvents(self)
+        if self.is_constant:
+            return super().resolvents
+        return _Resolvents(self, lambda system: dynamic_resolvent(system, self.method))
 
     @cached_property
     def mounts(self) -> tuple:
@@ -171,24 +173,3 @@ class DynamicCouplingModel(CouplingModel):
                 mount_global_matrix(m.rotation, k_im), mount_global_matrix(m.rotation, c),
                 axes=tuple(by_mount.get(m.name, ()))))
         return tuple(out)
-
-
-class _DynamicResolvents(Mapping):
-    _NAMES = ("powerplant", "chassis", "coupled")
-
-    def __init__(self, model: DynamicCouplingModel):
-        self._model = model
-        self._done: dict = {}
-
-    def __getitem__(self, name: str) -> Resolvent:
-        if name not in self._NAMES:
-            raise KeyError(f"no system {name!r}; systems are {list(self._NAMES)}")
-        if name not in self._done:
-            self._done[name] = dynamic_resolvent(getattr(self._model, name), self._model.method)
-        return self._done[name]
-
-    def __iter__(self):
-        return iter(self._NAMES)
-
-    def __len__(self) -> int:
-        return len(self._NAMES)

@@ -165,19 +165,21 @@ class CouplingModel:
 
 
 class _Resolvents(Mapping):
-    """The factorisations of a model's three systems, computed on first access."""
+    """The factorisations of a model's three systems, computed on first access by
+    ``factorise(system)`` (default :meth:`Resolvent.of`)."""
 
     _NAMES = ("powerplant", "chassis", "coupled")
 
-    def __init__(self, model: CouplingModel):
+    def __init__(self, model: CouplingModel, factorise=None):
         self._model = model
+        self._factorise = Resolvent.of if factorise is None else factorise
         self._done: dict = {}
 
     def __getitem__(self, name: str) -> Resolvent:
         if name not in self._NAMES:
             raise KeyError(f"no system {name!r}; systems are {list(self._NAMES)}")
         if name not in self._done:
-            self._done[name] = Resolvent.of(getattr(self._model, name))
+            self._done[name] = self._factorise(getattr(self._model, name))
         return self._done[name]
 
     def __iter__(self):

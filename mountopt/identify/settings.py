@@ -23,7 +23,7 @@ from ..model.fields import field_value, parse_field
 from ..units import DEG, MM, N_PER_MM
 
 __all__ = ["Parameter", "Target", "IdentifySettings", "read_settings", "SYSTEMS", "HESSIANS",
-           "COMPONENTS", "UNITS"]
+           "COMPONENTS", "UNITS", "read_components"]
 
 SYSTEMS = ("grounded", "blocked_chassis", "coupled")
 """Systems whose natural frequencies can be targets (see :mod:`mountopt.model.systems`)."""
@@ -290,6 +290,20 @@ def _read_fields(reader, entry, key, vehicle) -> list:
     return fields, kinds.pop()
 
 
+def read_components(reader, entry, key: str, names) -> list:
+    """The ``components`` of a parameter entry (distinct names out of ``names``; all of them
+    when the key is absent), for ``[identify]`` and ``[study]`` alike."""
+    if "components" not in entry:
+        return list(names)
+    components = reader.string_list(entry["components"], f"{key}.components")
+    for c in components:
+        reader.choice(c, f"{key}.components", names)
+    if not components or len(set(components)) != len(components):
+        raise reader.error(f"{key}.components", components,
+                           f"expected distinct names out of {list(names)}")
+    return components
+
+
 def _read_parameter(reader, entry, key, vehicle, product_sign) -> list:
     fields, kind = _read_fields(reader, entry, key, vehicle)
     attr = kind[0]
@@ -297,15 +311,7 @@ def _read_parameter(reader, entry, key, vehicle, product_sign) -> list:
     allowed = _PARAMETER_KEYS + (f"bounds_{suffix}",)
     reader.table(entry, key, allowed, required=(f"bounds_{suffix}",))
     names = COMPONENTS[kind]
-    if "components" in entry:
-        components = reader.string_list(entry["components"], f"{key}.components")
-        for c in components:
-            reader.choice(c, f"{key}.components", names)
-        if not components or len(set(components)) != len(components):
-            raise reader.error(f"{key}.components", components,
-                               f"expected distinct names out of {list(names)}")
-    else:
-        components = list(names)
+    components = read_components(reader, entry, key, names)
     factors = [1.0] * len(fields)
     if "factors" in entry:
         factors = list(reader.vector(entry["factors"], f"{key}.factors", length=len(fields)))

@@ -83,18 +83,6 @@ def is_load_factor(entry) -> bool:
     return isinstance(field, str) and field.startswith("load_cases[")
 
 
-def _components(reader, entry, key, names) -> list:
-    if "components" not in entry:
-        return list(names)
-    components = reader.string_list(entry["components"], f"{key}.components")
-    for c in components:
-        reader.choice(c, f"{key}.components", names)
-    if not components or len(set(components)) != len(components):
-        raise reader.error(f"{key}.components", components,
-                           f"expected distinct names out of {list(names)}")
-    return components
-
-
 def _label(reader, entry, key, base, components, names, c) -> str:
     label = reader.string(entry["name"], f"{key}.name") if "name" in entry else None
     if len(names) == 1 or (label and len(components) == 1):
@@ -110,7 +98,7 @@ def read_curve_scale(reader, entry, key, vehicle) -> list:
     list of Parameter
         On the mount's ``stiffness`` field, factor = the nominal rate [N/m], bounds the scale.
     """
-    from ..identify.settings import Parameter, _read_bounds
+    from ..identify.settings import Parameter, _read_bounds, read_components
     from ..model.fields import field_value
 
     reader.table(entry, key, _KEYS + ("bounds",), required=("field", "bounds"))
@@ -123,7 +111,7 @@ def read_curve_scale(reader, entry, key, vehicle) -> list:
     except ValueError as exc:
         raise reader.error(f"{key}.field", base, str(exc).rstrip(".")) from None
     names = ("u", "v", "w")
-    components = _components(reader, entry, key, names)
+    components = read_components(reader, entry, key, names)
     bounds = _read_bounds(reader, entry["bounds"], f"{key}.bounds", len(components))
     result = []
     for c, (lo, hi) in zip(components, bounds, strict=True):
@@ -152,7 +140,7 @@ def read_load_factor(reader, entry, key, settings, has_cases: bool) -> list:
     has_cases : bool
         The problem has ``[[load_cases]]`` (load factors need them).
     """
-    from ..identify.settings import _read_bounds
+    from ..identify.settings import _read_bounds, read_components
 
     field = reader.string(entry.get("field"), f"{key}.field")
     head, _, attr = field.partition("].")
@@ -169,7 +157,7 @@ def read_load_factor(reader, entry, key, settings, has_cases: bool) -> list:
     quantity, names, suffix, unit, scale = LOAD_QUANTITIES[attr]
     reader.table(entry, key, _KEYS + (f"bounds_{suffix}",),
                  required=("field", f"bounds_{suffix}"))
-    components = _components(reader, entry, key, names)
+    components = read_components(reader, entry, key, names)
     bounds = _read_bounds(reader, entry[f"bounds_{suffix}"], f"{key}.bounds_{suffix}",
                           len(components))
     return [LoadFactor(name=_label(reader, entry, key, field, components, names, c), case=case,
