@@ -51,6 +51,17 @@ def _excitation(vehicle):
                                                    force=[0.0, 0.0, 100.0])
 
 
+def _assert_same_sweep(b, a):
+    """The responses, D(ω)'s spectrum and the coupling order of two sweeps agree to 1e-12."""
+    for key in SWEEP_KEYS:
+        assert relative_rows(getattr(b, key), getattr(a, key)) <= 1e-12, key
+    for field in ("spectral_radius", "norm_frobenius", "norm_2"):
+        x, y = getattr(b.spectrum, field), getattr(a.spectrum, field)
+        assert np.max(np.abs(x - y) / y) <= 1e-12, field
+    assert np.array_equal(b.order.powerplant, a.order.powerplant)
+    assert np.array_equal(b.order.chassis, a.order.chassis)
+
+
 # --- a constant model through the new path is today's analysis -------------------------------
 
 @pytest.mark.parametrize("viscous", (False, True))
@@ -67,13 +78,7 @@ def test_constant_models_through_the_new_path_equal_todays_results(viscous):
     b = coupling_sweep(new, f, _excitation(constant))
     # 1e-12: the issue's figure. The constant axes are assembled by the same walk in the same
     # order as today's, so the numbers agree to round-off (here exactly).
-    for key in SWEEP_KEYS:
-        assert relative_rows(getattr(b, key), getattr(a, key)) <= 1e-12, key
-    for field in ("spectral_radius", "norm_frobenius", "norm_2"):
-        x, y = getattr(b.spectrum, field), getattr(a.spectrum, field)
-        assert np.max(np.abs(x - y) / y) <= 1e-12, field
-    assert np.array_equal(b.order.powerplant, a.order.powerplant)
-    assert np.array_equal(b.order.chassis, a.order.chassis)
+    _assert_same_sweep(b, a)
     assert np.array_equal(b.bound_order, a.bound_order)
     for name in ("blocked_powerplant", "blocked_chassis", "coupled"):
         assert np.allclose(b.modes[name].frequencies_hz, a.modes[name].frequencies_hz,
@@ -105,13 +110,7 @@ def test_one_mount_with_loss_factor_axes_equals_the_plain_loss_factor_mount(per_
     b = coupling_sweep(new, f, _excitation(vehicle))
     # 1e-12: the issue's figure. Folded, it is the same walk (exact here); per frequency, the
     # batched solves of the same matrices, round-off times κ(Z) ≤ 1e-12 on this vehicle.
-    for key in SWEEP_KEYS:
-        assert relative_rows(getattr(b, key), getattr(a, key)) <= 1e-12, key
-    for field in ("spectral_radius", "norm_frobenius", "norm_2"):
-        x, y = getattr(b.spectrum, field), getattr(a.spectrum, field)
-        assert np.max(np.abs(x - y) / y) <= 1e-12, field
-    assert np.array_equal(b.order.powerplant, a.order.powerplant)
-    assert np.array_equal(b.order.chassis, a.order.chassis)
+    _assert_same_sweep(b, a)
 
 
 class _Opaque(DynamicStiffness):
