@@ -200,30 +200,50 @@ def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers)
 
 
 _NLPS: dict = {}
-"""Per process: the layout NLP of each (problem, scales) digest, so that a worker builds the
-NLP of a problem once however many of its starts it runs (CasADi objects do not pickle)."""
+"""Per process: the layout NLP of each problem digest, so that a worker builds the NLP of a
+problem once however many of its starts it runs (CasADi objects do not pickle)."""
 _NLPS_KEPT = 4
 
+BASELINE_TASK = 0
+"""The index of the task that verifies the baseline design (the starts are 1, 2, …)."""
 
-def _digest(problem: DesignProblem, scales) -> str:
-    return hashlib.sha256(pickle.dumps((problem, scales), protocol=4)).hexdigest()
+
+def _problem_blob(problem: DesignProblem) -> tuple:
+    """``(digest, pickled problem)``: pickled once in the parent, sent as bytes in every task
+    (a ``bytes`` object pickles as a copy) and unpickled by a worker only when its cache of
+    NLPs does not hold the digest yet."""
+    blob = pickle.dumps(problem, protocol=pickle.HIGHEST_PROTOCOL)
+    return hashlib.sha256(blob).hexdigest(), blob
 
 
-def _cached_nlp(digest: str, problem: DesignProblem, scales) -> LayoutNLP:
+def _cached_nlp(digest: str, blob: bytes) -> LayoutNLP:
     nlp = _NLPS.get(digest)
     if nlp is None:
-        nlp = build_layout_nlp(problem, scales)
-        while len(_NLPS) >= _NLPS_KEPT:
-            _NLPS.pop(next(iter(_NLPS)))
-        _NLPS[digest] = nlp
+        nlp = build_layout_nlp(pickle.loads(blob))  # the verifier's objective scales
+        _keep(digest, nlp)
     return nlp
 
 
+def _keep(digest: str, nlp: LayoutNLP) -> None:
+    _NLPS.pop(digest, None)
+    while len(_NLPS) >= _NLPS_KEPT:
+        _NLPS.pop(next(iter(_NLPS)))
+    _NLPS[digest] = nlp
+
+
 def _start_task(task) -> tuple:
-    """One start, in whichever process runs it: ``(record, verification, multipliers)``."""
-    digest, problem, scales, index, origin, x0, multipliers = task
-    return _run_start(_cached_nlp(digest, problem, scales), index, origin, x0,
-                      problem.settings, scales, multipliers)
+    """One task, in whichever process runs it.
+
+    A start (index ≥ 1): ``(record, verification, multipliers)``. The baseline task
+    (:data:`BASELINE_TASK`): ``(verification at the baseline, (IPOPT variables, rows))``; it is
+    the last task of the batch, a short one that fills a worker's idle time at the end instead
+    of running in the parent before the starts.
+    """
+    digest, blob, index, origin, x0, multipliers = task
+    nlp = _cached_nlp(digest, blob)
+    if index == BASELINE_TASK:
+        return verify(nlp.problem, x0, nlp.scales), nlp.size
+    return _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales, multipliers)
 
 
 def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
@@ -242,8 +262,9 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     progress : bool
         One line per start on stderr.
     nlp : LayoutNLP, optional
-        A formulation built earlier (:func:`~mountopt.nlp.formulation.build_layout_nlp`); used
-        by the starts that run in this process.
+        A formulation of this problem built earlier, with the verifier's objective scales
+        (:func:`~mountopt.nlp.formulation.build_layout_nlp` of the problem alone); used by the
+        starts that run in this process.
     executor : ExecutorSettings, optional
         Where the starts run (:func:`mountopt.executor.run_tasks`; default ``auto``). The
         result is the same bit for bit on every executor, apart from the timings.
@@ -259,29 +280,37 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     if isinstance(x0, LayoutResult):
         multipliers, x0 = x0.multipliers, x0.x
     began = time.perf_counter()
-    scales = objective_scales(problem)
-    digest = _digest(problem, scales)
-    nlp = _NLPS[digest] = nlp or _cached_nlp(digest, problem, scales)
-    baseline = verify(problem, problem.space.baseline, scales)
+    # The parent only draws the start points and hands out the tasks: the objective scales,
+    # the NLP and the baseline's verification are the workers' (a worker that runs starts has
+    # built the NLP anyway), so nothing but pickling one problem runs before the first start.
+    digest, blob = _problem_blob(problem)
+    if nlp is not None:
+        _keep(digest, nlp)
     points = start_points(problem, starts, seed, x0)
     from ..executor import run_tasks
     from ..report.progress import Progress
 
     report = Progress("multi-start", unit="starts") if progress else None
+    finished = [0]
 
     def shown(done, total, _, outcome):
+        if len(outcome) != 3:  # the baseline's verification is not a start
+            return
         r = outcome[0]
-        report(done, total, f"start {r.index}/{total} ({r.origin}): IPOPT "
+        finished[0] += 1
+        report(finished[0], len(points), f"start {r.index}/{len(points)} ({r.origin}): IPOPT "
                f"{r.return_status} in {r.iterations} it, {r.seconds:.2f} s; "
                f"verified objective {r.objective:.6g}; feasible {'yes' if r.feasible else 'no'}")
 
-    tasks = [(digest, problem, scales, i, origin, point,
-              multipliers if origin == "warm" else {})
+    tasks = [(digest, blob, i, origin, point, multipliers if origin == "warm" else {})
              for i, (origin, point) in enumerate(points, start=1)]
+    tasks.append((digest, blob, BASELINE_TASK, "baseline", problem.space.baseline, {}))
     outcomes = run_tasks(_start_task, tasks, settings=executor,
                          names=[f"start {i}/{len(points)} of {problem.name}"
-                                for i in range(1, len(points) + 1)],
+                                for i in range(1, len(points) + 1)]
+                         + [f"verification of the baseline of {problem.name}"],
                          progress=shown if report is not None else None)
+    baseline, (n_w, n_g) = outcomes.pop()
     records, checks, lams = (list(column) for column in zip(*outcomes))
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
@@ -311,9 +340,8 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     if status == "infeasible":
         from .elastic import diagnose_infeasibility
 
-        diagnosis = diagnose_infeasibility(problem, records[best].x, scales)
+        diagnosis = diagnose_infeasibility(problem, records[best].x, objective_scales(problem))
         message += f"; {diagnosis.summary()}"
-    n_w, n_g = nlp.size
     stats = {"variables": problem.space.size, "nlp_variables": n_w, "nlp_constraints": n_g,
              "starts": len(records), "seconds": time.perf_counter() - began,
              "iterations": sum(r.iterations for r in records),
