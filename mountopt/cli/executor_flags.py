@@ -1,4 +1,5 @@
-"""The executor flags shared by ``solve``, ``identify``, ``study`` and ``tolerance``.
+"""The executor flags shared by ``solve``, ``pareto``, ``identify``, ``study``, ``tolerance`` and
+``reproduce``.
 
 ``--executor serial|processes|dask``, ``--workers N`` and ``--scheduler ADDRESS`` become one
 :class:`~mountopt.executor.ExecutorSettings` (docs/studies.md):

@@ -8,12 +8,15 @@ HELP = ("Reproduce the paper's Tables 3-4, Figures 4-9 and section 4.3 from the 
 
 def add_arguments(parser) -> None:
     """Set up the arguments of ``mountopt reproduce``."""
+    from .executor_flags import add_executor_arguments
+
     parser.add_argument("--out", default="results/paper", metavar="DIR",
                         help="output folder, replaced whole (default: results/paper)")
     parser.add_argument("--problems", default="problems", metavar="DIR",
                         help="folder holding paper-{3,4,6}cyl.toml and paper-4cyl-tra.toml "
                              "(default: problems)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_executor_arguments(parser)
 
 
 def run(args) -> int:
@@ -23,12 +26,14 @@ def run(args) -> int:
     from ..io.problem_file import load_problem
     from ..reproduce.run import VEHICLES, reproduce
     from .checks import output_folder, plausibility
+    from .executor_flags import executor_settings
 
+    executor = executor_settings(args)
     output_folder(args.out)  # before the hour of work, not after it
     for name in [f"paper-{v}.toml" for v in VEHICLES] + ["paper-4cyl-tra.toml"]:
         path = Path(args.problems) / name
         if path.is_file():  # a missing file is reported by reproduce itself
             plausibility(load_problem(path), args, "reproduce")
-    folder = reproduce(args.out, args.problems, progress=not args.quiet)
+    folder = reproduce(args.out, args.problems, progress=not args.quiet, executor=executor)
     print(f"wrote {folder}/REPRODUCTION.md")
     return 0

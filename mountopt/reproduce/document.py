@@ -9,7 +9,8 @@ from .figures import figure4, figure5, frequency_table_figure, frf_figure, png_b
 from .paper_data import CLAIMS, IDLE, REPRODUCES_WITHIN_PERCENT
 from .section43 import LOSS_FACTOR, TORQUE_N_M
 
-__all__ = ["figures", "reproduction_document", "reproduction_markdown", "FIGURE_FILES"]
+__all__ = ["figures", "table_figures", "coupling_figures", "figure7_figures", "decoupled_figures",
+           "reproduction_document", "reproduction_markdown", "FIGURE_FILES"]
 
 FIGURE_FILES = {
     "tables": "tables-3-4.png",
@@ -45,41 +46,61 @@ def _figure7_peaks(figure7) -> tuple:
     return float(window[:, :3].max()), float(window[:, 3:].max())
 
 
-def figures(result) -> dict:
-    """File name → PNG bytes of every figure."""
-    study = result.decoupled
-    band = study.band_hz
-    black, orange, blue = ("black", "-", 1.6), ("tab:orange", "--", 1.3), ("tab:blue", ":", 1.6)
-    sweep = study.sweep
-    f7 = result.figure7
+def table_figures(tables) -> dict:
+    """File name → PNG bytes of Tables 3–4 as a picture (``tables`` as :attr:`Reproduction.tables`)."""
+    return {FIGURE_FILES["tables"]: png_bytes(frequency_table_figure(tables))}
+
+
+def coupling_figures(claims) -> dict:
+    """File name → PNG bytes of Figures 4–5 (``claims`` as :attr:`Reproduction.claims`)."""
+    return {FIGURE_FILES["figure4"]: png_bytes(figure4(claims)),
+            FIGURE_FILES["figure5"]: png_bytes(figure5(claims))}
+
+
+def figure7_figures(figure7) -> dict:
+    """File name → PNG bytes of Figure 7 (``figure7`` as :attr:`Reproduction.figure7`)."""
+    fig = frf_figure(
+        figure7["frequencies_hz"], [("grounded (blocked, eq. 16)", figure7["grounded"], _ORANGE),
+                                    ("in the vehicle (exact, eq. 14)", figure7["in_vehicle"],
+                                     _BLACK)],
+        f"Figure 7: 3-cylinder powerplant at idle ({IDLE['3cyl']['frequency_hz']:g} Hz), "
+        f"{TORQUE_N_M:g} N·m", "powerplant", *FIGURE7_AXES)
+    return {FIGURE_FILES["figure7"]: png_bytes(fig)}
+
+
+def decoupled_figures(study) -> dict:
+    """File name → PNG bytes of Figures 6, 8 and 9 (section 4.3: a :class:`DecoupledStudy`)."""
+    band, sweep = study.band_hz, study.sweep
     out = {
-        FIGURE_FILES["tables"]: frequency_table_figure(result.tables),
-        FIGURE_FILES["figure4"]: figure4(result.claims),
-        FIGURE_FILES["figure5"]: figure5(result.claims),
         FIGURE_FILES["figure6"]: frf_figure(
-            study.grounded_hz, [("grounded, general solve", study.grounded_response, black)],
+            study.grounded_hz, [("grounded, general solve", study.grounded_response, _BLACK)],
             f"Figure 6: decoupled grounded powerplant, crank torque {TORQUE_N_M:g} N·m",
             "powerplant", (0, 30), (0, 0.02)),
-        FIGURE_FILES["figure7"]: frf_figure(
-            f7["frequencies_hz"], [("grounded (blocked, eq. 16)", f7["grounded"], orange),
-                                   ("in the vehicle (exact, eq. 14)", f7["in_vehicle"], black)],
-            f"Figure 7: 3-cylinder powerplant at idle ({IDLE['3cyl']['frequency_hz']:g} Hz), "
-            f"{TORQUE_N_M:g} N·m", "powerplant", *FIGURE7_AXES),
         FIGURE_FILES["figure8"]: frf_figure(
-            band, [("N → ∞ (exact)", sweep.exact[:, :6], black),
-                   ("N = 1", sweep.orders[1][:, :6], orange),
-                   ("N = 2", sweep.orders[2][:, :6], blue)],
+            band, [("N → ∞ (exact)", sweep.exact[:, :6], _BLACK),
+                   ("N = 1", sweep.orders[1][:, :6], _ORANGE),
+                   ("N = 2", sweep.orders[2][:, :6], _BLUE)],
             "Figure 8: decoupled powerplant in the vehicle, coupling orders", "powerplant",
             (20, 30)),
         FIGURE_FILES["figure9"]: frf_figure(
-            band, [("N → ∞ (exact)", sweep.exact[:, 6:], black),
-                   ("N = 1", sweep.orders[1][:, 6:], orange),
-                   ("N = 3 (N = 2 equals N = 1 here)", sweep.orders[3][:, 6:], blue),
+            band, [("N → ∞ (exact)", sweep.exact[:, 6:], _BLACK),
+                   ("N = 1", sweep.orders[1][:, 6:], _ORANGE),
+                   ("N = 3 (N = 2 equals N = 1 here)", sweep.orders[3][:, 6:], _BLUE),
                    ("closed form (36)", study.chassis_closed_form, ("tab:red", "-.", 1.0))],
             "Figure 9: chassis of the decoupled 4-cylinder, coupling orders", "chassis",
             (20, 30)),
     }
     return {name: png_bytes(fig) for name, fig in out.items()}
+
+
+_BLACK, _ORANGE, _BLUE = ("black", "-", 1.6), ("tab:orange", "--", 1.3), ("tab:blue", ":", 1.6)
+
+
+def figures(result) -> dict:
+    """File name → PNG bytes of every figure, in the order of :data:`FIGURE_FILES`."""
+    drawn = {**table_figures(result.tables), **coupling_figures(result.claims),
+             **figure7_figures(result.figure7), **decoupled_figures(result.decoupled)}
+    return {name: drawn[name] for name in FIGURE_FILES.values()}
 
 
 def _band_above(frequencies, errors, tolerance):

@@ -107,7 +107,8 @@ class DecoupledStudy:
         return np.abs(self.chassis_closed_form[:, dof] - exact) / np.abs(exact)
 
 
-def decoupled_study(tra_problem, chassis_problem, progress: bool = False) -> DecoupledStudy:
+def decoupled_study(tra_problem, chassis_problem, progress: bool = False,
+                    executor=None) -> DecoupledStudy:
     """Run section 4.3 (see the module docstring).
 
     Parameters
@@ -118,11 +119,15 @@ def decoupled_study(tra_problem, chassis_problem, progress: bool = False) -> Dec
         ``problems/paper-4cyl.toml`` (its identified chassis is used).
     progress : bool
         Show the solver's per-start lines.
+    executor : ExecutorSettings, optional
+        Where the solver's starts run (:func:`mountopt.executor.run_tasks`; default ``auto``);
+        the result is the same on every executor. ``mountopt reproduce`` runs the whole study
+        as one task and its starts serially inside it.
     """
     from ..solve_api import solve
 
     # IPOPT for the layout, then the SDP for the stiffnesses at IPOPT's geometry.
-    solution = solve(tra_problem, stage="alternate", progress=progress)
+    solution = solve(tra_problem, stage="alternate", progress=progress, executor=executor)
     vehicle = solution.vehicle
     if vehicle.chassis is None:
         vehicle = dataclasses.replace(vehicle, chassis=chassis_problem.vehicle.chassis)
