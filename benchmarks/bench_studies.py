@@ -11,6 +11,12 @@ min and median, load before and after):
 * **study, batched**: the 10⁴ rate variants of ``problems/study-4cyl-rates.toml`` in this
   process (serial executor), timed whole; and, paired on ``--baseline-variants`` of them, the
   batched path against one analysis per variant (the ``--no-batch`` path).
+* **multi-start phases**: the same 8 starts, instrumented (``--phases``, on by default): each
+  task is wrapped to record, in the process that runs it, its wall interval and its thread CPU
+  time; the parent's CPU time (every thread of this process: pickling, the pool's IPC, the
+  start points, choosing the best) is split into before the batch, during it and after it.
+  CPU times do not depend much on the load, so this shows where the parallel time goes even on
+  a shared machine: the parent's serial part and its CPU taken from the workers.
 * **scaling and the cost model**: the factorial study ``problems/study-4cyl-mounts.toml``
   (256 variants in 11 tasks, one analysis per variant) and the 8-start multi-start, serial,
   in local processes and on a Dask LocalCluster with 1 and 2 workers. The cost model
@@ -20,7 +26,8 @@ min and median, load before and after):
 
 Usage::
 
-    python benchmarks/bench_studies.py [--pairs 5] [--repeats 3] [--json PATH] [--no-dask]
+    python benchmarks/bench_studies.py [--pairs 5] [--repeats 3] [--phase-runs 15] [--json PATH]
+                                       [--no-dask]
 """
 
 from __future__ import annotations
@@ -31,6 +38,8 @@ import json
 import os
 import statistics
 import sys
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -56,6 +65,68 @@ SERIAL = ExecutorSettings("serial")
 
 def _multistart(design, executor):
     return solve_layout(design, starts=8, seed=1, progress=False, executor=executor)
+
+
+def _timed_start(task):
+    """``solve._start_task`` of one task, with ``(pid, wall start, wall end, thread CPU)`` of
+    the process that ran it (``time.perf_counter`` is system-wide on Linux)."""
+    from mountopt.nlp.solve import _start_task
+
+    w0, c0 = time.perf_counter(), time.thread_time()
+    outcome = _start_task(task)
+    return outcome, (os.getpid(), w0, time.perf_counter(), time.thread_time() - c0)
+
+
+@contextmanager
+def _instrumented(record):
+    """Within: ``solve_layout``'s batch runs ``_timed_start``; ``record`` gets the phases."""
+    from mountopt import executor as ex
+    from mountopt.nlp import solve
+
+    original = ex.run_tasks
+
+    def run_tasks(function, tasks, **kwargs):
+        assert function is solve._start_task
+        record["cpu_in"], record["wall_in"] = time.process_time(), time.perf_counter()
+        out = original(_timed_start, tasks, **kwargs)
+        record["cpu_out"], record["wall_out"] = time.process_time(), time.perf_counter()
+        record["tasks"] = [timing for _, timing in out]
+        return [outcome for outcome, _ in out]
+
+    ex.run_tasks = run_tasks
+    try:
+        yield
+    finally:
+        ex.run_tasks = original
+
+
+def _phases(design, executor, repeats):
+    """Min and median over ``repeats`` instrumented 8-start runs of each phase [s]."""
+    rows = []
+    _multistart(design, executor)  # warm
+    for _ in range(repeats):
+        record = {}
+        with _instrumented(record):
+            c0, w0 = time.process_time(), time.perf_counter()
+            _multistart(design, executor)
+            c1, w1 = time.process_time(), time.perf_counter()
+        tasks = record["tasks"]
+        busy = {}
+        for pid, _, _, cpu in tasks:
+            busy[pid] = busy.get(pid, 0.0) + cpu
+        rows.append({
+            "wall_s": w1 - w0,
+            "parent_cpu_before_s": record["cpu_in"] - c0,
+            "parent_cpu_during_s": record["cpu_out"] - record["cpu_in"],
+            "parent_cpu_after_s": c1 - record["cpu_out"],
+            "parent_cpu_s": c1 - c0,
+            "tasks_cpu_s": sum(t[3] for t in tasks),
+            "busiest_worker_cpu_s": max(busy.values()),
+            "first_task_starts_after_s": min(t[1] for t in tasks) - record["wall_in"],
+            "batch_ends_after_last_task_s": record["wall_out"] - max(t[2] for t in tasks),
+        })
+    return {key: {"min": min(r[key] for r in rows),
+                  "median": statistics.median(r[key] for r in rows)} for key in rows[0]}
 
 
 def _walls(function, repeats):
@@ -87,6 +158,10 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--baseline-variants", type=int, default=500)
     parser.add_argument("--no-dask", action="store_true", help="skip the Dask measurements")
+    parser.add_argument("--multistart-only", action="store_true",
+                        help="only the multi-start measurements (its pairs and phases)")
+    parser.add_argument("--phase-runs", type=int, default=15,
+                        help="instrumented multi-start runs per executor (0: none)")
     parser.add_argument("--json", metavar="PATH")
     args = parser.parse_args(argv)
     print(pin_blas_threads(1))
@@ -98,40 +173,47 @@ def main(argv=None) -> int:
     multi = paired(lambda: _multistart(design, processes2), lambda: _multistart(design, SERIAL),
                    pairs=args.pairs, min_sample=0.0)
     same = bool(np.array_equal(multi.fast_result.x, multi.baseline_result.x))
+    phases = {}
+    if args.phase_runs:
+        phases = {"serial": _phases(design, SERIAL, args.phase_runs),
+                  "processes 2": _phases(design, processes2, args.phase_runs)}
 
-    # 2. the 10⁴-variant rate study in this process; batched vs analysed on a subset.
-    rates = mountopt.load_problem(REPO / "problems" / "study-4cyl-rates.toml")
-    spec = read_study(rates)
-    study = _walls(lambda: run_study(rates, spec, executor=SERIAL), args.repeats)
-    cpu_study = [measure(lambda: run_study(rates, spec, executor=SERIAL))[0]
-                 for _ in range(args.repeats)]
-    small = dataclasses.replace(spec, count=args.baseline_variants)
-    batch = paired(lambda: run_study(rates, small, executor=SERIAL),
-                   lambda: run_study(rates, small, executor=SERIAL, batched=False),
-                   pairs=args.pairs, min_sample=0.0)
+    study = cpu_study = batch = None
+    scaling, clusters = [], []
+    if not args.multistart_only:
+        # 2. the 10⁴-variant rate study in this process; batched vs analysed on a subset.
+        rates = mountopt.load_problem(REPO / "problems" / "study-4cyl-rates.toml")
+        spec = read_study(rates)
+        study = _walls(lambda: run_study(rates, spec, executor=SERIAL), args.repeats)
+        cpu_study = [measure(lambda: run_study(rates, spec, executor=SERIAL))[0]
+                     for _ in range(args.repeats)]
+        small = dataclasses.replace(spec, count=args.baseline_variants)
+        batch = paired(lambda: run_study(rates, small, executor=SERIAL),
+                       lambda: run_study(rates, small, executor=SERIAL, batched=False),
+                       pairs=args.pairs, min_sample=0.0)
 
-    # 3. scaling: serial, processes 1/2, dask 1/2, and the cost model.
-    executors = {"serial": SERIAL, "processes 1": ExecutorSettings("processes", workers=1),
-                 "processes 2": processes2}
-    clusters = []
-    if not args.no_dask:
-        from distributed import LocalCluster
+        # 3. scaling: serial, processes 1/2, dask 1/2, and the cost model.
+        executors = {"serial": SERIAL, "processes 1": ExecutorSettings("processes", workers=1),
+                     "processes 2": processes2}
+        clusters = []
+        if not args.no_dask:
+            from distributed import LocalCluster
 
-        for n in (1, 2):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
-            clusters.append(cluster)
-            executors[f"dask {n}"] = ExecutorSettings("dask", scheduler=cluster.scheduler_address)
-    mounts = mountopt.load_problem(REPO / "problems" / "study-4cyl-mounts.toml")
-    mounts_spec = read_study(mounts)
-    study_tasks = run_study(mounts, mounts_spec, executor=SERIAL).stats["tasks"]
-    scaling = [
-        _scaling("study-4cyl-mounts (256 variants, one analysis each)",
-                 lambda ex: run_study(mounts, mounts_spec, executor=ex), study_tasks, executors,
-                 args.repeats),
-        _scaling("multi-start, 8 starts of paper-4cyl-tra",
-                 lambda ex: _multistart(design, ex), 8, executors, args.repeats),
-    ]
+            for n in (1, 2):
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0")
+                clusters.append(cluster)
+                executors[f"dask {n}"] = ExecutorSettings("dask", scheduler=cluster.scheduler_address)
+        mounts = mountopt.load_problem(REPO / "problems" / "study-4cyl-mounts.toml")
+        mounts_spec = read_study(mounts)
+        study_tasks = run_study(mounts, mounts_spec, executor=SERIAL).stats["tasks"]
+        scaling = [
+            _scaling("study-4cyl-mounts (256 variants, one analysis each)",
+                     lambda ex: run_study(mounts, mounts_spec, executor=ex), study_tasks, executors,
+                     args.repeats),
+            _scaling("multi-start, 8 starts of paper-4cyl-tra",
+                     lambda ex: _multistart(design, ex), 8, executors, args.repeats),
+        ]
     shutdown()
     for cluster in clusters:
         cluster.close()
@@ -144,13 +226,20 @@ def main(argv=None) -> int:
           f"{multi.baseline.wall_median:.3f} s (min {multi.baseline.wall_min:.3f}); "
           f"2 local processes wall median {multi.fast.wall_median:.3f} s (min "
           f"{multi.fast.wall_min:.3f}); ratio wall median of pairs {multi.ratio_wall_median:.2f}x, "
-          f"of minima {multi.baseline.wall_min / multi.fast.wall_min:.2f}x; same optimum: {same}")
-    print(f"study of {spec.variants} rate variants, batched, in process: wall min "
-          f"{study['wall_min_s']:.2f} s, median {study['wall_median_s']:.2f} s; CPU min "
-          f"{min(cpu_study):.2f} s")
-    print(f"{args.baseline_variants} variants, batched vs one analysis each ({args.pairs} pairs): "
-          f"CPU {batch.fast.cpu_min:.3f} s vs {batch.baseline.cpu_min:.3f} s, ratio cpu min "
-          f"{batch.ratio_cpu_min:.1f}x, cpu median of pairs {batch.ratio_cpu_median:.1f}x")
+          f"of minima {multi.baseline.wall_min / multi.fast.wall_min:.2f}x; same optimum: {same}; "
+          f"CPU of this process: serial median {multi.baseline.cpu_median * 1e3:.1f} ms, 2 "
+          f"processes median {multi.fast.cpu_median * 1e3:.1f} ms (the parent's share)")
+    for key, table in phases.items():
+        print(f"multi-start phases, {key} ({args.phase_runs} runs, min / median, ms): " + "; ".join(
+            f"{name[:-2].replace('_', ' ')} {v['min'] * 1e3:.1f} / {v['median'] * 1e3:.1f}"
+            for name, v in table.items()))
+    if study is not None:
+        print(f"study of {spec.variants} rate variants, batched, in process: wall min "
+              f"{study['wall_min_s']:.2f} s, median {study['wall_median_s']:.2f} s; CPU min "
+              f"{min(cpu_study):.2f} s")
+        print(f"{args.baseline_variants} variants, batched vs one analysis each ({args.pairs} pairs): "
+              f"CPU {batch.fast.cpu_min:.3f} s vs {batch.baseline.cpu_min:.3f} s, ratio cpu min "
+              f"{batch.ratio_cpu_min:.1f}x, cpu median of pairs {batch.ratio_cpu_median:.1f}x")
     for s in scaling:
         print(f"scaling, {s['name']}: " + "; ".join(
             f"{k} {v['wall_min_s']:.3f} s" for k, v in s["walls"].items()))
@@ -164,9 +253,11 @@ def main(argv=None) -> int:
     if args.json:
         out = {"machine": info, "load_before": before, "load_after": after,
                "multistart": {**multi.to_dict(), "same_optimum": same},
-               "study": {"variants": spec.variants, **study, "cpu_s": cpu_study},
-               "batched_vs_analysed": {"variants": args.baseline_variants, **batch.to_dict()},
+               "multistart_phases": phases,
                "scaling": scaling}
+        if study is not None:
+            out["study"] = {"variants": spec.variants, **study, "cpu_s": cpu_study}
+            out["batched_vs_analysed"] = {"variants": args.baseline_variants, **batch.to_dict()}
         write_text_atomic(args.json, json.dumps(out, indent=2) + "\n")
     return 0
 
