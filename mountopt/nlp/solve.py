@@ -349,9 +349,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
              "feasible_starts": sum(r.feasible for r in records)}
     if diagnosis is not None:
         stats["infeasibility"] = diagnosis.to_dict()
-    # The vehicle of x is the verifier's own (Verification.analysis.vehicle, built from the same
-    # x by problem.space.vehicle): not rebuilt here.
-    return LayoutResult(status=status, x=records[best].x, vehicle=checks[best].analysis.vehicle,
+    return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
                         verification=checks[best], baseline=baseline, starts=tuple(records),
                         stats=stats, message=message, multipliers=lams[best],
                         diagnosis=diagnosis)
