@@ -210,7 +210,7 @@ BASELINE_TASK = 0
 
 def _problem_blob(problem: DesignProblem) -> tuple:
     """``(digest, pickled problem)``: pickled once in the parent, sent as bytes in every task
-    (a ``bytes`` object pickles as a copy) and unpickled by a worker only when its cache of
+    (a ``bytes`` object pickles as a plain copy of itself) and unpickled by a worker only when its cache of
     NLPs does not hold the digest yet."""
     blob = pickle.dumps(problem, protocol=pickle.HIGHEST_PROTOCOL)
     return hashlib.sha256(blob).hexdigest(), blob
@@ -293,8 +293,8 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     report = Progress("multi-start", unit="starts") if progress else None
     finished = [0]
 
-    def shown(done, total, _, outcome):
-        if len(outcome) != 3:  # the baseline's verification is not a start
+    def shown(done, total, index, outcome):
+        if index == len(points):  # the last task, the baseline's verification, is not a start
             return
         r = outcome[0]
         finished[0] += 1
