@@ -107,3 +107,34 @@ def test_import_mountopt_is_light_and_complete():
 
     assert int(out[1]) == len(mountopt.__all__)
     assert out[2] == mountopt.__version__
+
+
+_BLAS_DRIVER = """
+import contextlib, io, os, sys
+from mountopt.cli import main
+sys.argv = ["mountopt", *sys.argv[1:]]
+with contextlib.redirect_stdout(io.StringIO()):
+    try:
+        status = main()  # argv None: this process is the command
+    except SystemExit as exc:
+        status = exc.code
+print(status, os.environ.get("OPENBLAS_NUM_THREADS", "unset"))
+"""
+
+
+@pytest.mark.parametrize("args, user, expected", [
+    (["analyze", str(PROBLEMS / "paper-6cyl.toml")], None, "1"),
+    (["analyze", str(PROBLEMS / "paper-6cyl.toml")], "2", "2"),  # the user's choice is kept
+    (["--version"], None, "unset"),
+    (["solve", "--help"], None, "unset"),  # IPOPT's trajectory moves at round-off with it
+])
+def test_one_blas_thread_only_where_results_cannot_change(args, user, expected, tmp_path):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]),
+               MPLBACKEND="Agg")
+    env.pop("OPENBLAS_NUM_THREADS", None)
+    if user is not None:
+        env["OPENBLAS_NUM_THREADS"] = user
+    done = subprocess.run([sys.executable, "-c", _BLAS_DRIVER, *args], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300, check=True)
+    status, threads = done.stdout.split()[-2:]
+    assert status in ("0", "None") and threads == expected

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 __all__ = ["main", "COMMANDS"]
@@ -33,6 +34,16 @@ COMMANDS = {
     "compare": ("mountopt.cli.compare", "compare problem files side by side (table, markdown, CSV)"),
 }
 """Subcommand name → (module, one-line help)."""
+
+ONE_BLAS_THREAD = frozenset({"analyze"})
+"""Commands run with one BLAS thread (``OPENBLAS_NUM_THREADS=1``) unless the user set it.
+
+Their matrices are 6×6 and 12×12 (below any size OpenBLAS splits between threads), yet the
+pool thread OpenBLAS starts at import spins on an idle core: on a quiet 2-core machine
+``analyze`` took about a third more CPU than with one thread. Only commands whose every output
+is bit-for-bit the same with one thread are listed: regenerating results/ and the analyze
+documents of every shipped problem with and without it showed no difference
+(docs/performance.md). ``solve`` is not: IPOPT's trajectory moves at round-off."""
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -79,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
             name = f"mountopt {argv[0]}"
         if command_line:
             install_signal_handlers(name)
+            _limit_blas_threads(argv)
         protect_streams()
         status = _main(argv)
         sys.stdout.flush()  # a closed pipe shows here, inside the try, not at interpreter exit
@@ -89,6 +101,16 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         silence_stdout()
         return BROKEN_PIPE_STATUS
+
+
+def _limit_blas_threads(argv: list[str]) -> None:
+    """One BLAS thread for the commands of :data:`ONE_BLAS_THREAD`.
+
+    Only when this process is the command (the variable is read once, when NumPy and SciPy
+    load their OpenBLAS, and is inherited by child processes) and only if the user has not set
+    it."""
+    if argv and argv[0] in ONE_BLAS_THREAD and "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def _main(argv: list[str]) -> int:
