@@ -54,9 +54,18 @@ COMMANDS = (
 )
 
 
-def _env(tree: Path) -> dict:
-    # BLAS threads as the user gets them (not pinned): this measures what the user waits for.
-    return dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(tree))
+def _env(tree: Path, pycache: str) -> dict:
+    """The child's environment: what the user gets.
+
+    BLAS threads are not pinned. Bytecode is cached, as in an installed package (``pip
+    install`` byte-compiles): ``PYTHONDONTWRITEBYTECODE``, which some shells and sandboxes set,
+    would make every run compile mountopt's modules from source (about 0.05-0.1 s of CPU per
+    command). The cache goes to ``pycache`` (``PYTHONPYCACHEPREFIX``, a scratch folder, so no
+    ``__pycache__`` is written into the trees); the untimed first pair fills it.
+    """
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(tree), PYTHONPYCACHEPREFIX=pycache)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
 
 
 def _supports(tree: Path, args: list) -> bool:
@@ -80,7 +89,7 @@ def main(argv=None) -> int:
     print(f"machine: {summary(machine)}")
     base_label = f"baseline tree {args.baseline}" if args.baseline else 'python -c "import numpy"'
     print(f"{args.pairs} interleaved pairs per command; pair: {base_label}; CPU = user + system "
-          "of the child [s]\n")
+          "of the child [s]; bytecode cached (PYTHONPYCACHEPREFIX in a scratch folder)\n")
     header = (f"| command | target CPU [s] | CPU min [s] | CPU median [s] | wall median [s] | "
               f"{'baseline' if args.baseline else 'import numpy'} CPU min [s] | "
               f"{'baseline' if args.baseline else 'import numpy'} CPU median [s] | "
@@ -91,6 +100,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         for who in ("ours", "theirs"):
             os.mkdir(os.path.join(scratch, who))
+        pycache = os.path.join(scratch, "pycache")
         for label, command, target in COMMANDS:
             if args.only and label not in args.only:
                 continue
@@ -101,12 +111,12 @@ def main(argv=None) -> int:
             if args.baseline is not None:
                 theirs = ([sys.executable, "-m", "mountopt", *their_args]
                           if _supports(args.baseline, command) else None)
-                their_env = _env(args.baseline)
+                their_env = _env(args.baseline, pycache)
             else:
-                theirs, their_env = [sys.executable, "-c", "import numpy"], _env(REPO)
+                theirs, their_env = [sys.executable, "-c", "import numpy"], _env(REPO, pycache)
             mine, base, statuses = [], [], set()
             for i in range(args.pairs + 1):  # the first pair warms the file cache, untimed
-                order = [("ours", ours, _env(REPO)), ("theirs", theirs, their_env)]
+                order = [("ours", ours, _env(REPO, pycache)), ("theirs", theirs, their_env)]
                 for who, cmd, env in (order if i % 2 == 0 else order[::-1]):
                     if cmd is None:
                         continue

@@ -20,7 +20,7 @@ import textwrap
 import numpy as np
 
 from ..conventions import DOF_SYMBOLS
-from .plotting import fixed_title_builder, log_minor_ticks, new_figure, png_bytes
+from .plotting import fixed_title_builder, leader_labels, log_minor_ticks, new_figure, png_bytes
 
 __all__ = ["mode_map_png", "mode_shape_pngs", "frequency_bands_png", "frf_split_png",
            "transmitted_png", "equivalent_box", "design_bands", "SYSTEM_TITLES"]
@@ -121,6 +121,7 @@ def mode_map_png(analysis, settings, design=None, title: str | None = None) -> b
         ax.text(fmin, y - 0.40, f" {what or 'all modes'}: {fmin:g}–{fmax:g} Hz", fontsize=6.5,
                 color="darkgreen", va="bottom")
     char = 0.0068 * top  # width of one 7-pt character in Hz on this 11-inch axis (estimate)
+    labels = []  # (text, point, label position), drawn once the limits are set
     for name, modal in systems:
         y = rows[name]
         groups = {i: g for g in coincident_modes(modal) for i in g.indices}
@@ -140,12 +141,11 @@ def mode_map_png(analysis, settings, design=None, title: str | None = None) -> b
                 ends.append(0.0)
             ends[level] = f + char * (len(text) + 1)
             offset = 0.13 + 0.12 * (level // 2) if level % 2 == 0 else -0.13 - 0.12 * (level // 2)
-            ax.annotate(text, (f, y), xytext=(f, y + offset), fontsize=7,
-                        va="center", arrowprops={"arrowstyle": "-", "color": "0.6",
-                                                 "linewidth": 0.5})
+            labels.append((text, (f, y), (f, y + offset)))
     ax.set_yticks(list(rows.values()), [SYSTEM_TITLES.get(n, n) for n in rows])
     ax.set_ylim(-0.6, len(systems) - 0.1 + 0.5)
     ax.set_xlim(0.0, top)
+    leader_labels(ax, labels, fontsize=7, va="center")
     ax.set_xlabel("frequency [Hz]  (marker colour: purity, the mode's dominant energy share; "
                   "red 50 % → green 100 %)")
     ax.grid(axis="x", alpha=0.3)
@@ -304,18 +304,18 @@ def frequency_bands_png(design, baseline, optimum) -> bytes:
                            edgecolor="tab:olive", linewidth=0.0)
                 ax.text(2.05, hi, f"{what}: {fmin:g}–{fmax:g} Hz", fontsize=7, color="olive",
                         va="top", ha="right")
+        labels = []
         for x, analysis, marker, colour in ((0.0, baseline, "o", "tab:grey"),
                                             (1.0, optimum, "s", "tab:blue")):
             modal = analysis.systems[name]
             ys = _spread(modal.frequencies_hz, 0.028 * top)
             for i, (f, label) in enumerate(zip(modal.frequencies_hz, modal.labels)):
                 ax.plot([x], [f], marker, color=colour)
-                ax.annotate(f"{i + 1} {label}", (x, f), xytext=(x + 0.08, ys[i]), fontsize=6.5,
-                            va="center", arrowprops={"arrowstyle": "-", "color": "0.7",
-                                                     "linewidth": 0.5})
+                labels.append((f"{i + 1} {label}", (x, f), (x + 0.08, ys[i])))
         ax.set_xticks([0.0, 1.0], ["baseline", "optimum"])
         ax.set_xlim(-0.3, 2.1)
         ax.set_ylim(0.0, top)
+        leader_labels(ax, labels, fontsize=6.5, color="0.7", va="center")
         ax.set_ylabel("frequency [Hz]")
         ax.set_title(SYSTEM_TITLES.get(name, name))
         ax.grid(axis="y", alpha=0.3)

@@ -10,6 +10,9 @@ axes title positions itself by measuring every tick label. Every plot of mountop
 * :func:`fixed_titles`: a context in which axes titles sit at ``y = 1`` (``axes.titley``)
   instead of being re-positioned by measuring the tick labels at each draw (the axes of
   mountopt have no labels above them, so the position is the same);
+* :func:`leader_labels`: labels joined to their points by thin leader lines, drawn as one
+  line collection instead of one ``annotate`` arrow each (whose clipping to the label's box
+  and shrinking by Bézier bisection was a quarter of drawing the mode figures);
 * :func:`png_bytes`: one draw, written as PNG.
 
 matplotlib is imported only when a figure is made.
@@ -23,7 +26,7 @@ import math
 from contextlib import contextmanager
 
 __all__ = ["DPI", "MINOR_TICK_DECADES", "new_figure", "fixed_titles", "fixed_title_builder",
-           "log_minor_ticks", "png_bytes"]
+           "log_minor_ticks", "leader_labels", "png_bytes"]
 
 DPI = 110
 """Resolution of every PNG [dots per inch]."""
@@ -110,6 +113,63 @@ def log_minor_ticks(ax, axis: str = "y") -> None:
     low, high = sorted(ax.get_ylim() if axis == "y" else ax.get_xlim())
     wide = low > 0.0 and math.log10(high / low) > MINOR_TICK_DECADES
     which.set_minor_locator(NullLocator() if wide else LogLocator(10.0, None))  # None: default
+
+
+LEADER_PAD_PT = 2.0
+"""Gap [pt] between a leader line and its label's box, and between the line and its point:
+``annotate``'s defaults (``pad`` 4 pt around the text, ``shrinkA = shrinkB = 2`` pt), so that
+the lines sit where its arrows did."""
+
+
+def leader_labels(ax, labels, *, fontsize, color="0.6", linewidth=0.5, **text_kwargs) -> None:
+    """Texts at ``xytext`` with a straight leader line to ``xy`` each, all in data coordinates.
+
+    The same picture as ``ax.annotate(text, xy, xytext=..., arrowprops={"arrowstyle": "-"})``
+    per label: each line runs from the centre of its label's box towards ``xy``, starts
+    :data:`LEADER_PAD_PT` outside the box padded by as much and stops as far short of ``xy``.
+    The geometry is computed once, in pixels, from the axes' final limits and the labels'
+    measured boxes (the figure's layout is fixed, see :func:`new_figure`); all the lines are one
+    :class:`~matplotlib.collections.LineCollection`, under the markers (``zorder`` 2.5).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        With its limits set: call it once everything else is plotted.
+    labels : iterable of (str, (float, float), (float, float))
+        ``(text, xy, xytext)``.
+    fontsize : float
+        Of the texts [pt].
+    color, linewidth
+        Of the leader lines (linewidth [pt]).
+    **text_kwargs
+        Passed on to :meth:`~matplotlib.axes.Axes.text` (``va``, ``ha``, ``color`` …).
+    """
+    import numpy as np
+    from matplotlib.collections import LineCollection
+
+    labels = list(labels)
+    if not labels:
+        return
+    texts = [ax.text(*xytext, text, fontsize=fontsize, **text_kwargs)
+             for text, _, xytext in labels]
+    renderer = ax.figure.canvas.get_renderer()  # the same renderer (and text cache) as the draw
+    boxes = np.array([t.get_window_extent(renderer).extents for t in texts])  # x0 y0 x1 y1 [px]
+    points = ax.transData.transform(np.array([xy for _, xy, _ in labels], dtype=float))
+    pad = LEADER_PAD_PT * ax.figure.dpi / 72.0
+    centre = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+    half = 0.5 * (boxes[:, 2:] - boxes[:, :2]) + pad
+    step = points - centre
+    length = np.hypot(step[:, 0], step[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # where the ray from the centre leaves the padded box, as a distance along it [px]
+        leave = length * np.nanmin(np.where(step != 0.0, half / np.abs(step), np.inf), axis=1)
+        unit = step / length[:, None]
+    start, end = leave + pad, length - pad
+    keep = np.isfinite(leave) & (end > start)  # a point inside or next to its box: no line
+    segments = np.stack([centre + start[:, None] * unit, centre + end[:, None] * unit], axis=1)
+    segments = ax.transData.inverted().transform(segments[keep].reshape(-1, 2)).reshape(-1, 2, 2)
+    ax.add_collection(LineCollection(segments, colors=color, linewidths=linewidth, zorder=2.5),
+                      autolim=False)
 
 
 def png_bytes(figure) -> bytes:
