@@ -16,8 +16,9 @@ executor. Documented in ``docs/studies.md``.
   on a :class:`distributed.LocalCluster` of ``workers`` processes started for this process
   (the ``dask`` extra, ``pip install "mountopt[dask]"``, imported only here and only then).
 * ``auto`` (the default): local processes when more than one core is free (the cores this
-  process may run on, minus the 1-minute load average) and there is more than one task; serial
-  otherwise.
+  process may run on, minus the 1-minute load average), there is more than one task, and the
+  work repays starting the workers (:data:`AUTO_MIN_WORK_S`: without a warm pool the first
+  task runs here and times the batch); serial otherwise.
 
 A task that raises is retried ``retries`` times, then reported by name
 (:class:`TaskFailed`). A worker killed under a task (a crash, the out-of-memory killer, a lost
@@ -354,8 +355,39 @@ def run_tasks(function, tasks, *, settings: ExecutorSettings | None = None, name
     if kind == "serial":
         return _serial(function, tasks, names, progress, retries)
     if kind == "processes":
+        if settings.kind == "auto" and workers not in _POOLS:
+            return _auto_processes(function, tasks, names, progress, retries, workers)
         return _processes(function, tasks, names, progress, retries, workers)
     return _dask(function, tasks, names, progress, retries, settings.scheduler, workers)
+
+
+AUTO_MIN_WORK_S = 1.0
+"""``auto`` starts worker processes only for at least this much estimated work [s].
+
+Starting a worker process costs about half a second to a second of CPU (it imports NumPy,
+CasADi and mountopt afresh), so a batch of short tasks — the four starts of a small ``solve``,
+12 ms each — is quicker in this process. Without a warm pool, ``auto`` runs the first task here
+and sends the rest to local processes only if it took long enough that the remaining tasks,
+at the same pace, would take at least this long; otherwise they run here too. The results are
+the same either way."""
+
+
+def _auto_processes(function, tasks, names, progress, retries, workers):
+    """``auto`` without a warm pool: the first task here, then the rest where it pays."""
+    import time
+
+    def shifted(offset):  # the progress of a part of the batch, in the batch's numbering
+        if progress is None:
+            return None
+        return lambda done, total, index, result: progress(done + offset, len(tasks),
+                                                           index + offset, result)
+
+    began = time.perf_counter()
+    first = _serial(function, tasks[:1], names[:1], shifted(0), retries)
+    estimate = (time.perf_counter() - began) * (len(tasks) - 1)
+    if estimate < AUTO_MIN_WORK_S:
+        return first + _serial(function, tasks[1:], names[1:], shifted(1), retries)
+    return first + _processes(function, tasks[1:], names[1:], shifted(1), retries, workers)
 
 
 def shutdown() -> None:

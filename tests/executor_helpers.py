@@ -68,3 +68,8 @@ def refuses_input(task):
     with open(count_file, "a", encoding="utf-8") as handle:
         handle.write("x")
     raise MountoptError(f"variant {index}: key 'x': got -1; expected ≥ 0")
+
+
+def process_of(task) -> tuple:
+    """``(index, the id of the process that ran the task)``."""
+    return task, os.getpid()

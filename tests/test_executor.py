@@ -103,6 +103,39 @@ def test_auto_is_serial_on_a_busy_machine_and_processes_on_a_free_one(monkeypatc
     assert ExecutorSettings(scheduler="tcp://h:8786").resolve(8) == ("dask", None)
 
 
+def _auto_run(monkeypatch, min_work_s):
+    """``auto`` on a free 2-core machine without a warm pool: which process ran each task."""
+    import os
+
+    monkeypatch.setattr(executor, "free_cores", lambda: 2)
+    monkeypatch.setattr(executor, "AUTO_MIN_WORK_S", min_work_s)
+    monkeypatch.setattr(executor, "_POOLS", {})  # no warm pool (other tests' pools untouched)
+    seen = []
+    try:
+        results = run_tasks(helpers.process_of, list(range(5)), settings=ExecutorSettings(),
+                            progress=lambda done, total, index, result:
+                            seen.append((done, total, index)))
+    finally:
+        for pool in executor._POOLS.values():
+            pool.shutdown(wait=True)
+    assert [i for i, _ in results] == [0, 1, 2, 3, 4]
+    assert [done for done, _, _ in seen] == [1, 2, 3, 4, 5]  # in the batch's numbering
+    assert {total for _, total, _ in seen} == {5}
+    assert seen[0][2] == 0 and sorted(index for *_, index in seen) == [0, 1, 2, 3, 4]
+    return [pid == os.getpid() for _, pid in results]
+
+
+def test_auto_keeps_a_batch_of_short_tasks_in_this_process(monkeypatch):
+    # Five trivial tasks (microseconds) estimate far below a minute of work: no pool starts.
+    assert _auto_run(monkeypatch, 60.0) == [True] * 5
+    assert executor._POOLS == {}
+
+
+def test_auto_sends_the_rest_to_processes_when_the_first_task_repays_them(monkeypatch):
+    # Any estimate is >= 0 s of work: the first task ran here, the other four in workers.
+    assert _auto_run(monkeypatch, 0.0) == [True, False, False, False, False]
+
+
 @pytest.mark.parametrize("kwargs, message", [
     ({"kind": "threads"}, "executor kind: got 'threads'; expected one of auto, serial, "
                           "processes, dask"),
