@@ -74,6 +74,9 @@ def _frequencies(frequency_hz) -> np.ndarray:
     return np.atleast_1d(f)
 
 
+_LARGEST = float(np.finfo(float).max)
+
+
 def _positive(owner: str, name: str, value, *, zero_ok: bool = False) -> float:
     value = float(value)
     if not math.isfinite(value) or value < 0.0 or (value == 0.0 and not zero_ok):
@@ -652,6 +655,12 @@ class HydraulicMount(DynamicStiffness):
         for name in HYDRAULIC_PARAMETERS:
             object.__setattr__(self, name, _positive(owner, name, getattr(self, name),
                                                      zero_ok=name in ("main_damping",)))
+        for name in ("upper_compliance", "lower_compliance"):
+            # K* holds 1/C (eq. of docs/dynamic-mounts.md): a compliance so small that its
+            # inverse overflows (a subnormal number) would make K* NaN, not a stiff chamber.
+            if getattr(self, name) * _LARGEST < 1.0:
+                raise ModelError(f"{owner}: {name} must be ≥ {1.0 / _LARGEST:g} m⁵/N (its "
+                                 f"inverse must be finite), got {getattr(self, name)!r}.")
         if self.decoupler is not None:
             inertia, resistance = self.decoupler
             object.__setattr__(self, "decoupler", (
