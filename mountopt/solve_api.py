@@ -71,7 +71,8 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
     if design.robust is not None and (design.robust.box is None or tolerances is not None):
         from .robust.optimize import solve_robust
 
-        tolerances = tolerances if tolerances is not None else robust_tolerances(problem)
+        tolerances = tolerances if tolerances is not None else robust_tolerances(
+            problem, design.robust.settings.tolerances)
         return solve_robust(design, tolerances, stage=stage, x0=x0, starts=starts, seed=seed,
                             progress=progress, reliability_samples=reliability_samples,
                             executor=executor).robust
@@ -120,9 +121,18 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
     return sweep(design, settings, executor=executor, progress=progress)
 
 
-def robust_tolerances(problem: Problem):
-    """The ``[tolerances]`` of a robust design's problem file, refused in one line when they
-    scatter no rate (``[optimize] robust = "rates"`` needs rate tolerances).
+_TOLERANCE_KEYS = {  # a name of [optimize.robust] tolerances → its key, test and need
+    "rates": ("tolerances.rate_percent", lambda t: t.has_rates,
+              "a rate tolerance > 0 in [tolerances] (rate_percent or rate_range_percent)"),
+    "positions": ("tolerances.position_mm", lambda t: bool((t.position > 0.0).any()),
+                  "a position tolerance > 0 in [tolerances] (position_mm)"),
+    "angles": ("tolerances.angle_deg", lambda t: bool((t.angle > 0.0).any()),
+               "an angle tolerance > 0 in [tolerances] (angle_deg)")}
+
+
+def robust_tolerances(problem: Problem, names=("rates",)):
+    """The ``[tolerances]`` of a robust design's problem file, refused in one line when they do
+    not scatter every tolerance ``names`` (``[optimize.robust] tolerances``) lists.
 
     Raises
     ------
@@ -134,9 +144,12 @@ def robust_tolerances(problem: Problem):
     if not isinstance(problem, Problem):
         raise TypeError("a robust DesignProblem built in Python needs tolerances=Tolerances(...)")
     tolerances = read_tolerances(problem)
-    if tolerances is None or not tolerances.has_rates:
-        raise problem.reader().error(
-            "tolerances.rate_percent", 0 if tolerances is not None else "missing",
-            "[optimize] robust = \"rates\" needs a rate tolerance > 0 in [tolerances] "
-            "(rate_percent or rate_range_percent; docs/robust-design.md)")
+    for name in names:
+        key, has, needed = _TOLERANCE_KEYS[name]
+        if tolerances is None or not has(tolerances):
+            raise problem.reader().error(
+                key, 0 if tolerances is not None else "missing",
+                f"[optimize.robust] tolerances names {name!r}: it needs {needed} "
+                "(docs/robust-design.md)")
     return tolerances
+

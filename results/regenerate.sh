@@ -18,6 +18,7 @@ mountopt solve problems/all-constraints.toml --quiet         # results/all-const
 mountopt solve problems/loads-4cyl-tra.toml --quiet          # results/loads-4cyl-tra/
 mountopt pareto problems/pareto-4cyl.toml --quiet             # results/pareto-4cyl-trade-off/
 mountopt solve problems/robust-4cyl-tra.toml --quiet         # results/robust-4cyl-tra/ (10⁵-sample reliability ×2: minutes)
+mountopt solve problems/robust-4cyl-geometry.toml --quiet    # results/robust-4cyl-geometry/ (rates, positions, angles; 2·10⁴-sample reliability ×2)
 mountopt loads problems/loads-4cyl-tra.toml --out results/loads-4cyl-tra-baseline-loads >/dev/null
 mountopt loads results/loads-4cyl-tra/loads-4cyl-tra.toml --out results/loads-4cyl-tra-optimum-loads >/dev/null
 mountopt analyze problems/demo-4cyl-chassis.toml --coupling  # results/demo-4cyl-chassis/

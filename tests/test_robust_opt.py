@@ -69,10 +69,11 @@ def test_robust_key_forms():
 
 
 @pytest.mark.parametrize("value, key, allowed", [
-    ("positions", "optimize.robust", "expected one of ['rates', 'none']"),
-    (3, "optimize.robust", 'expected "rates", "none" or a table'),
+    ("positions", "optimize.robust", "expected one of ['rates', 'box', 'none']"),
+    (3, "optimize.robust", 'expected "rates", "box", "none" or a table'),
     ({"tolerance": ["rates"]}, "optimize.robust.tolerance", ""),
-    ({"tolerances": ["angles"]}, "optimize.robust.tolerances", "expected one of ['rates']"),
+    ({"tolerances": ["angle"]}, "optimize.robust.tolerances",
+     "expected one of ['rates', 'positions', 'angles'] (did you mean 'angles'?)"),
     ({"tolerances": []}, "optimize.robust.tolerances", "name at least one"),
     ({"max_exchanges": -1}, "optimize.robust.max_exchanges", ""),
     ({"reliability_samples": 1.5}, "optimize.robust.reliability_samples", ""),
@@ -97,7 +98,7 @@ def test_robust_needs_rate_tolerances():
     problem = _problem(data)
     design_problem(problem)
     with pytest.raises(ProblemFileError) as err:
-        robust_tolerances(problem)
+        robust_tolerances(problem, design_problem(problem).robust.settings.tolerances)
     assert err.value.key == "tolerances.rate_percent" and "rate tolerance > 0" in str(err.value)
 
 

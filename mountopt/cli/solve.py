@@ -121,10 +121,10 @@ def run(args) -> int:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           **changes))
     x0 = warm_start_point(args.warm_start, design) if args.warm_start else None
-    if design.robust is not None:  # refused before any work when it scatters no rate
+    if design.robust is not None:  # refused before any work when a named tolerance is 0
         from ..solve_api import robust_tolerances
 
-        tolerances = robust_tolerances(problem)
+        tolerances = robust_tolerances(problem, design.robust.settings.tolerances)
     out = Path(args.out) if args.out else Path("results") / design.name
     output_folder(out)  # before the solve: never lose a run to a bad --out
     _refuse_what_the_stages_cannot_take(design)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..design.robust import Perturbation, perturbed
 from ..design.space import DesignSpace
 from ..model.assembly import coupled_matrix, mass_matrix, mount_blocks, mount_global_matrix, suspension_block
 from ..model.fields import field_value
@@ -143,9 +144,11 @@ def stiffness_basis(space: DesignSpace, x, rate_factor=None) -> StiffnessBasis:
     x : (n,) array
         Full design vector, SI; its geometry components (positions, Euler angles) fix the
         geometry, its stiffness components are ignored.
-    rate_factor : (n_mounts, 3) array [-], optional
-        A robust scenario (:mod:`mountopt.design.robust`): every local stiffness is
-        ``(1 + factor) × k(x_s)``, still affine in the variables (each tie row scaled).
+    rate_factor : (n_mounts, 3) array [-] or Perturbation, optional
+        A robust scenario's box point (:mod:`mountopt.design.robust`): every local stiffness
+        is ``(1 + factor) × k(x_s)``, still affine in the variables (each tie row scaled); a
+        :class:`~mountopt.design.robust.Perturbation` also moves and turns the mounts, one
+        more fixed geometry.
 
     Returns
     -------
@@ -159,6 +162,10 @@ def stiffness_basis(space: DesignSpace, x, rate_factor=None) -> StiffnessBasis:
     variables = stiffness_variables(space)
     column = {j: c for c, j in enumerate(variables)}
     vehicle = space.vehicle(x)
+    if isinstance(rate_factor, Perturbation):
+        vehicle = perturbed(vehicle, Perturbation(np.zeros_like(rate_factor.rate),
+                                                  rate_factor.position, rate_factor.angle))
+        rate_factor = rate_factor.rate
     n_k = 3 * len(vehicle.mounts)
     constant = np.zeros(n_k)
     factors = np.zeros((n_k, len(variables)))

@@ -321,7 +321,7 @@ def _scenario_pieces(problem, x, k_ref, lower, upper) -> list:
     (``ω_hi² M − K(k_hi) ⪰ 0``), the other constraints at the exchange points."""
     pieces = []
     for scenario in robust_scenarios(problem):
-        basis = stiffness_basis(problem.space, x, scenario.factor)
+        basis = stiffness_basis(problem.space, x, scenario.point)
         scalings = _scalings(basis, k_ref, upper)
         ctx = ConvexContext(problem, basis, scalings, _tra(basis, scalings["grounded"]), k_ref,
                             lower, upper, x)

@@ -14,7 +14,7 @@ from ..io.validate import MISSING, FileReader
 from ..units import DEG, MM, N_PER_MM
 from .kinds import CONSTRAINT_KINDS, OBJECTIVE_KINDS
 from .kinds.fields import SYSTEMS, idle_excitation, mount_name
-from .robust import ROBUST_TOLERANCES, RobustDesign, RobustSettings
+from .robust import ROBUST_SHORTHANDS, ROBUST_TOLERANCES, RobustDesign, RobustSettings
 from .space import DesignSpaceBuilder
 from .spec import DesignProblem, IdleExcitation, Objective, SolverSettings
 
@@ -80,14 +80,16 @@ _ROBUST_KEYS = ("tolerances", "max_exchanges", "search_samples", "reliability_sa
 
 
 def _robust(reader: FileReader, problem, value) -> RobustDesign | None:
-    """``[optimize] robust``: ``"rates"``, ``"none"`` or a table (docs/optimize.md)."""
+    """``[optimize] robust``: ``"rates"``, ``"box"``, ``"none"`` or a table
+    (docs/robust-design.md)."""
     key = "optimize.robust"
-    allowed = ("expected \"rates\", \"none\" or a table with keys "
+    allowed = ("expected \"rates\", \"box\", \"none\" or a table with keys "
                f"{', '.join(_ROBUST_KEYS)} (docs/robust-design.md)")
     if isinstance(value, str):
-        if reader.choice(value, key, ROBUST_TOLERANCES + ("none",)) == "none":
+        choice = reader.choice(value, key, tuple(ROBUST_SHORTHANDS) + ("none",))
+        if choice == "none":
             return None
-        value = {"tolerances": [value]}
+        value = {"tolerances": list(ROBUST_SHORTHANDS[choice])}
     if not isinstance(value, dict):
         raise reader.error(key, value, allowed)
     reader.table(value, key, _ROBUST_KEYS)
@@ -108,8 +110,8 @@ def _robust(reader: FileReader, problem, value) -> RobustDesign | None:
                                           maximum=highest)
     if "tolerances" not in problem.sections:
         raise reader.error(key, value.get("tolerances", ["rates"]),
-                           "a robust design needs a [tolerances] section with rate tolerances "
-                           "(docs/robust.md; robust design: docs/robust-design.md)")
+                           "a robust design needs a [tolerances] section with the tolerances "
+                           "it names (docs/robust.md; robust design: docs/robust-design.md)")
     for m in problem.vehicle.mounts:
         # A curve's or a frequency-dependent model's rate is derived from the model, so
         # scaling the rate would not scatter the mount (docs/robust-design.md).

@@ -1,16 +1,21 @@
-"""Robust design over production rate scatter: the box and its scenarios, below the solvers.
+"""Robust design over production scatter: the tolerance box and its scenarios, below the solvers.
 
-``[optimize] robust`` (docs/robust-design.md) asks that every constraint hold for **every**
-mount rate in the tolerance box ``k₀ (1 + lower) ≤ k ≤ k₀ (1 + upper)`` of ``[tolerances]``.
-The solvers (``nlp/``, ``convex/``) and the verifier see only this module's plain description:
-a :class:`RateBox` of relative rate factors per mount and local axis, and the
-:class:`Scenario` s at which each constraint is posed besides the nominal rates:
+``[optimize] robust`` (docs/robust-design.md) asks that every constraint hold at **every** point
+of the tolerance box of ``[tolerances]`` that ``[optimize.robust] tolerances`` names: mount
+rates ``k₀ (1 + lower) ≤ k ≤ k₀ (1 + upper)``, elastic-centre offsets ``|δ| ≤ position`` [m] and
+rotations ``|α| ≤ angle`` [rad] about the mount's local axes (``Π' = exp([α]×) Π``, the
+convention of :func:`mountopt.robust.certificate.perturbed_vehicle`). The solvers (``nlp/``,
+``convex/``) and the verifier see only this module's plain description: a :class:`RateBox`, the
+:class:`Perturbation` of one box point, and the :class:`Scenario` s at which each constraint is
+posed besides the nominal point:
 
 * a kind whose rows are non-decreasing in every mount rate (:meth:`ConstraintKind.rate_sides`:
-  the sorted frequencies and the TRA's Rayleigh frequency, by Courant–Fischer) is posed
-  **exactly** at the two vertices: its lower bounds at ``k_lo``, its upper bounds at ``k_hi``;
-* every other kind (energy shares, the TRA residual, deflections, …) is posed at the exchange
-  scenarios: the worst box points found so far (``mountopt.robust.optimize``).
+  the sorted frequencies and the TRA's Rayleigh frequency, by Courant–Fischer) is posed at the
+  two rate vertices: its lower bounds at ``k_lo``, its upper bounds at ``k_hi`` (nominal
+  geometry) — **exact** over the box when no position or angle scatters;
+* every other kind (energy shares, the TRA residual, deflections, …), and with position or
+  angle scatter every kind, is posed at the exchange scenarios: the worst box points found so
+  far (``mountopt.robust.optimize``).
 
 The box is built from ``[tolerances]`` by the layer above (``solve_api``/``robust``), which
 owns that section.
@@ -26,29 +31,34 @@ import numpy as np
 from ..model import backend as bk
 from .kinds import kind_of
 
-__all__ = ["ROBUST_TOLERANCES", "RobustSettings", "RateBox", "Scenario", "RobustDesign",
-           "with_rates", "scaled_fields", "scenarios"]
+__all__ = ["ROBUST_TOLERANCES", "ROBUST_SHORTHANDS", "RobustSettings", "RateBox", "Perturbation",
+           "Scenario", "RobustDesign", "rotation_matrix", "perturbed", "with_rates",
+           "perturbed_fields", "turns", "scenarios"]
 
-ROBUST_TOLERANCES = ("rates",)
+ROBUST_TOLERANCES = ("rates", "positions", "angles")
 """The tolerances of ``[tolerances]`` a robust design can be asked to hold over."""
+
+ROBUST_SHORTHANDS = {"rates": ("rates",), "box": ROBUST_TOLERANCES}
+"""``[optimize] robust = "…"``: the tolerances each string value names (``"none"``: not robust)."""
 
 
 @dataclass(frozen=True)
 class RobustSettings:
-    """What ``[optimize] robust`` asks for (docs/optimize.md).
+    """What ``[optimize] robust`` asks for (docs/robust-design.md).
 
     Attributes
     ----------
     tolerances : tuple of str
-        Which tolerances of ``[tolerances]`` the design must hold over (:data:`ROBUST_TOLERANCES`).
+        Which tolerances of ``[tolerances]`` the design must hold over: a non-empty subset of
+        :data:`ROBUST_TOLERANCES`.
     max_exchanges : int
-        Most worst-case points the exchange method adds (0: vertices only).
+        Most exchange rounds (0: rate vertices only).
     search_samples : int
         Random box points of each worst-case search (besides the vertices and corners).
     reliability_samples : int
         Monte Carlo samples of the reliability of the nominal and the robust optimum.
     corner_limit : int
-        Every corner of the box is searched and checked when there are at most this many
+        Every corner of the rate box is searched and checked when there are at most this many
         (2ⁿ for n scattered rates), else only the two vertices and the samples.
     """
 
@@ -61,16 +71,23 @@ class RobustSettings:
 
 @dataclass(frozen=True, eq=False)  # arrays: compared and hashed by identity
 class RateBox:
-    """Relative rate factors of every mount's local axes: ``k = k₀ (1 + f)``, ``lower ≤ f ≤ upper``.
+    """The tolerance box: relative rate factors of every mount's local axes (``k = k₀ (1 + f)``,
+    ``lower ≤ f ≤ upper``) and, optionally, ± half-widths of its position and angles.
 
     Attributes
     ----------
     lower, upper : (n_mounts, 3) arrays [-]
         ``-1 < lower ≤ 0 ≤ upper``, in the vehicle's mount order, local axes u, v, w.
+    position : (n_mounts, 3) array [m]
+        ``|δ| ≤ position`` per global component of each elastic centre (default 0).
+    angle : (n_mounts, 3) array [rad]
+        ``|α| ≤ angle`` per rotation about each local axis (default 0).
     """
 
     lower: np.ndarray
     upper: np.ndarray
+    position: np.ndarray | None = None
+    angle: np.ndarray | None = None
 
     def __post_init__(self):
         lo, hi = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
@@ -79,24 +96,57 @@ class RateBox:
                              f"{hi.shape}")
         if np.any(lo <= -1.0) or np.any(lo > 0.0) or np.any(hi < 0.0):
             raise ValueError("rate box: expected -1 < lower ≤ 0 ≤ upper")
-        lo.setflags(write=False)
-        hi.setflags(write=False)
-        object.__setattr__(self, "lower", lo)
-        object.__setattr__(self, "upper", hi)
+        arrays = {"lower": lo, "upper": hi}
+        for name in ("position", "angle"):
+            value = getattr(self, name)
+            value = np.zeros(lo.shape) if value is None else np.array(value, dtype=float)
+            if value.shape != lo.shape or np.any(value < 0.0):
+                raise ValueError(f"tolerance box: {name} must be (n, 3) and ≥ 0; got "
+                                 f"{value.shape}")
+            arrays[name] = value
+        for name, value in arrays.items():
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
 
     @property
     def empty(self) -> bool:
-        """True when no rate scatters."""
-        return not (np.any(self.lower != 0.0) or np.any(self.upper != 0.0))
+        """True when nothing scatters."""
+        return not (np.any(self.lower != 0.0) or np.any(self.upper != 0.0) or self.has_geometry)
+
+    @property
+    def has_geometry(self) -> bool:
+        """True when a position or an angle scatters (no kind is then exact at the vertices)."""
+        return bool(np.any(self.position > 0.0) or np.any(self.angle > 0.0))
+
+    @property
+    def n_mounts(self) -> int:
+        return self.lower.shape[0]
 
     def scattered(self, vehicle) -> np.ndarray:
         """Flat indices (mount × 3 + axis) of the rates that scatter and are not zero."""
         k = np.array([m.stiffness for m in vehicle.mounts]).ravel()
         return np.flatnonzero((self.upper.ravel() > self.lower.ravel()) & (k != 0.0))
 
+    def bounds(self) -> tuple:
+        """``(lo, hi)`` of the flat parameters of :attr:`Perturbation.flat` (per mount: three
+        rate factors, three offsets [m], three angles [rad])."""
+        lo = np.concatenate([self.lower, -self.position, -self.angle], axis=1).ravel()
+        hi = np.concatenate([self.upper, self.position, self.angle], axis=1).ravel()
+        return lo, hi
+
+    def free(self, vehicle) -> np.ndarray:
+        """Flat indices (:meth:`bounds` order) of every parameter that scatters (a zero rate
+        does not: it scales nothing)."""
+        lo, hi = self.bounds()
+        k = np.array([m.stiffness for m in vehicle.mounts], dtype=float)
+        moves = np.concatenate([k != 0.0, np.ones(k.shape, bool), np.ones(k.shape, bool)],
+                               axis=1).ravel()
+        return np.flatnonzero((hi > lo) & moves)
+
     def corners(self, vehicle, limit: int) -> np.ndarray | None:
         """Every corner of the box over the scattered rates, ``(2ⁿ, n_mounts, 3)``; None when
-        ``2ⁿ > limit``. A rate that is zero is left at its nominal factor (it scales nothing)."""
+        ``2ⁿ > limit``. A rate that is zero is left at its nominal factor (it scales nothing).
+        (Rate factors only: positions and angles at nominal.)"""
         free = self.scattered(vehicle)
         if 2 ** free.size > limit:
             return None
@@ -106,28 +156,99 @@ class RateBox:
         return out.reshape(-1, *self.lower.shape)
 
     def samples(self, count: int, seed: int) -> np.ndarray:
-        """``count`` uniform points of the box, ``(count, n_mounts, 3)``."""
+        """``count`` uniform rate factors of the box, ``(count, n_mounts, 3)``."""
         rng = np.random.default_rng(seed)
         return self.lower + (self.upper - self.lower) * rng.random((count, *self.lower.shape))
+
+    def point_samples(self, count: int, seed: int) -> list:
+        """``count`` uniform :class:`Perturbation` s of the whole box (rates, positions, angles).
+
+        The rate factors are drawn first, as :meth:`samples` draws them (so a box without
+        geometry gives the same points), then the offsets and the angles."""
+        rng = np.random.default_rng(seed)
+        shape = (count, *self.lower.shape)
+        rates = self.lower + (self.upper - self.lower) * rng.random(shape)
+        if not self.has_geometry:
+            return [Perturbation(r) for r in rates]
+        offsets = self.position * (2.0 * rng.random(shape) - 1.0)
+        angles = self.angle * (2.0 * rng.random(shape) - 1.0)
+        return [Perturbation(*p) for p in zip(rates, offsets, angles)]
+
+
+@dataclass(frozen=True, eq=False)  # arrays: compared and hashed by identity
+class Perturbation:
+    """One point of the tolerance box: every mount's rate factors, offset and angles.
+
+    Attributes
+    ----------
+    rate : (n_mounts, 3) array [-]
+        ``k = k₀ (1 + rate)`` per local axis.
+    position : (n_mounts, 3) array [m] or None
+        Offset of each elastic centre (global components); None: 0.
+    angle : (n_mounts, 3) array [rad] or None
+        Rotation vector about each mount's local axes, ``Π' = exp([α]×) Π``; None: 0.
+    """
+
+    rate: np.ndarray
+    position: np.ndarray | None = None
+    angle: np.ndarray | None = None
+
+    def __post_init__(self):
+        rate = np.array(self.rate, dtype=float)
+        object.__setattr__(self, "rate", rate)
+        for name in ("position", "angle"):
+            value = getattr(self, name)
+            value = np.zeros(rate.shape) if value is None else np.array(value, dtype=float)
+            object.__setattr__(self, name, value)
+
+    @property
+    def flat(self) -> np.ndarray:
+        """Per mount: three rate factors, three offsets [m], three angles [rad] (the order of
+        :meth:`mountopt.robust.Tolerances.lower`)."""
+        return np.concatenate([self.rate, self.position, self.angle], axis=1).ravel()
+
+    @classmethod
+    def from_flat(cls, u) -> "Perturbation":
+        """The point of a flat parameter vector (:attr:`flat`)."""
+        u = np.asarray(u, dtype=float).reshape(-1, 9)
+        return cls(u[:, 0:3], u[:, 3:6], u[:, 6:9])
+
+    @property
+    def has_geometry(self) -> bool:
+        return bool(np.any(self.position != 0.0) or np.any(self.angle != 0.0))
+
+    def to_dict(self) -> dict:
+        return {"rate_factor": self.rate.tolist(), "position_offset_m": self.position.tolist(),
+                "angle_rad": self.angle.tolist()}
+
+
+def _point(p) -> Perturbation:
+    """A :class:`Perturbation`, or the rate factors ``(n, 3)`` of one."""
+    return p if isinstance(p, Perturbation) else Perturbation(p)
 
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """Rate factors at which some constraints are posed besides the nominal rates.
+    """A box point at which some constraints are posed besides the nominal point.
 
     Attributes
     ----------
     name : str
         ``"k_lo"``, ``"k_hi"`` or ``"worst #j"``; suffixes the rows' labels.
-    factor : (n_mounts, 3) array [-]
+    point : Perturbation
     constraints : tuple of (int, constraint)
         The constraints posed there, each with its index in the problem (its title): for a
         vertex, one side of each monotone constraint.
     """
 
     name: str
-    factor: np.ndarray
+    point: Perturbation
     constraints: tuple
+
+    @property
+    def factor(self) -> np.ndarray:
+        """The rate factors ``(n_mounts, 3)`` of the point."""
+        return self.point.rate
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared and hashed by identity
@@ -140,8 +261,9 @@ class RobustDesign:
     box : RateBox or None
         None until the layer that reads ``[tolerances]`` fills it; the solvers pose nothing
         robust without it.
-    points : tuple of (n_mounts, 3) arrays
-        The exchange points found so far: every non-monotone constraint is posed there.
+    points : tuple of Perturbation
+        The exchange points found so far: every non-monotone constraint is posed there (every
+        constraint when the box scatters positions or angles).
     """
 
     settings: RobustSettings = dataclasses.field(default_factory=RobustSettings)
@@ -149,47 +271,89 @@ class RobustDesign:
     points: tuple = ()
 
 
+def rotation_matrix(alpha) -> np.ndarray:
+    """``exp([α]×)`` of one rotation vector [rad] (Rodrigues, through SciPy)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(np.asarray(alpha, dtype=float)).as_matrix()
+
+
+def turns(vehicle, point) -> dict:
+    """Mount name → ``exp([α]×)`` of every mount the point rotates."""
+    point = _point(point)
+    return {m.name: rotation_matrix(point.angle[i]) for i, m in enumerate(vehicle.mounts)
+            if np.any(point.angle[i] != 0.0)}
+
+
+def perturbed(vehicle, point, orient: bool = True):
+    """The numeric vehicle at a box point: rates × ``1 + rate``, positions + δ and, with
+    ``orient``, Π ← ``exp([α]×) Π`` (as :func:`mountopt.robust.certificate.perturbed_vehicle`).
+
+    ``orient=False`` leaves every Π alone (and so a mount's Euler angles, which may be design
+    variables): the symbolic assembly then applies :func:`turns` itself.
+    """
+    point = _point(point)
+    rotate = turns(vehicle, point) if orient else {}
+    mounts = []
+    for i, m in enumerate(vehicle.mounts):
+        changes = {"stiffness": m.stiffness * (1.0 + point.rate[i])}
+        if np.any(point.position[i] != 0.0):
+            changes["position"] = m.position + point.position[i]
+        if m.name in rotate:
+            changes.update(rotation=rotate[m.name] @ m.rotation, euler_angles=None,
+                           euler_sequence=None)
+        mounts.append(dataclasses.replace(m, **changes))
+    return dataclasses.replace(vehicle, mounts=tuple(mounts))
+
+
 def with_rates(vehicle, factor):
     """The vehicle with every mount's local rates multiplied by ``1 + factor`` (``(n, 3)``)."""
-    factor = np.asarray(factor, dtype=float)
-    return dataclasses.replace(vehicle, mounts=tuple(
-        dataclasses.replace(m, stiffness=m.stiffness * (1.0 + factor[i]))
-        for i, m in enumerate(vehicle.mounts)))
+    return perturbed(vehicle, Perturbation(factor))
 
 
-def scaled_fields(vehicle, fields: dict, factor) -> dict:
-    """Design field values (NumPy or CasADi) with every mount stiffness field × ``1 + factor``."""
-    factor = np.asarray(factor, dtype=float)
+def perturbed_fields(vehicle, fields: dict, point) -> dict:
+    """Design field values (NumPy or CasADi) at a box point: every mount stiffness field ×
+    ``1 + rate``, every mount position field + δ (the angles: :func:`turns`)."""
+    point = _point(point)
     out = dict(fields)
     for i, m in enumerate(vehicle.mounts):
         key = f"mounts[{m.name}].stiffness"
         if key in out:
             value = out[key]
-            out[key] = bk.column([value[a] * float(1.0 + factor[i, a]) for a in range(3)])
+            out[key] = bk.column([value[a] * float(1.0 + point.rate[i, a]) for a in range(3)])
+        key = f"mounts[{m.name}].position"
+        if key in out and np.any(point.position[i] != 0.0):
+            value = out[key]
+            out[key] = bk.column([value[a] + float(point.position[i, a]) for a in range(3)])
     return out
 
 
 def scenarios(problem) -> list:
     """Every :class:`Scenario` of a robust design problem (empty when it is not robust).
 
-    The monotone constraints' lower sides at ``k_lo`` and upper sides at ``k_hi`` (exact over
-    the box, docs/robust-design.md); the other constraints at each exchange point.
+    The monotone constraints' lower sides at ``k_lo`` and upper sides at ``k_hi`` (nominal
+    geometry; exact over the box when no position or angle scatters, docs/robust-design.md);
+    the other constraints — every constraint when positions or angles scatter — at each
+    exchange point.
     """
     robust = getattr(problem, "robust", None)
     if robust is None or robust.box is None or robust.box.empty:
         return []
     low, high, other = [], [], []
+    geometry = robust.box.has_geometry
     for i, c in enumerate(problem.constraints):
         sides = kind_of(c).rate_sides(c)
-        if sides is None:
+        if sides is None or geometry:
             other.append((i, c))
+        if sides is None:
             continue
         if sides[0] is not None:
             low.append((i, sides[0]))
         if sides[1] is not None:
             high.append((i, sides[1]))
-    out = [Scenario("k_lo", robust.box.lower, tuple(low)),
-           Scenario("k_hi", robust.box.upper, tuple(high))]
-    out += [Scenario(f"worst #{j + 1}", np.asarray(p, dtype=float), tuple(other))
+    out = [Scenario("k_lo", Perturbation(robust.box.lower), tuple(low)),
+           Scenario("k_hi", Perturbation(robust.box.upper), tuple(high))]
+    out += [Scenario(f"worst #{j + 1}", _point(p), tuple(other))
             for j, p in enumerate(robust.points) if other]
-    return [s for s in out if s.constraints]
+    return [s for s in out if s.constraints and (s.name.startswith("worst") or
+                                                 np.any(s.point.rate != 0.0))]

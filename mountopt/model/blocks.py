@@ -37,15 +37,20 @@ class FieldSource:
     overrides : dict, optional
         Field name (:mod:`mountopt.model.fields`) → value of the field's size, in SI. Every
         other field keeps the vehicle's value.
+    turns : dict, optional
+        Mount name → a fixed 3×3 rotation ``R`` (numbers): that mount's orientation becomes
+        ``R Π``, whether Π is fixed or comes from free Euler angles (a robust scenario's angle
+        scatter, :mod:`mountopt.design.robust`).
 
     Subclasses change :meth:`constant` (how a fixed value enters) and :meth:`free_value` (how an
     overriding value enters); the walk itself never looks at the types.
     """
 
-    def __init__(self, overrides: dict | None = None):
+    def __init__(self, overrides: dict | None = None, turns: dict | None = None):
         self.overrides = dict(overrides or {})
         for field in self.overrides:
             parse_field(field)
+        self.turns = dict(turns or {})
         self.used: set = set()
 
     def constant(self, value):
@@ -149,15 +154,19 @@ def _body(source: FieldSource, owner: str, body):
 
 
 def _rotation(source: FieldSource, mount):
-    """Π of a mount: from its (possibly free) Euler angles, or its fixed direction cosines."""
+    """Π of a mount: from its (possibly free) Euler angles, or its fixed direction cosines;
+    turned by ``source.turns`` when it names the mount."""
     field = f"mounts[{mount.name}].euler"
     if source.is_free(field):
         if mount.euler_angles is None:
             raise FieldError(
                 f"field {field!r} cannot be free: mount {mount.name!r} is oriented by direction "
                 "cosines, which have no Euler angles to vary; give it euler_deg instead")
-        return euler_rotation(mount.euler_sequence, source.field(field, None))
-    return source.constant(mount.rotation)
+        rotation = euler_rotation(mount.euler_sequence, source.field(field, None))
+    else:
+        rotation = source.constant(mount.rotation)
+    turn = source.turns.get(mount.name)
+    return rotation if turn is None else bk.matmul(source.constant(turn), rotation)
 
 
 def _suspension_stiffness(source: FieldSource, suspension):

@@ -26,7 +26,7 @@ import numpy as np
 from ..analysis.tra import tra_direction, tra_parts, tra_residual
 from ..analysis.run import analyze
 from ..design.kinds import kind_of, objective_kind
-from ..design.robust import scaled_fields, scenarios as robust_scenarios, with_rates
+from ..design.robust import perturbed, perturbed_fields, scenarios as robust_scenarios, turns
 from ..design.kinds.tra_residual import TRA_SMOOTHING
 from ..design.spec import DesignProblem
 from ..symbolic import symbolic_matrices
@@ -175,20 +175,19 @@ class _SymbolicMode:
 
 class _ScenarioBuilder:
     """The NLP's builder as a robust scenario sees it: its variables' starting values and its
-    parameters are computed at the start's design with every mount rate × ``1 + factor``."""
+    parameters are computed at the start's design perturbed to the scenario's box point."""
 
     def __init__(self, builder: NLPBuilder, scenario):
-        self._builder, self._name = builder, scenario.name
-        self._factor = np.asarray(scenario.factor, dtype=float)
+        self._builder, self._name, self._point = builder, scenario.name, scenario.point
         self._cache = (None, None)
 
     def __getattr__(self, name):
         return getattr(self._builder, name)
 
     def scenario_context(self, context: StartContext) -> StartContext:
-        """The start's context at the scenario's rates (one analysis per start)."""
+        """The start's context at the scenario's point (one analysis per start)."""
         if self._cache[0] is not context:
-            vehicle = with_rates(context.vehicle, self._factor)
+            vehicle = perturbed(context.vehicle, self._point)
             self._cache = (context, StartContext(context.x, analyze(vehicle)))
         return self._cache[1]
 
@@ -228,16 +227,20 @@ class _Formulation:
                                      lambda c: (c.x - lower) / width, 1.0, 0.0, 1.0)
             self.x = ca.DM(lower) + ca.DM(width) * self.z
             self.fields = self.space.field_values(self.x)
+            self._turns = None
         else:
             # A robust scenario (design/robust.py): the same design variables, every mount
-            # rate × (1 + factor); its own eigenpairs, started from the scenario's analysis.
-            factor = scenario.factor
-            self.vehicle = with_rates(self.space.base, factor)
+            # rate × (1 + rate factor), position p(x) + δ and orientation exp([α]×) Π(x) (the
+            # turns applied by the assembly itself, so free Euler angles stay free); its own
+            # eigenpairs, started from the scenario's analysis.
+            point = scenario.point
+            self.vehicle = perturbed(self.space.base, point, orient=False)
+            self._turns = turns(self.space.base, point)
             self.b = _ScenarioBuilder(parent.b, scenario)
             self.baseline = self.b.scenario_context(parent.baseline)
             self.scales, self.z, self.x = parent.scales, parent.z, parent.x
-            self.fields = scaled_fields(self.vehicle, self.space.field_values(self.x), factor)
-        self.sym = symbolic_matrices(self.vehicle, self.fields)
+            self.fields = perturbed_fields(self.vehicle, self.space.field_values(self.x), point)
+        self.sym = symbolic_matrices(self.vehicle, self.fields, self._turns)
         # Load cases on the rate curves (nlp/loads.py): the equilibria read the mounts' own
         # terms (positions, Π, stiffness as the rate variables give it); with rate curves the
         # assembly then takes the dynamic rates at the curb equilibrium, as the analysis does.
@@ -245,7 +248,7 @@ class _Formulation:
         self.load_terms = loads.mount_terms(self)
         at_curb = loads.curb_stiffness(self)
         if at_curb:
-            self.sym = symbolic_matrices(self.vehicle, {**self.fields, **at_curb})
+            self.sym = symbolic_matrices(self.vehicle, {**self.fields, **at_curb}, self._turns)
         self._modal, self._labels, self._static = {}, {}, {}
         self._idle = None
         self._design_equations = []  # scaled equations in z alone: eq. (27) exactly, f_r = 0

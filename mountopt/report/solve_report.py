@@ -246,10 +246,18 @@ def _reliability_cell(rel) -> str:
 def _robust_section(robust: dict) -> list:
     """Nominal and robust optima side by side (``[optimize] robust``, docs/robust-design.md)."""
     nom, rob = robust["nominal_optimum"], robust["robust_optimum"]
+    geometry = robust.get("geometry_box", {})
+    geometry = any(v for key in ("position_m", "angle_rad")
+                   for row in geometry.get(key, []) for v in row)
+    points = ("the two vertex rate vectors, every corner of the rate box when there are at "
+              "most `corner_limit` (nominal positions and angles), the exchange points, random "
+              "samples of the whole box and the worst cases of the grounded frequencies, TRA "
+              "metrics and KED purities found by the exact-gradient inner search"
+              if geometry else
+              "the two vertex rate vectors, every corner of the box when there are at most "
+              "`corner_limit`, the exchange points and random samples")
     lines = ["## Robust design: nominal and robust optima", "",
-             "Both optima re-checked by the verifier at every box point: the two vertex rate "
-             "vectors, every corner of the box when there are at most "
-             "`corner_limit`, the exchange points and random samples "
+             f"Both optima re-checked by the verifier at every box point: {points} "
              f"({rob['box']['points']} points; every corner: "
              f"{'yes' if rob['box']['every_corner'] else 'no'}). Margins are relative to each "
              "row's scale (negative: violated somewhere in the box). Reliability: the Monte "
@@ -269,8 +277,8 @@ def _robust_section(robust: dict) -> list:
     lines += [f"| reliability | {_reliability_cell(nom['reliability'])} | "
               f"{_reliability_cell(rob['reliability'])} |", ""]
     if robust["exchanges"]:
-        lines += ["Exchange rounds (worst box point of the non-monotone constraints, added as a "
-                  "scenario):", ""]
+        watched = "every constraint" if geometry else "the non-monotone constraints"
+        lines += [f"Exchange rounds (worst box point of {watched}, added as a scenario):", ""]
         lines += [f"- round {e['round']}: {e['row']} violated by {_fmt(e['relative_violation'], 3)}"
                   " of its scale" for e in robust["exchanges"]]
         lines.append("")

@@ -84,7 +84,8 @@ class SymbolicSource(FieldSource):
         return ca.reshape(value, size, 1)
 
 
-def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
+def symbolic_matrices(vehicle: Vehicle, symbols: dict, turns: dict | None = None
+                      ) -> SymbolicMatrices:
     """Assemble every block with some fields symbolic.
 
     Parameters
@@ -93,6 +94,9 @@ def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
         Supplies every field not in ``symbols``.
     symbols : dict
         Field name → CasADi expression (SX or MX) of the field's size, in SI.
+    turns : dict, optional
+        Mount name → fixed 3×3 rotation ``R``: the mount's Π becomes ``R Π``
+        (:class:`~mountopt.model.blocks.FieldSource`; a robust scenario's angles).
 
     Returns
     -------
@@ -103,7 +107,7 @@ def symbolic_matrices(vehicle: Vehicle, symbols: dict) -> SymbolicMatrices:
     FieldError
         For a field the vehicle cannot take as a symbol, named in the message.
     """
-    b = assemble_blocks(vehicle, SymbolicSource(symbols))
+    b = assemble_blocks(vehicle, SymbolicSource(symbols, turns))
     return SymbolicMatrices(M_e=b.M_e, K_e=b.K_e, M_c=b.M_c, K_c=b.K_c, K_ec=b.K_ec,
                             C_e=b.C_e, C_ec=b.C_ec, C_c=b.C_c, H_e=b.H_e, H_ec=b.H_ec,
                             H_c=b.H_c, cg_e=b.cg_e, cg_c=b.cg_c, mounts=b.mounts)
