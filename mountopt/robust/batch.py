@@ -1,9 +1,25 @@
 """Batched grounded modes over many samples of the tolerance box (docs/robust.md).
 
-The grounded stiffness of every sample is assembled in one vectorised pass (eqs. 2, 6, 10:
-``K = Σ_i Σ_a k_ia b_ia b_iaᵀ`` with ``b_ia = T_iᵀ π_ia``), whitened once by the fixed mass
-matrix (``K̃ = W K W``, ``W = M^{-1/2}``) and solved by one batched :func:`numpy.linalg.eigh`
-over the ``(n_samples, 6, 6)`` stack; no Python loop runs per sample.
+Two paths give the same modes (to round-off; tested):
+
+* **NumPy/LAPACK** (always there): the grounded stiffness of every sample is assembled in one
+  vectorised pass (eqs. 2, 6, 10: ``K = Σ_i Σ_a k_ia b_ia b_iaᵀ`` with ``b_ia = T_iᵀ π_ia``),
+  whitened once by the fixed mass matrix (``K̃ = W K W``, ``W = M^{-1/2}``) and solved by one
+  batched :func:`numpy.linalg.eigh` over the ``(n_samples, 6, 6)`` stack; no Python loop runs
+  per sample.
+* **compiled** (the optional extra ``mountopt[fast]``, numba; :mod:`._compiled`): one fused
+  loop per sample, in the *nominal* modal basis ``C = W Q₀`` (``Q₀``: eigenvectors of the
+  nominal ``W K₀ W``). Each axis row gives ``c = Cᵀ b`` and the sample's matrix
+  ``Cᵀ K C = Σ k c cᵀ`` is assembled directly; being nearly diagonal, it is diagonalised by
+  cyclic Jacobi in 3–4 sweeps (``V``); the shapes are ``φ = C V`` and the energy shares
+  ``φ ∘ (M φ)`` with ``M φ = (M C) V``. LAPACK's ``syevd`` spends ~3 µs on a 6×6 (reduction to
+  tridiagonal form, workspace queries, a call per matrix); the fused loop does assembly,
+  eigen-solve and shares in ~2.5 µs. A sample whose Jacobi does not converge in
+  :data:`MAX_SWEEPS` sweeps is solved by LAPACK instead.
+
+:data:`COMPILED` chooses: by default the compiled path is taken when numba is installed and
+there are at least :data:`COMPILED_MIN_SAMPLES` samples (importing numba and loading the cached
+kernel costs more than it saves on fewer).
 """
 
 from __future__ import annotations
@@ -12,10 +28,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..coupling.kernels import compiled_available
 from ..model.systems import vehicle_matrices
 
 __all__ = ["Nominal", "nominal", "rotation_vectors", "mount_rows", "grounded_stiffness",
-           "whitening", "batched_modes", "BatchedModes"]
+           "whitening", "batched_modes", "sampled_modes", "BatchedModes", "COMPILED",
+           "COMPILED_MIN_SAMPLES", "MAX_SWEEPS"]
+
+COMPILED: bool | None = None
+"""Use the compiled kernels (:mod:`._compiled`): None = when numba is installed, the system
+has 6 dof and the stack has at least :data:`COMPILED_MIN_SAMPLES` samples; True = whenever
+numba is installed and the system has 6 dof; False = never."""
+
+COMPILED_MIN_SAMPLES = 200_000
+"""Smallest stack for which ``COMPILED = None`` takes the compiled path: importing numba and
+loading the cached kernels costs ~0.5–0.8 s CPU once per process against a saving of ~3 µs a
+sample (benchmarks/bench_robust.py; docs/robust.md, "Benchmark")."""
+
+MAX_SWEEPS = 30
+"""Jacobi sweeps before a sample is declared not converged (then LAPACK solves it)."""
 
 
 @dataclass(frozen=True)
@@ -154,20 +185,111 @@ class BatchedModes:
         return self.energy.max(axis=-2)
 
 
-def batched_modes(K: np.ndarray, M: np.ndarray, W: np.ndarray | None = None) -> BatchedModes:
-    """Modes of ``(K_s, M)`` for a stack of stiffnesses, one batched symmetric eigen-solve.
-
-    Parameters
-    ----------
-    K : (S, n, n) array
-    M : (n, n) array
-        The fixed mass matrix.
-    W : (n, n) array, optional
-        ``M^{-1/2}`` (:func:`whitening`), computed once when omitted.
-    """
-    W = whitening(M) if W is None else W
+def _lapack_modes(K: np.ndarray, M: np.ndarray, W: np.ndarray) -> BatchedModes:
     lam, psi = np.linalg.eigh(W @ K @ W)
     phi = W @ psi
     per_dof = phi * (M @ phi)
     energy = per_dof / per_dof.sum(axis=-2, keepdims=True)
     return BatchedModes(lam, phi, energy)
+
+
+def _use_compiled(samples: int, dof: int) -> bool:
+    if COMPILED is False or dof != 6 or not compiled_available():
+        return False
+    return COMPILED is True or samples >= COMPILED_MIN_SAMPLES
+
+
+def _compiled(run, samples: int, M: np.ndarray, W: np.ndarray, K_reference: np.ndarray,
+              lapack) -> BatchedModes:
+    """Run a kernel of :mod:`._compiled` in the modal basis of ``K_reference``; the samples
+    it did not converge on are solved by ``lapack(mask)`` (a :class:`BatchedModes`)."""
+    _, Q0 = np.linalg.eigh(W @ K_reference @ W)
+    C = np.ascontiguousarray(W @ Q0)
+    lam = np.empty((samples, 6))
+    phi = np.empty((samples, 6, 6))
+    energy = np.empty((samples, 6, 6))
+    ok = np.empty(samples, dtype=np.bool_)
+    run(C, np.ascontiguousarray(M @ C), MAX_SWEEPS, lam, phi, energy, ok)
+    if not ok.all():
+        bad = ~ok
+        redo = lapack(bad)
+        lam[bad], phi[bad], energy[bad] = redo.eigenvalues, redo.shapes, redo.energy
+    return BatchedModes(lam, phi, energy)
+
+
+def batched_modes(K: np.ndarray, M: np.ndarray, W: np.ndarray | None = None) -> BatchedModes:
+    """Modes of ``(K_s, M)`` for a stack of stiffnesses, one batched symmetric eigen-solve.
+
+    Compiled (Jacobi in the modal basis of the stack's mean) when :data:`COMPILED` allows it,
+    else one batched :func:`numpy.linalg.eigh` (see the module docstring).
+
+    Parameters
+    ----------
+    K : (S, n, n) array [N/m, N m/rad]
+    M : (n, n) array [kg, kg m²]
+        The fixed mass matrix.
+    W : (n, n) array, optional
+        ``M^{-1/2}`` (:func:`whitening`), computed once when omitted.
+    """
+    W = whitening(M) if W is None else W
+    K = np.asarray(K, dtype=float)
+    if _use_compiled(K.shape[0], K.shape[-1]):
+        try:
+            from ._compiled import modes_from_stiffness
+        except ImportError:
+            if COMPILED is True:
+                raise
+        else:
+            K = np.ascontiguousarray(K)
+            return _compiled(lambda *out: modes_from_stiffness(K, *out), K.shape[0], M, W,
+                             K.mean(axis=0), lambda mask: _lapack_modes(K[mask], M, W))
+    return _lapack_modes(K, M, W)
+
+
+def sampled_modes(nom: Nominal, rate_factor, position_delta=None, angle=None,
+                  W: np.ndarray | None = None) -> BatchedModes:
+    """Grounded modes of every sample of the tolerance box: the Monte Carlo's fast path.
+
+    ``batched_modes(grounded_stiffness(nom, …), nom.M, W)``, or, when :data:`COMPILED` allows
+    it, the fused compiled kernel (assembly in the nominal modal basis, Jacobi, shares: the
+    module docstring), which never forms the ``(S, 6, 6)`` stiffness stack.
+
+    Parameters
+    ----------
+    nom : Nominal
+    rate_factor : (S, n, 3) array [-]
+    position_delta : (S, n, 3) array [m], optional
+    angle : (S, n, 3) array [rad], optional
+        As :func:`grounded_stiffness`.
+    W : (6, 6) array, optional
+        ``M^{-1/2}`` (:func:`whitening`), computed once when omitted.
+    """
+    W = whitening(nom.M) if W is None else W
+    rate_factor = np.asarray(rate_factor, dtype=float)
+    if _use_compiled(rate_factor.shape[0], 6):
+        try:
+            from ._compiled import modes_from_samples
+        except ImportError:
+            if COMPILED is True:
+                raise
+        else:
+            shape = rate_factor.shape
+            rates = np.ascontiguousarray(rate_factor)
+            none = np.zeros((0,) + shape[1:])
+            pos = none if position_delta is None else np.ascontiguousarray(
+                np.broadcast_to(np.asarray(position_delta, dtype=float), shape))
+            ang = none if angle is None else np.ascontiguousarray(
+                np.broadcast_to(np.asarray(angle, dtype=float), shape))
+
+            def lapack(mask):
+                return _lapack_modes(grounded_stiffness(
+                    nom, rates[mask], None if position_delta is None else pos[mask],
+                    None if angle is None else ang[mask]), nom.M, W)
+
+            def run(*out):
+                modes_from_samples(nom.stiffness, nom.positions - nom.cg, nom.rotations,
+                                   rates, pos, ang, *out)
+
+            K0 = grounded_stiffness(nom, np.zeros((1,) + shape[1:]))[0]
+            return _compiled(run, shape[0], nom.M, W, K0, lapack)
+    return _lapack_modes(grounded_stiffness(nom, rate_factor, position_delta, angle), nom.M, W)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..analysis.run import analyze
 from ..units import hz_from_rad_s
-from .batch import batched_modes, grounded_stiffness, nominal, rotation_vectors, whitening
+from .batch import nominal, rotation_vectors, sampled_modes, whitening
 from .derivatives import modal_derivatives, stiffness_derivatives
 from .search import refine
 
@@ -208,7 +208,7 @@ def ked_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
 
     def purity(points):
         rates, pos, ang = unpack(points, n)
-        return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).dominant_share
+        return sampled_modes(nom, rates, pos, ang, W).dominant_share
 
     def evaluate(p):
         md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)
@@ -237,7 +237,7 @@ def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 
 
     def lams(points):
         rates, pos, ang = unpack(points, n)
-        return batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W).eigenvalues
+        return sampled_modes(nom, rates, pos, ang, W).eigenvalues
 
     def evaluate(p):
         md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)

@@ -12,7 +12,7 @@ from ..analysis.run import analyze
 from ..executor import run_tasks
 from ..verify.context import NumericContext
 from ..verify.verifier import constraint_checks
-from .batch import batched_modes, grounded_stiffness, nominal, whitening
+from .batch import nominal, sampled_modes, whitening
 from .certificate import perturbed_vehicle, unpack
 
 __all__ = ["draw", "wilson_interval", "GroundedSpread", "grounded_spread", "Reliability",
@@ -77,11 +77,12 @@ class GroundedSpread:
 
 
 def grounded_spread(vehicle, tolerances, samples: int, seed: int = 1) -> GroundedSpread:
-    """Grounded frequencies and KED purity of ``samples`` draws, one batched eigen-solve."""
+    """Grounded frequencies and KED purity of ``samples`` draws, batched
+    (:func:`mountopt.robust.batch.sampled_modes`: compiled with ``mountopt[fast]``)."""
     nom = nominal(vehicle)
     u = draw(tolerances, samples, np.random.default_rng(seed))
     rates, pos, ang = unpack(u, len(vehicle.mounts))
-    modes = batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, whitening(nom.M))
+    modes = sampled_modes(nom, rates, pos, ang, whitening(nom.M))
     return GroundedSpread(modes.frequencies_hz, 100.0 * modes.dominant_share)
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from ..analysis.decoupling import misalignment_deg
 from ..analysis.modal import mode_labels, system_mode_labels
 from ..analysis.tra import tra_direction, tra_residual
-from .batch import batched_modes, grounded_stiffness, nominal, whitening
+from .batch import batched_modes, grounded_stiffness, nominal, sampled_modes, whitening
 from .certificate import box_samples, unpack
 from .derivatives import modal_derivatives, stiffness_derivatives, tra_derivatives
 from .search import refine
@@ -232,7 +232,7 @@ def label_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
     modes = np.arange(dof.size)
     u = box_samples(tolerances, samples, seed)
     rates, pos, ang = unpack(u, n)
-    sampled = batched_modes(grounded_stiffness(nom, rates, pos, ang), nom.M, W)
+    sampled = sampled_modes(nom, rates, pos, ang, W)
 
     def follow(modes_at):
         """Matched mode, its label dof's share and whether the label is lost, per point."""
