@@ -1,21 +1,27 @@
 """Benchmark: batched Monte Carlo of the grounded modes and KED against a per-sample loop.
 
 N samples (10⁵ by default) of ±10 % rates, ±1 mm positions and ±0.5° angles on every mount of
-``problems/paper-6cyl.toml`` are drawn once. Two comparisons:
+``problems/paper-6cyl.toml`` are drawn once. The fast path is the product's own
+(``mountopt.robust.batch``), run on both of its paths: **compiled** (``batch.COMPILED = True``,
+numba, ``mountopt[fast]``; the automatic choice takes it from ``COMPILED_MIN_SAMPLES``) and
+**NumPy/LAPACK** (``batch.COMPILED = False``). The comparisons:
 
-* **eigen stage** (N samples): from the same (N, 6, 6) stiffness stack, the fast path whitens
-  once by the fixed mass matrix and runs ONE batched ``numpy.linalg.eigh`` plus the energy
-  shares; the baseline loops over the samples with ``scipy.linalg.eigh(K_s, M)`` and the
-  analysis's ``energy_distribution``;
+* **eigen stage** (N samples): from the same (N, 6, 6) stiffness stack, ``batched_modes``
+  (compiled: Jacobi in the stack's modal basis; NumPy: one whitening by the fixed mass matrix,
+  ONE batched ``numpy.linalg.eigh``, the energy shares); the baseline loops over the samples
+  with ``scipy.linalg.eigh(K_s, M)`` and the analysis's ``energy_distribution``;
 * **the issue's benchmark** (N samples): the batched Monte Carlo of the grounded modes and
-  KED (vectorised assembly, one whitening, one batched eigh, batched shares) against the
+  KED, ``sampled_modes`` (compiled: the fused assembly + Jacobi + shares loop; NumPy:
+  vectorised assembly, one whitening, one batched eigh, batched shares) against the
   per-sample loop a user writes by hand: perturb each mount's rates, position and angles
   (``scipy.spatial.transform.Rotation.from_rotvec``), assemble ``K(e) = Σ Tᵀ Πᵀ diag(k) Π T``
   in NumPy, ``scipy.linalg.eigh(K, M)`` and the energy shares;
 * **whole Monte Carlo through the model** (``--pipeline-samples``, 10⁴ by default, to keep the
-  loop short): the same fast path against a per-sample loop that builds each perturbed vehicle,
-  assembles it with mountopt's ``vehicle_matrices`` and calls ``scipy.linalg.eigh`` and
-  ``energy_distribution``.
+  loop short): ``sampled_modes`` (compiled) against a per-sample loop that builds each
+  perturbed vehicle, assembles it with mountopt's ``vehicle_matrices`` and calls
+  ``scipy.linalg.eigh`` and ``energy_distribution``;
+* the **one-time cost** of the compiled path, in a fresh process: importing numba and loading
+  the cached kernels (CPU).
 
 It prints the speed ratios and the largest differences of λ (relative to λ_max) and of the KED
 shares. Timing follows ``benchmarks/method.py`` (interleaved pairs, CPU beside wall, BLAS
@@ -46,7 +52,8 @@ from method import format_load, load_average, paired, pin_blas_threads  # noqa: 
 from mountopt.analysis.modal import energy_distribution  # noqa: E402
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.io.problem_file import load_problem  # noqa: E402
-from mountopt.robust.batch import batched_modes, grounded_stiffness, nominal  # noqa: E402
+from mountopt.robust import batch  # noqa: E402
+from mountopt.robust.batch import batched_modes, grounded_stiffness, nominal, sampled_modes  # noqa: E402,E501
 from mountopt.model.systems import vehicle_matrices  # noqa: E402
 from mountopt.robust.certificate import perturbed_vehicle, unpack  # noqa: E402
 from mountopt.robust.montecarlo import draw  # noqa: E402
@@ -69,10 +76,22 @@ def main(argv=None) -> int:
     nom = nominal(vehicle)
 
     K_all = grounded_stiffness(nom, rates, pos, ang)
+    compiled = batch.compiled_available()
+    if not compiled:
+        print("numba not installed: the compiled rows are skipped (pip install '.[fast]')")
 
-    def fast():
-        m = batched_modes(K_all, nom.M)
-        return m.eigenvalues, m.energy
+    def on_path(function, use_compiled):
+        def run():
+            batch.COMPILED = use_compiled
+            try:
+                m = function()
+            finally:
+                batch.COMPILED = None
+            return m.eigenvalues, m.energy
+        return run
+
+    def fast_eigen(use_compiled):
+        return on_path(lambda: batched_modes(K_all, nom.M), use_compiled)
 
     def baseline():
         lam = np.empty((K_all.shape[0], 6))
@@ -84,10 +103,9 @@ def main(argv=None) -> int:
 
     P = args.pipeline_samples
 
-    def fast_monte_carlo(count):
-        m = batched_modes(grounded_stiffness(nom, rates[:count], pos[:count], ang[:count]),
-                          nom.M)
-        return m.eigenvalues, m.energy
+    def fast_monte_carlo(count, use_compiled):
+        return on_path(lambda: sampled_modes(nom, rates[:count], pos[:count], ang[:count]),
+                       use_compiled)
 
     lever = nom.positions - nom.cg
 
@@ -117,9 +135,20 @@ def main(argv=None) -> int:
             energy[s] = energy_distribution(nom.M, phi) / 100.0
         return lam, energy
 
-    pair = paired(fast, baseline, pairs=args.pairs)
-    user = paired(lambda: fast_monte_carlo(rates.shape[0]), user_loop, pairs=args.pairs)
-    pipe = paired(lambda: fast_monte_carlo(P), loop_pipeline, pairs=args.pairs)
+    N = rates.shape[0]
+    rows = []  # (title, count, Pair)
+    for use_compiled in ([True] if compiled else []) + [False]:
+        path = "compiled" if use_compiled else "NumPy/LAPACK"
+        rows.append((f"eigen stage + KED ({path}) vs scipy.linalg.eigh + energy_distribution "
+                     "per sample, same K stack", N,
+                     paired(fast_eigen(use_compiled), baseline, pairs=args.pairs)))
+        rows.append((f"the issue's benchmark ({path}): hand-written per-sample NumPy assembly "
+                     "+ scipy eigh + KED", N,
+                     paired(fast_monte_carlo(N, use_compiled), user_loop, pairs=args.pairs)))
+    rows.append((f"whole Monte Carlo through the model ({'compiled' if compiled else 'NumPy'}):"
+                 " perturbed_vehicle + vehicle_matrices + scipy eigh + KED", P,
+                 paired(fast_monte_carlo(P, compiled), loop_pipeline, pairs=args.pairs)))
+    one_time = _one_time_cost() if compiled else None
     after = load_average()
 
     def differences(fast_result, baseline_result):
@@ -133,43 +162,69 @@ def main(argv=None) -> int:
         ok[:, 1:] &= gaps > 1e-3
         return d_l, float(np.max(np.abs(ef - eb).max(axis=1)[ok])), ok
 
-    d_lam, d_e, simple = differences(pair.fast_result, pair.baseline_result)
-    d_user, d_user_e, _ = differences(user.fast_result, user.baseline_result)
-    d_pipe, d_pipe_e, _ = differences(pipe.fast_result, pipe.baseline_result)
-    info = describe("numpy", "scipy")
-    out = {"samples": args.samples, "pairs": args.pairs, "machine": info,
-           "load_before": before, "load_after": after, "timing": pair.to_dict(),
-           "user_loop_timing": user.to_dict(), "user_loop_max_rel_diff_lambda": d_user,
-           "user_loop_max_abs_diff_ked_share": d_user_e,
-           "pipeline_samples": P, "pipeline_timing": pipe.to_dict(),
-           "pipeline_max_rel_diff_lambda": d_pipe, "pipeline_max_abs_diff_ked_share": d_pipe_e,
-           "max_rel_diff_lambda": d_lam, "max_abs_diff_ked_share": d_e,
-           "simple_mode_fraction": float(simple.mean())}
+    info = describe("numpy", "scipy", *(["numba"] if compiled else []))
+    out = {"samples": args.samples, "pipeline_samples": P, "pairs": args.pairs, "machine": info,
+           "load_before": before, "load_after": after, "one_time_cpu_s": one_time, "rows": []}
     print(summary(info))
     print(format_load(before, after))
     print(f"{args.samples} samples, {args.pairs} pairs")
-    print("eigen stage:")
-    print(f"fast (batched eigh): cpu min {pair.fast.cpu_min:.3f} s, median "
-          f"{pair.fast.cpu_median:.3f} s; wall median {pair.fast.wall_median:.3f} s")
-    print(f"loop (scipy eigh):   cpu min {pair.baseline.cpu_min:.3f} s, median "
-          f"{pair.baseline.cpu_median:.3f} s; wall median {pair.baseline.wall_median:.3f} s")
-    print(f"ratio: cpu min {pair.ratio_cpu_min:.1f}x, cpu median of pairs "
-          f"{pair.ratio_cpu_median:.1f}x, wall median {pair.ratio_wall_median:.1f}x")
-    print(f"max |Δλ|/λ_max = {d_lam:.2e}; max |Δ KED share| = {d_e:.2e} "
-          f"({100 * simple.mean():.1f} % of modes simple to 1e-3)")
-    for title, pr, count, dl, de in (
-            ("the issue's benchmark: hand-written per-sample NumPy assembly + scipy eigh + KED",
-             user, rates.shape[0], d_user, d_user_e),
-            ("whole Monte Carlo through the model: perturbed_vehicle + vehicle_matrices + "
-             "scipy eigh + KED", pipe, P, d_pipe, d_pipe_e)):
-        print(f"{title}, {count} samples: batched cpu min {pr.fast.cpu_min:.3f} s, loop cpu min "
-              f"{pr.baseline.cpu_min:.3f} s")
-        print(f"ratio: cpu min {pr.ratio_cpu_min:.1f}x, cpu median of pairs "
+    for title, count, pr in rows:
+        dl, de, simple = differences(pr.fast_result, pr.baseline_result)
+        out["rows"].append({"comparison": title, "samples": count, "timing": pr.to_dict(),
+                            "max_rel_diff_lambda": dl, "max_abs_diff_ked_share": de,
+                            "simple_mode_fraction": float(simple.mean())})
+        print(f"{title}, {count} samples: fast cpu min {pr.fast.cpu_min:.3f} s (median "
+              f"{pr.fast.cpu_median:.3f} s), loop cpu min {pr.baseline.cpu_min:.3f} s (median "
+              f"{pr.baseline.cpu_median:.3f} s)")
+        print(f"  ratio: cpu min {pr.ratio_cpu_min:.1f}x, cpu median of pairs "
               f"{pr.ratio_cpu_median:.1f}x, wall median {pr.ratio_wall_median:.1f}x; "
-              f"max |Δλ|/λ_max = {dl:.2e}; max |Δ KED share| = {de:.2e}")
+              f"max |Δλ|/λ_max = {dl:.2e}; max |Δ KED share| = {de:.2e} "
+              f"({100 * simple.mean():.1f} % of modes simple to 1e-3)")
+    if one_time is not None:
+        print(f"one-time cost of the compiled path in a fresh process (CPU): import numba "
+              f"{one_time['import_numba']:.3f} s, load the cached kernels "
+              f"{one_time['load_kernels']:.3f} s")
     if args.json:
         write_text_atomic(args.json, json.dumps(out, indent=2) + "\n")
     return 0
+
+
+_ONE_TIME = """
+import time
+import numpy as np
+from mountopt.io.problem_file import load_problem
+from mountopt.robust import batch
+vehicle = load_problem({problem!r}).vehicle
+nom = batch.nominal(vehicle)
+zero = np.zeros((2, len(vehicle.mounts), 3))
+batch.COMPILED = True
+t0 = time.process_time()
+import numba  # noqa: F401
+t1 = time.process_time()
+batch.sampled_modes(nom, zero, zero, zero)  # the first calls load the cached kernels
+batch.batched_modes(batch.grounded_stiffness(nom, zero), nom.M)
+t2 = time.process_time()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def _one_time_cost() -> dict:
+    """CPU seconds a fresh process spends importing numba and loading the cached kernels (the
+    kernels are compiled and cached by the timed runs before)."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    best = None
+    for _ in range(3):
+        code = _ONE_TIME.format(problem=str(REPO / "problems" / "paper-6cyl.toml"))
+        done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                              text=True, check=True)
+        numba_s, kernels_s = (float(x) for x in done.stdout.split())
+        if best is None or numba_s + kernels_s < sum(best.values()):
+            best = {"import_numba": numba_s, "load_kernels": kernels_s}
+    return best
 
 
 if __name__ == "__main__":

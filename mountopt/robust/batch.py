@@ -14,8 +14,8 @@ Two paths give the same modes (to round-off; tested):
   cyclic Jacobi in 3–4 sweeps (``V``); the shapes are ``φ = C V`` and the energy shares
   ``φ ∘ (M φ)`` with ``M φ = (M C) V``. LAPACK's ``syevd`` spends ~3 µs on a 6×6 (reduction to
   tridiagonal form, workspace queries, a call per matrix); the fused loop does assembly,
-  eigen-solve and shares in ~2.5 µs. A sample whose Jacobi does not converge in
-  :data:`MAX_SWEEPS` sweeps is solved by LAPACK instead.
+  eigen-solve and shares in ~2.9 µs, against ~6 µs for the NumPy path. A sample whose Jacobi
+  does not converge in :data:`MAX_SWEEPS` sweeps is solved by LAPACK instead.
 
 :data:`COMPILED` chooses: by default the compiled path is taken when numba is installed and
 there are at least :data:`COMPILED_MIN_SAMPLES` samples (importing numba and loading the cached
@@ -40,10 +40,11 @@ COMPILED: bool | None = None
 has 6 dof and the stack has at least :data:`COMPILED_MIN_SAMPLES` samples; True = whenever
 numba is installed and the system has 6 dof; False = never."""
 
-COMPILED_MIN_SAMPLES = 200_000
+COMPILED_MIN_SAMPLES = 150_000
 """Smallest stack for which ``COMPILED = None`` takes the compiled path: importing numba and
-loading the cached kernels costs ~0.5–0.8 s CPU once per process against a saving of ~3 µs a
-sample (benchmarks/bench_robust.py; docs/robust.md, "Benchmark")."""
+loading the cached kernels costs ~0.4 s CPU once per process against a saving of ~3.1 µs a
+sample (NumPy path ~6.0 µs, compiled ~2.9 µs), so it pays from ~1.3×10⁵ samples
+(benchmarks/bench_robust.py; docs/robust.md, "Benchmark")."""
 
 MAX_SWEEPS = 30
 """Jacobi sweeps before a sample is declared not converged (then LAPACK solves it)."""
@@ -194,7 +195,7 @@ def _lapack_modes(K: np.ndarray, M: np.ndarray, W: np.ndarray) -> BatchedModes:
 
 
 def _use_compiled(samples: int, dof: int) -> bool:
-    if COMPILED is False or dof != 6 or not compiled_available():
+    if COMPILED is False or dof != 6 or samples == 0 or not compiled_available():
         return False
     return COMPILED is True or samples >= COMPILED_MIN_SAMPLES
 
