@@ -66,10 +66,12 @@ def _assert_same_modes(fast, ref, M, share_atol):
     simple = _simple(lam)
     diff = np.abs(fast.energy - ref.energy).max(axis=1)
     assert float(diff[simple].max(initial=0.0)) <= share_atol
-    # mass-normalised shapes, φᵀ M φ = I: Jacobi's rotations are orthogonal to round-off and
-    # C = W Q₀ is M-orthonormal, so ~10 ε per entry; 1e-12 leaves margin
+    # mass-normalised shapes, φᵀ M φ = I: Jacobi's rotations are orthogonal to round-off, and
+    # C = W Q₀ is M-orthonormal to the whitening's rounding, ~ε κ(M) (as the LAPACK path's
+    # φ = W ψ); 1e3 ε κ(M), at least 1e-12, leaves margin for the 6-term sums
     gram = np.einsum("sdi,de,sej->sij", fast.shapes, M, fast.shapes)
-    np.testing.assert_allclose(gram, np.broadcast_to(np.eye(6), gram.shape), rtol=0, atol=1e-12)
+    floor = max(1e-12, 1e3 * np.finfo(float).eps * np.linalg.cond(M))
+    np.testing.assert_allclose(gram, np.broadcast_to(np.eye(6), gram.shape), rtol=0, atol=floor)
 
 
 def _no_fallback(*args):

@@ -122,7 +122,20 @@ def _finish(s, a, v, C, D, order, lam, phi, energy):  # pragma: no cover - compi
 
 @numba.njit(cache=True)
 def modes_from_stiffness(K, C, D, max_sweeps, lam, phi, energy, ok):  # pragma: no cover
-    """Modes of every ``K[s]`` by Jacobi on ``Cᵀ K[s] C``; ``ok[s]`` False if not converged."""
+    """Modes of every ``K[s]`` by Jacobi on ``Cᵀ K[s] C``; ``ok[s]`` False if not converged.
+
+    Parameters
+    ----------
+    K : (S, 6, 6) array [N/m, N m/rad]
+    C : (6, 6) array
+        ``W Q₀``: the M-orthonormal basis the Jacobi starts in.
+    D : (6, 6) array
+        ``M C`` (so that ``M φ = D v``).
+    max_sweeps : int
+    lam, phi, energy, ok : (S, 6), (S, 6, 6), (S, 6, 6), (S,) arrays
+        Outputs: ``λ`` [rad²/s²] ascending, mass-normalised shapes, energy shares [-] (columns
+        sum to 1), converged flags.
+    """
     S = K.shape[0]
     n = N
     a = np.empty((n, n))
@@ -152,7 +165,21 @@ def modes_from_samples(stiffness, lever, rotations, rate_factor, position_delta,
                        C, D, max_sweeps, lam, phi, energy, ok):  # pragma: no cover
     """Assemble ``Cᵀ K(e_s) C = Σ k c cᵀ`` (``c = Cᵀ b``) of every sample and solve it.
 
-    ``position_delta`` and ``angle`` have either S rows or none (no scatter of that kind).
+    Parameters
+    ----------
+    stiffness : (n, 3) array [N/m]
+        Nominal local rates.
+    lever : (n, 3) array [m]
+        Nominal ``p − G`` of every mount.
+    rotations : (n, 3, 3) array
+        Nominal Π (rows: local u, v, w).
+    rate_factor : (S, n, 3) array [-]
+        ``k = k₀ (1 + rate_factor)``.
+    position_delta, angle : (S, n, 3) arrays [m], [rad], or (0, n, 3)
+        Lever-arm offsets and rotations about the local axes (``Π' = exp([α]×) Π``); zero
+        rows: no scatter of that kind.
+    C, D, max_sweeps, lam, phi, energy, ok
+        As :func:`modes_from_stiffness`.
     """
     S = rate_factor.shape[0]
     n_mounts = stiffness.shape[0]
