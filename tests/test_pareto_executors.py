@@ -63,3 +63,15 @@ def test_a_dask_local_cluster_gives_the_serial_front(shipped, serial_view, local
     _, settings = local_cluster
     front = pareto_front(design, SETTINGS, executor=settings)
     assert _view(problem, design, front) == serial_view
+
+
+ADAPTIVE = ParetoSettings((0, 1, 2), 3, "adaptive")  # 3 payoff tasks, then 3 placed ε-problems
+
+
+def test_a_dask_local_cluster_gives_the_serial_adaptive_front(shipped, local_cluster):  # noqa: F811
+    problem, design = shipped
+    _, settings = local_cluster
+    serial = pareto_front(design, ADAPTIVE, executor=ExecutorSettings("serial"))
+    dask = pareto_front(design, ADAPTIVE, executor=settings)
+    assert sum(p.role == "epsilon" for p in serial.points) == 3
+    assert _view(problem, design, dask) == _view(problem, design, serial)

@@ -178,6 +178,12 @@ def test_pareto_settings_by_key_or_position(repo_root, shipped):
     settings = pareto_settings(problem2, design_problem(problem2))
     assert settings == ParetoSettings((2, 0), 9)  # 9 points by default for two terms
     assert settings.terms(design)[0].kind == "load_travel"
+    data = _with(repo_root, lambda s: s.__setitem__("pareto", {"objectives": [1, 3],
+                                                               "method": "adaptive"}))
+    problem3 = parse_problem(data, source="f.toml")
+    # at most 20 ε-problems by default for the adaptive placement
+    assert pareto_settings(problem3, design_problem(problem3)) == \
+        ParetoSettings((0, 2), 20, "adaptive")
 
 
 @pytest.mark.parametrize("table, key, words", [
@@ -188,6 +194,8 @@ def test_pareto_settings_by_key_or_position(repo_root, shipped):
     ({"objectives": [1, 4]}, "optimize.pareto.objectives[1]", "position 1 … 3"),
     ({"objectives": [1, 2], "points": 1}, "optimize.pareto.points", "≥ 2"),
     ({"objectives": [1, 2], "point": 3}, "optimize.pareto.point", "did you mean 'points'"),
+    ({"objectives": [1, 2], "method": "nsga"}, "optimize.pareto.method",
+     "expected one of ['grid', 'adaptive']"),
 ])
 def test_pareto_settings_errors_are_one_line(repo_root, table, key, words):
     data = _with(repo_root, lambda s: s.__setitem__("pareto", table))

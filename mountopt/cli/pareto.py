@@ -25,8 +25,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="output folder (default: results/pareto-<problem name>)")
     parser.add_argument("--points", type=int, metavar="N",
-                        help="ε values per constrained term, 2 … 50 (overrides "
-                             "[optimize.pareto] points)")
+                        help="2 … 50: ε values per constrained term (grid), or ε-problems in "
+                             "all (adaptive); overrides [optimize.pareto] points")
+    parser.add_argument("--method", choices=("grid", "adaptive"),
+                        help="how the ε limits are placed (overrides [optimize.pareto] method)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.add_argument("--no-plots", dest="plots", action="store_false",
                         help="do not draw front.png (the tables are still written)")
@@ -54,6 +56,8 @@ def run(args) -> int:
     warnings = plausibility(problem, args, "pareto")
     design = design_problem(problem)
     settings = pareto_settings(problem, design)
+    if args.method is not None:
+        settings = dataclasses.replace(settings, method=args.method)
     if args.points is not None:
         settings = dataclasses.replace(settings, points=args.points)
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"

@@ -15,11 +15,19 @@ from ..io.validate import MISSING
 from .kinds import objective_kind
 from .spec import DesignProblem
 
-__all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS"]
+__all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS", "DEFAULT_ADAPTIVE_POINTS",
+           "METHODS"]
+
+METHODS = ("grid", "adaptive")
+"""How the ε limits are placed: a uniform grid swept in warm-started chains, or one at a time
+where the front is predicted to gain the most hypervolume (docs/pareto.md)."""
 
 DEFAULT_POINTS = {2: 9, 3: 5}
-"""ε values per constrained term when ``points`` is not given: 9 points for two terms, a
-5 × 5 grid for three."""
+"""``method = "grid"``: ε values per constrained term when ``points`` is not given: 9 points
+for two terms, a 5 × 5 grid for three."""
+
+DEFAULT_ADAPTIVE_POINTS = 20
+"""``method = "adaptive"``: ε-problems solved at most when ``points`` is not given."""
 
 
 @dataclass(frozen=True)
@@ -32,12 +40,16 @@ class ParetoSettings:
         0-based indices into ``DesignProblem.objectives``, 2 or 3 of them; the first is
         minimised, the others become ε-constraints.
     points : int
-        ε values per constrained term (a line of ``points`` for two terms, a ``points × points``
-        grid for three).
+        ``method = "grid"``: ε values per constrained term (a line of ``points`` for two terms,
+        a ``points × points`` grid for three). ``method = "adaptive"``: the largest number of
+        ε-problems solved, each placed where the front gains the most hypervolume.
+    method : {"grid", "adaptive"}
+        How the ε limits are placed (docs/pareto.md).
     """
 
     objectives: tuple
     points: int
+    method: str = "grid"
 
     def terms(self, design: DesignProblem) -> tuple:
         """The :class:`~mountopt.design.spec.Objective` of each traded-off term, in order."""
@@ -58,7 +70,7 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     if "pareto" not in section:
         raise reader.error(key, MISSING, "an [optimize.pareto] table is needed for a Pareto "
                                          "front (docs/pareto.md)")
-    table = reader.table(section["pareto"], key, ("objectives", "points"),
+    table = reader.table(section["pareto"], key, ("objectives", "points", "method"),
                          required=("objectives",))
     names = [objective_kind(o).key(o) for o in design.objectives]
     raw = table["objectives"]
@@ -79,6 +91,10 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
         if index in chosen:
             raise reader.error(where, item, "expected each objective term once")
         chosen.append(index)
-    points = reader.integer(table.get("points", DEFAULT_POINTS[len(chosen)]), f"{key}.points",
-                            minimum=2, maximum=50)
-    return ParetoSettings(tuple(chosen), points)
+    method = table.get("method", "grid")
+    if method not in METHODS:
+        raise reader.error(f"{key}.method", method, f"expected one of {list(METHODS)}")
+    default = DEFAULT_POINTS[len(chosen)] if method == "grid" else DEFAULT_ADAPTIVE_POINTS
+    points = reader.integer(table.get("points", default), f"{key}.points", minimum=2,
+                            maximum=50)
+    return ParetoSettings(tuple(chosen), points, method)

@@ -18,6 +18,11 @@
    serial, local processes, Dask); the solves inside a task run serially in its process. A task
    depends on nothing but its data, so the front is the same bit for bit, apart from timings,
    whatever runs the tasks and however many workers there are.
+   ``method = "adaptive"`` (:mod:`.adaptive`) instead places up to ``points`` ε-problems one
+   at a time, each where the current front is predicted to gain the most hypervolume, skipping
+   limits a solve has shown to be inactive (AUGMECON2's jumps), each warm-started from the
+   verified point nearest to its limits; it runs serially in this process after the payoff
+   rows (each placement depends on every solve before it).
 4. Every point counts only once the NumPy verifier accepts it (``status == "optimal"``);
    points that no start makes feasible are reported as ``infeasible``. Dominated points are
    dropped; the hypervolume is exact (:mod:`.hypervolume`) against the reference point
@@ -45,6 +50,7 @@ from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
 from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms
+from .adaptive import place
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -212,6 +218,36 @@ def _chain_task(task) -> list:
     return out
 
 
+def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, progress):
+    """Up to ``budget`` ε-problems, each placed where the front is predicted to gain the most
+    hypervolume (:func:`.adaptive.place`) and warm-started from the verified point nearest to
+    its limits; ``[(limits, result, evaluations)]`` in the order solved.
+
+    Serial, in this process: each placement depends on every solve before it."""
+    verified = [p for p in points if p.status == "optimal"]
+    warm_from = [p.result for p in verified]
+    out = []
+
+    def solve(step, normalised, nearest):
+        limits = tuple(float(e) for e in ideal[1:] + span[1:] * normalised)
+        bounded = _bounded(design, chosen[0], tuple(chosen[1:]), limits, scales)
+        result = solve_layout(bounded, x0=warm_from[nearest], starts=1, progress=False,
+                              executor=_INSIDE)
+        out.append((limits, result, _evaluations(result)))
+        if progress is not None:
+            bound = ", ".join(f"{key} ≤ {e:.4g}" for key, e in zip(keys[1:], limits))
+            progress(step + 1, budget, f"adaptive {step + 1}/{budget}: {bound} "
+                                       f"({result.status})")
+        if result.status != "optimal":
+            return None
+        warm_from.append(result)
+        return (np.array(_terms(design, keys, result)) - ideal) / span
+
+    place([(np.array(p.terms) - ideal) / span for p in verified], budget, solve,
+          1.0 + REFERENCE_MARGIN)
+    return out
+
+
 def _terms(design, keys, result) -> tuple:
     """Every traded-off term at the result's design, from its own verified analysis."""
     values = objective_terms(design, result.x, result.verification.analysis)
@@ -271,26 +307,33 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
                                "front can be swept")
     ideal = np.array([payoff[i, i] for i in range(k)])
     nadir = np.nanmax(payoff, axis=0)
-    # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff row's
-    # own optimum meets it, and that point is on the table already.
-    t = np.arange(settings.points) / settings.points
-    levels = [nadir[j] - (nadir[j] - ideal[j]) * t for j in range(1, k)]
-    constrained = tuple(chosen[1:])
-    if k == 2:
-        chains = [[(e,) for e in levels[0]]]
-    else:
-        chains = [[(e2, e3) for e2 in levels[0]] for e3 in levels[1]]
-    start = payoff_results[0][0].x
-    tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
-    names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})" if k == 3
-                                 else "") for c, chain in enumerate(chains)]
-    for chain_out in run("chain", _chain_task, tasks, names):
-        for limits, result, spent, attempts in chain_out:
+    span = np.where(nadir > ideal, nadir - ideal, np.maximum(np.abs(ideal), 1.0))
+    if settings.method == "adaptive":
+        for limits, result, spent in _adaptive_sweep(design, chosen, keys, points, ideal, span,
+                                                     settings.points, scales, progress):
             evaluations += spent
             points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
-                                      _terms(design, keys, result), result.x, result, spent,
-                                      attempts))
-    span = np.where(nadir > ideal, nadir - ideal, np.maximum(np.abs(ideal), 1.0))
+                                      _terms(design, keys, result), result.x, result, spent, 1))
+    else:
+        # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff
+        # row's own optimum meets it, and that point is on the table already.
+        t = np.arange(settings.points) / settings.points
+        levels = [nadir[j] - (nadir[j] - ideal[j]) * t for j in range(1, k)]
+        constrained = tuple(chosen[1:])
+        if k == 2:
+            chains = [[(e,) for e in levels[0]]]
+        else:
+            chains = [[(e2, e3) for e2 in levels[0]] for e3 in levels[1]]
+        start = payoff_results[0][0].x
+        tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
+        names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})"
+                                     if k == 3 else "") for c, chain in enumerate(chains)]
+        for chain_out in run("chain", _chain_task, tasks, names):
+            for limits, result, spent, attempts in chain_out:
+                evaluations += spent
+                points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
+                                          _terms(design, keys, result), result.x, result,
+                                          spent, attempts))
     values = np.array([p.terms if p.status == "optimal" else (np.nan,) * k for p in points])
     mask = non_dominated(values, tolerance=_SAME * span)
     points = [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]

@@ -47,7 +47,9 @@ def pareto_document(problem, design, front) -> dict:
         "objectives": [{"key": key, "unit": unit, "role": "minimised" if i == 0
                         else "ε-constrained"} for i, (key, unit) in
                        enumerate(zip(front.keys, front.units))],
-        "points_per_limit": front.settings.points,
+        "method": front.settings.method,
+        "points_per_limit": front.settings.points if front.settings.method == "grid" else None,
+        "adaptive_budget": front.settings.points if front.settings.method == "adaptive" else None,
         "payoff": [{"minimised": front.keys[i],
                     "terms": dict(zip(front.keys, map(float, front.payoff[i])))}
                    for i in range(k)],
@@ -101,8 +103,9 @@ def _summary(problem, design, front, document, plots: bool) -> str:
     lines = [f"# Pareto front: {design.name}", "",
              f"Source: `{problem.source}`. Minimised: `{front.keys[0]}`; ε-constrained: "
              + ", ".join(f"`{k}`" for k in front.keys[1:])
-             + f" ({front.settings.points} limits each). Every point below was re-checked by "
-               "the NumPy verifier.", "",
+             + (f" ({front.settings.points} limits each)" if front.settings.method == "grid"
+                else f" (adaptive placement, at most {front.settings.points} ε-problems)")
+             + ". Every point below was re-checked by the NumPy verifier.", "",
              "## Payoff table", "",
              "| minimised alone | " + " | ".join(f"{k} [{u}]" for k, u in
                                                  zip(front.keys, front.units)) + " |",
