@@ -23,15 +23,22 @@ with the sweep's payoff ideal and nadir, against the reference point 1.1 in each
 beyond it add nothing), by mountopt's exact hypervolume and, as a check, pymoo's. NSGA-II's
 hypervolume is also recorded every ``--every`` generations, with the evaluations it had spent.
 
+``--method``, ``--points`` and ``--starts`` override the file's ``[optimize.pareto] method``
+and ``points`` and the payoff rows' ``[optimize] starts``; ``--no-nsga`` runs the sweep only
+(NSGA-II's run does not depend on them). The sweep's IPOPT iterations are printed beside its
+evaluations (an extra column; the counting rule above is unchanged).
+
 Run from the repository root::
 
     python benchmarks/bench_pareto.py [--population 100] [--generations 100] [--seed 0]
-        [--every 10] [--json FILE]
+        [--every 10] [--method grid|adaptive] [--points N] [--starts N] [--no-nsga]
+        [--json FILE]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -162,6 +169,13 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--every", type=int, default=10, help="record NSGA-II's hypervolume "
                                                               "every N generations")
+    parser.add_argument("--method", choices=("grid", "adaptive"),
+                        help="the sweep's ε placement (default: the file's)")
+    parser.add_argument("--points", type=int, help="the sweep's points (default: the file's)")
+    parser.add_argument("--starts", type=int, help="[optimize] starts of the sweep's payoff "
+                                                   "rows (default: the file's)")
+    parser.add_argument("--no-nsga", dest="nsga", action="store_false",
+                        help="the sweep only")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
     pinned = pin_blas_threads()
@@ -173,10 +187,20 @@ def main(argv=None) -> int:
     problem = mountopt.load_problem(PROBLEM)
     design = design_problem(problem)
     settings = pareto_settings(problem, design)
+    if args.method is not None:
+        settings = dataclasses.replace(settings, method=args.method)
+    if args.points is not None:
+        settings = dataclasses.replace(settings, points=args.points)
+    if args.starts is not None:
+        design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
+                                                                          starts=args.starts))
     began, cpu = time.perf_counter(), time.process_time()
     # serial: the CPU time of this process is then the sweep's whole CPU time
     front = pareto_front(design, settings, executor=ExecutorSettings("serial"))
-    sweep = {"evaluations": front.evaluations, "seconds": time.perf_counter() - began,
+    sweep = {"method": settings.method, "points": settings.points,
+             "starts": design.settings.starts, "evaluations": front.evaluations,
+             "ipopt_iterations": sum(r.iterations for p in front.points
+                                     for r in p.result.starts), "seconds": time.perf_counter() - began,
              "cpu_seconds": time.process_time() - cpu, "front_points": len(front.front),
              "solved_points": len(front.points),
              "verified_points": sum(p.status == "optimal" for p in front.points),
@@ -188,10 +212,16 @@ def main(argv=None) -> int:
 
     sweep["hypervolume_recomputed"] = _hv(front.values, normalise)
     sweep["hypervolume_pymoo"] = _hv_pymoo(front.values, normalise)
-    print(f"ε-constraint: {sweep['front_points']} front points of {sweep['verified_points']} "
-          f"verified ({sweep['solved_points']} solved), normalised hypervolume "
-          f"{sweep['hypervolume']:.6f} (pymoo {sweep['hypervolume_pymoo']:.6f}), "
-          f"{sweep['evaluations']} model evaluations, {sweep['cpu_seconds']:.1f} s CPU")
+    payoff = sum(p.evaluations for p in front.points if p.role == "payoff")
+    print(f"ε-constraint ({settings.method}, points {settings.points}, starts "
+          f"{design.settings.starts}): {sweep['front_points']} front points of "
+          f"{sweep['verified_points']} verified ({sweep['solved_points']} solved), normalised "
+          f"hypervolume {sweep['hypervolume']:.6f} (pymoo {sweep['hypervolume_pymoo']:.6f}), "
+          f"{sweep['evaluations']} model evaluations ({payoff} in the payoff rows), "
+          f"{sweep['ipopt_iterations']} IPOPT iterations, {sweep['cpu_seconds']:.1f} s CPU")
+    if not args.nsga:
+        print(format_load(before, load_average()))
+        return 0
 
     nsga = run_nsga2(design, front.keys, normalise, args.population, args.generations,
                      args.seed, args.every)
