@@ -172,6 +172,8 @@ def main(argv=None) -> int:
     parser.add_argument("--method", choices=("grid", "adaptive"),
                         help="the sweep's ε placement (default: the file's)")
     parser.add_argument("--points", type=int, help="the sweep's points (default: the file's)")
+    parser.add_argument("--interpolate", type=int, help="the sweep's interpolate (default: "
+                                                        "the file's)")
     parser.add_argument("--starts", type=int, help="[optimize] starts of the sweep's payoff "
                                                    "rows (default: the file's)")
     parser.add_argument("--no-nsga", dest="nsga", action="store_false",
@@ -191,6 +193,8 @@ def main(argv=None) -> int:
         settings = dataclasses.replace(settings, method=args.method)
     if args.points is not None:
         settings = dataclasses.replace(settings, points=args.points)
+    if args.interpolate is not None:
+        settings = dataclasses.replace(settings, interpolate=args.interpolate)
     if args.starts is not None:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           starts=args.starts))
@@ -198,6 +202,9 @@ def main(argv=None) -> int:
     # serial: the CPU time of this process is then the sweep's whole CPU time
     front = pareto_front(design, settings, executor=ExecutorSettings("serial"))
     sweep = {"method": settings.method, "points": settings.points,
+             "interpolate": settings.interpolate,
+             "interpolation_calls": front.interpolation_calls,
+             "hypervolume_optima": front.hypervolume_normalised_optima,
              "starts": design.settings.starts, "evaluations": front.evaluations,
              "ipopt_iterations": sum(r.iterations for p in front.points
                                      for r in p.result.starts), "seconds": time.perf_counter() - began,
@@ -213,8 +220,11 @@ def main(argv=None) -> int:
     sweep["hypervolume_recomputed"] = _hv(front.values, normalise)
     sweep["hypervolume_pymoo"] = _hv_pymoo(front.values, normalise)
     payoff = sum(p.evaluations for p in front.points if p.role == "payoff")
-    print(f"ε-constraint ({settings.method}, points {settings.points}, starts "
-          f"{design.settings.starts}): {sweep['front_points']} front points of "
+    print(f"ε-constraint ({settings.method}, points {settings.points}, interpolate "
+          f"{settings.interpolate}, starts {design.settings.starts}): normalised hypervolume of "
+          f"the optima alone {front.hypervolume_normalised_optima:.6f}; "
+          f"{front.interpolation_calls} verifier calls on interpolated designs; "
+          f"{sweep['front_points']} front points of "
           f"{sweep['verified_points']} verified ({sweep['solved_points']} solved), normalised "
           f"hypervolume {sweep['hypervolume']:.6f} (pymoo {sweep['hypervolume_pymoo']:.6f}), "
           f"{sweep['evaluations']} model evaluations ({payoff} in the payoff rows), "

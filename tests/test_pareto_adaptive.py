@@ -146,3 +146,52 @@ def test_the_adaptive_front_is_the_same_on_local_processes(shipped, adaptive3):
     assert [p.terms for p in front.points] == [p.terms for p in adaptive3.points]
     assert [p.x.tolist() for p in front.points] == [p.x.tolist() for p in adaptive3.points]
     assert front.hypervolume == adaptive3.hypervolume
+
+
+# --- interpolated designs between neighbouring front points -----------------------------------
+
+def test_neighbours_are_consecutive_for_two_terms_and_delaunay_edges_for_three():
+    from mountopt.pareto.interpolate import fractions, neighbour_edges
+
+    two = np.array([[0.0, 1.0], [1.0, 0.0], [0.4, 0.5]])
+    assert neighbour_edges(two) == [(0, 2), (1, 2)]  # sorted by the constrained term
+    # three terms: a square of constrained values and its centre; the Delaunay triangulation
+    # joins the centre to every corner and the corners along the sides (no diagonal)
+    square = np.array([[0.5, 0.0, 0.0], [0.5, 1.0, 0.0], [0.5, 0.0, 1.0], [0.5, 1.0, 1.0],
+                       [0.2, 0.5, 0.5]])
+    assert neighbour_edges(square) == [(0, 1), (0, 2), (0, 4), (1, 3), (1, 4), (2, 3), (2, 4),
+                                       (3, 4)]
+    collinear = np.array([[0.0, 0.0, 1.0], [0.5, 0.5, 0.5], [1.0, 1.0, 0.0]])
+    assert neighbour_edges(collinear) == [(0, 1), (1, 2)]  # no triangulation: a chain
+    assert np.array_equal(fractions(3), [0.25, 0.5, 0.75])
+
+
+@pytest.fixture(scope="module")
+def interpolated2(shipped):
+    from mountopt.pareto import pareto_front
+
+    return pareto_front(shipped, ParetoSettings((0, 2), 3, "adaptive", interpolate=2),
+                        executor=ExecutorSettings("serial"))
+
+
+def test_interpolated_designs_are_verified_and_counted(shipped, interpolated2):
+    from mountopt.verify import objective_terms, verify
+
+    front = interpolated2
+    between = [p for p in front.points if p.role == "interpolated"]
+    optima = [p for p in front.points if p.role != "interpolated"]
+    assert between and all(p.status == "feasible" and p.attempts == 0 for p in between)
+    for p in between:
+        assert verify(shipped, p.x).feasible  # re-verified here
+        terms = objective_terms(shipped, p.x)
+        assert p.terms == tuple(terms[k] for k in front.keys)
+        assert p.result.starts == () and "not an ε-optimum" in p.result.message
+    # every verifier call on a design between neighbours is an evaluation, feasible or not
+    assert front.evaluations == 1 + sum(p.evaluations for p in optima) + \
+        front.interpolation_calls
+    assert front.interpolation_calls >= len(between)
+    # points only add to a hypervolume
+    assert front.hypervolume_normalised >= front.hypervolume_normalised_optima
+    span = front.nadir - front.ideal
+    expected = brute_force((front.values - front.ideal) / span, np.full(2, REFERENCE))
+    assert abs(front.hypervolume_normalised - expected) <= 1e-12 * expected

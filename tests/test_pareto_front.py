@@ -194,6 +194,7 @@ def test_pareto_settings_by_key_or_position(repo_root, shipped):
     ({"objectives": [1, 4]}, "optimize.pareto.objectives[1]", "position 1 … 3"),
     ({"objectives": [1, 2], "points": 1}, "optimize.pareto.points", "≥ 2"),
     ({"objectives": [1, 2], "point": 3}, "optimize.pareto.point", "did you mean 'points'"),
+    ({"objectives": [1, 2], "interpolate": 21}, "optimize.pareto.interpolate", "≤ 20"),
     ({"objectives": [1, 2], "method": "nsga"}, "optimize.pareto.method",
      "expected one of ['grid', 'adaptive']"),
 ])

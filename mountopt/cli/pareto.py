@@ -27,6 +27,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--points", type=int, metavar="N",
                         help="2 … 50: ε values per constrained term (grid), or ε-problems in "
                              "all (adaptive); overrides [optimize.pareto] points")
+    parser.add_argument("--interpolate", type=int, metavar="M",
+                        help="0 … 20 verified designs on each edge between neighbouring front "
+                             "points (overrides [optimize.pareto] interpolate)")
     parser.add_argument("--method", choices=("grid", "adaptive"),
                         help="how the ε limits are placed (overrides [optimize.pareto] method)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -51,6 +54,9 @@ def run(args) -> int:
 
     if args.points is not None:
         FileReader("command line").integer(args.points, "--points", minimum=2, maximum=50)
+    if args.interpolate is not None:
+        FileReader("command line").integer(args.interpolate, "--interpolate", minimum=0,
+                                           maximum=20)
     executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "pareto")
@@ -58,6 +64,8 @@ def run(args) -> int:
     settings = pareto_settings(problem, design)
     if args.method is not None:
         settings = dataclasses.replace(settings, method=args.method)
+    if args.interpolate is not None:
+        settings = dataclasses.replace(settings, interpolate=args.interpolate)
     if args.points is not None:
         settings = dataclasses.replace(settings, points=args.points)
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"

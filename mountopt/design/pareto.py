@@ -45,11 +45,15 @@ class ParetoSettings:
         ε-problems solved, each placed where the front gains the most hypervolume.
     method : {"grid", "adaptive"}
         How the ε limits are placed (docs/pareto.md).
+    interpolate : int
+        Designs verified on each edge between neighbouring front points after the sweep
+        (:mod:`mountopt.pareto.interpolate`); 0: none.
     """
 
     objectives: tuple
     points: int
     method: str = "grid"
+    interpolate: int = 0
 
     def terms(self, design: DesignProblem) -> tuple:
         """The :class:`~mountopt.design.spec.Objective` of each traded-off term, in order."""
@@ -70,7 +74,7 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     if "pareto" not in section:
         raise reader.error(key, MISSING, "an [optimize.pareto] table is needed for a Pareto "
                                          "front (docs/pareto.md)")
-    table = reader.table(section["pareto"], key, ("objectives", "points", "method"),
+    table = reader.table(section["pareto"], key, ("objectives", "points", "method", "interpolate"),
                          required=("objectives",))
     names = [objective_kind(o).key(o) for o in design.objectives]
     raw = table["objectives"]
@@ -97,4 +101,6 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     default = DEFAULT_POINTS[len(chosen)] if method == "grid" else DEFAULT_ADAPTIVE_POINTS
     points = reader.integer(table.get("points", default), f"{key}.points", minimum=2,
                             maximum=50)
-    return ParetoSettings(tuple(chosen), points, method)
+    interpolate = reader.integer(table.get("interpolate", 0), f"{key}.interpolate", minimum=0,
+                                 maximum=20)
+    return ParetoSettings(tuple(chosen), points, method, interpolate)

@@ -49,8 +49,9 @@ from ..design.spec import DesignProblem
 from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
 from ..nlp.solve import LayoutResult, solve_layout
-from ..verify import objective_scales, objective_terms
+from ..verify import objective_scales, objective_terms, verify
 from .adaptive import place
+from .interpolate import Interpolated, fractions, neighbour_edges
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -82,21 +83,23 @@ class ParetoPoint:
     ----------
     index : int
         1-based, in the order of the table (payoff rows first, then the chains).
-    role : {"payoff", "epsilon"}
+    role : {"payoff", "epsilon", "interpolated"}
     limits : tuple of float [SI]
         ``ε_j`` of the constrained terms (empty for a payoff row).
-    status : {"optimal", "infeasible", "failed"}
-        ``optimal`` only when the verifier accepts the point (every ε row included).
+    status : {"optimal", "feasible", "infeasible", "failed"}
+        ``optimal`` only when the verifier accepts the point (every ε row included);
+        ``feasible`` for an interpolated design the verifier accepts (not an optimum).
     terms : tuple of float [SI]
         The verified value of each traded-off term at ``x``.
     x : (n,) array [SI]
-    result : LayoutResult
-        The verified solve (its vehicle is the optimised problem of the point).
+    result : LayoutResult or Interpolated
+        The verified solve (its vehicle is the optimised problem of the point), or for an
+        interpolated design its verification.
     evaluations : int
         Model evaluations spent on this point (IPOPT's and the verifier's).
     attempts : int
         1: the warm start (or the payoff multi-start); 2: the warm start failed and the full
-        multi-start ran.
+        multi-start ran; 0: an interpolated design (no solve).
     on_front : bool
         Verified and not dominated by another verified point.
     """
@@ -136,6 +139,11 @@ class ParetoFront:
     settings : ParetoSettings
     reference_margin : float [-]
         :data:`REFERENCE_MARGIN`, recorded with the front.
+    hypervolume_normalised_optima : float [-]
+        ``hypervolume_normalised`` of the verified optima alone (payoff and ε points), before
+        any interpolated design; equal to it when ``settings.interpolate`` is 0.
+    interpolation_calls : int
+        Verifier calls spent on interpolated designs (feasible or not), in ``evaluations``.
     """
 
     keys: tuple
@@ -151,6 +159,8 @@ class ParetoFront:
     seconds: float
     settings: ParetoSettings
     reference_margin: float = REFERENCE_MARGIN
+    hypervolume_normalised_optima: float = float("nan")
+    interpolation_calls: int = 0
 
     @property
     def front(self) -> tuple:
@@ -248,6 +258,46 @@ def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, p
     return out
 
 
+_KEPT = ("optimal", "feasible")
+"""Point statuses that may be on a front: a verified optimum, or a verified interpolated design."""
+
+
+def _values(points, k) -> np.ndarray:
+    return np.array([p.terms if p.status in _KEPT else (np.nan,) * k for p in points],
+                    dtype=float).reshape(-1, k)
+
+
+def _dominance(points, span) -> list:
+    """The points with ``on_front`` set: verified and not dominated (1e-5 of the range)."""
+    mask = non_dominated(_values(points, len(span)), tolerance=_SAME * span)
+    return [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
+
+
+def _interpolated(design, keys, points, ideal, span, count) -> tuple:
+    """``count`` designs on each edge between neighbouring front points, each verified;
+    ``([ParetoPoint of the feasible ones], verifier calls)``."""
+    front = [p for p in points if p.on_front]
+    values = (_values(front, len(keys)) - ideal) / span
+    scales = objective_scales(design)
+    out, calls = [], 0
+    for a, b in neighbour_edges(values):
+        for t in fractions(count):
+            x = (1.0 - t) * front[a].x + t * front[b].x
+            calls += 1
+            try:
+                check = verify(design, x, scales)
+            except (np.linalg.LinAlgError, ValueError):  # a singular layout: not a design
+                continue
+            if not check.feasible:
+                continue
+            result = Interpolated(x, design.space.vehicle(x), check,
+                                  f"feasible: verified design between points {front[a].index} "
+                                  f"and {front[b].index} (t = {t:.4g}); not an ε-optimum")
+            out.append(ParetoPoint(0, "interpolated", (), "feasible",
+                                   _terms(design, keys, result), x, result, 1, 0))
+    return out, calls
+
+
 def _terms(design, keys, result) -> tuple:
     """Every traded-off term at the result's design, from its own verified analysis."""
     values = objective_terms(design, result.x, result.verification.analysis)
@@ -334,15 +384,26 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
                 points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
                                           _terms(design, keys, result), result.x, result,
                                           spent, attempts))
-    values = np.array([p.terms if p.status == "optimal" else (np.nan,) * k for p in points])
-    mask = non_dominated(values, tolerance=_SAME * span)
-    points = [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
+    optima = _dominance(points, span)
     reference = nadir + REFERENCE_MARGIN * span
-    front = values[mask]
+    normalised_reference = np.full(k, 1.0 + REFERENCE_MARGIN)
+    hv_optima = hypervolume((_values(optima, k)[[p.on_front for p in optima]] - ideal) / span,
+                            normalised_reference)
+    interpolation_calls = 0
+    if settings.interpolate:
+        between, interpolation_calls = _interpolated(design, keys, optima, ideal, span,
+                                                     settings.interpolate)
+        evaluations += interpolation_calls
+        points = _dominance(optima + [dataclasses.replace(p, index=len(optima) + i + 1)
+                                      for i, p in enumerate(between)], span)
+    else:
+        points = optima
+    front = _values(points, k)[[p.on_front for p in points]]
     return ParetoFront(keys=keys, units=units, payoff=payoff, ideal=ideal, nadir=nadir,
                        reference=reference, points=tuple(points),
                        hypervolume=hypervolume(front, reference),
                        hypervolume_normalised=hypervolume((front - ideal) / span,
-                                                          np.full(k, 1.0 + REFERENCE_MARGIN)),
+                                                          normalised_reference),
                        evaluations=int(evaluations), seconds=time.perf_counter() - began,
-                       settings=settings)
+                       settings=settings, hypervolume_normalised_optima=hv_optima,
+                       interpolation_calls=interpolation_calls)

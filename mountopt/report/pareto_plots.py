@@ -25,7 +25,7 @@ def _points(front, which):
 
 def _draw_pair(ax, front, i, j, colour=None):
     on = _points(front, lambda p: p.on_front)
-    off = _points(front, lambda p: p.status == "optimal" and not p.on_front)
+    off = _points(front, lambda p: p.status in ("optimal", "feasible") and not p.on_front)
     payoff = _points(front, lambda p: p.role == "payoff" and p.status == "optimal")
     if len(off):
         ax.scatter(off[:, i], off[:, j], s=18, facecolors="none", edgecolors="0.6",

@@ -50,6 +50,7 @@ def pareto_document(problem, design, front) -> dict:
         "method": front.settings.method,
         "points_per_limit": front.settings.points if front.settings.method == "grid" else None,
         "adaptive_budget": front.settings.points if front.settings.method == "adaptive" else None,
+        "interpolate": front.settings.interpolate,
         "payoff": [{"minimised": front.keys[i],
                     "terms": dict(zip(front.keys, map(float, front.payoff[i])))}
                    for i in range(k)],
@@ -59,10 +60,14 @@ def pareto_document(problem, design, front) -> dict:
                         "unit": " · ".join(front.units),
                         "reference": dict(zip(front.keys, map(float, front.reference))),
                         "normalised": front.hypervolume_normalised,
-                        "normalised_reference": 1.0 + front.reference_margin},
+                        "normalised_reference": 1.0 + front.reference_margin,
+                        "normalised_optima": front.hypervolume_normalised_optima},
         "counts": {"points": len(front.points), "front": len(front.front),
                    "verified": sum(p.status == "optimal" for p in front.points),
-                   "infeasible": sum(p.status != "optimal" for p in front.points)},
+                   "infeasible": sum(p.status not in ("optimal", "feasible")
+                                     for p in front.points),
+                   "interpolated": sum(p.role == "interpolated" for p in front.points),
+                   "interpolation_calls": front.interpolation_calls},
         "evaluations": front.evaluations,
         "seconds": front.seconds,
         "points": [_point_record(front, p) for p in front.points],
@@ -118,10 +123,16 @@ def _summary(problem, design, front, document, plots: bool) -> str:
               + ", ".join(f"{k} = {v:.6g}" for k, v in hv["reference"].items())
               + f" (nadir + {front.reference_margin:g} × (nadir − ideal))",
               f"- normalised (each term as (f − ideal)/(nadir − ideal), reference "
-              f"{hv['normalised_reference']:g}): {hv['normalised']:.6f}",
+              f"{hv['normalised_reference']:g}): {hv['normalised']:.6f}"
+              + (f"; of the verified optima alone (payoff and ε points) "
+                 f"{hv['normalised_optima']:.6f}" if front.settings.interpolate else ""),
               f"- {document['counts']['front']} points on the front out of "
               f"{document['counts']['points']} solved ({document['counts']['infeasible']} "
-              f"without a verified point); {front.evaluations} model evaluations", "",
+              f"without a verified point); {front.evaluations} model evaluations"
+              + (f" ({front.interpolation_calls} of them verifier calls on designs interpolated "
+                 f"between neighbouring front points, {document['counts']['interpolated']} "
+                 "feasible: role `interpolated`, status `feasible`, verified but not optima)"
+                 if front.settings.interpolate else ""), "",
               "## Front", "", _table(front, front.front, "front").to_markdown(), ""]
     if plots:
         lines += ["![front](front.png)", ""]
