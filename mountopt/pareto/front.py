@@ -18,6 +18,11 @@
    serial, local processes, Dask); the solves inside a task run serially in its process. A task
    depends on nothing but its data, so the front is the same bit for bit, apart from timings,
    whatever runs the tasks and however many workers there are.
+   ``method = "adaptive"`` (:mod:`.adaptive`) instead places up to ``points`` ε-problems one
+   at a time, each where the current front is predicted to gain the most hypervolume, skipping
+   limits a solve has shown to be inactive (AUGMECON2's jumps), each warm-started from the
+   verified point nearest to its limits; it runs serially in this process after the payoff
+   rows (each placement depends on every solve before it).
 4. Every point counts only once the NumPy verifier accepts it (``status == "optimal"``);
    points that no start makes feasible are reported as ``infeasible``. Dominated points are
    dropped; the hypervolume is exact (:mod:`.hypervolume`) against the reference point
@@ -44,7 +49,9 @@ from ..design.spec import DesignProblem
 from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
 from ..nlp.solve import LayoutResult, solve_layout
-from ..verify import objective_scales, objective_terms
+from ..verify import objective_scales, objective_terms, verify
+from .adaptive import place
+from .interpolate import Interpolated, fractions, neighbour_edges
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -76,21 +83,23 @@ class ParetoPoint:
     ----------
     index : int
         1-based, in the order of the table (payoff rows first, then the chains).
-    role : {"payoff", "epsilon"}
+    role : {"payoff", "epsilon", "interpolated"}
     limits : tuple of float [SI]
         ``ε_j`` of the constrained terms (empty for a payoff row).
-    status : {"optimal", "infeasible", "failed"}
-        ``optimal`` only when the verifier accepts the point (every ε row included).
+    status : {"optimal", "feasible", "infeasible", "failed"}
+        ``optimal`` only when the verifier accepts the point (every ε row included);
+        ``feasible`` for an interpolated design the verifier accepts (not an optimum).
     terms : tuple of float [SI]
         The verified value of each traded-off term at ``x``.
     x : (n,) array [SI]
-    result : LayoutResult
-        The verified solve (its vehicle is the optimised problem of the point).
+    result : LayoutResult or Interpolated
+        The verified solve (its vehicle is the optimised problem of the point), or for an
+        interpolated design its verification.
     evaluations : int
         Model evaluations spent on this point (IPOPT's and the verifier's).
     attempts : int
         1: the warm start (or the payoff multi-start); 2: the warm start failed and the full
-        multi-start ran.
+        multi-start ran; 0: an interpolated design (no solve).
     on_front : bool
         Verified and not dominated by another verified point.
     """
@@ -130,6 +139,11 @@ class ParetoFront:
     settings : ParetoSettings
     reference_margin : float [-]
         :data:`REFERENCE_MARGIN`, recorded with the front.
+    hypervolume_normalised_optima : float [-]
+        ``hypervolume_normalised`` of the verified optima alone (payoff and ε points), before
+        any interpolated design; equal to it when ``settings.interpolate`` is 0.
+    interpolation_calls : int
+        Verifier calls spent on interpolated designs (feasible or not), in ``evaluations``.
     """
 
     keys: tuple
@@ -145,6 +159,8 @@ class ParetoFront:
     seconds: float
     settings: ParetoSettings
     reference_margin: float = REFERENCE_MARGIN
+    hypervolume_normalised_optima: float = float("nan")
+    interpolation_calls: int = 0
 
     @property
     def front(self) -> tuple:
@@ -212,6 +228,76 @@ def _chain_task(task) -> list:
     return out
 
 
+def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, progress):
+    """Up to ``budget`` ε-problems, each placed where the front is predicted to gain the most
+    hypervolume (:func:`.adaptive.place`) and warm-started from the verified point nearest to
+    its limits; ``[(limits, result, evaluations)]`` in the order solved.
+
+    Serial, in this process: each placement depends on every solve before it."""
+    verified = [p for p in points if p.status == "optimal"]
+    warm_from = [p.result for p in verified]
+    out = []
+
+    def solve(step, normalised, nearest):
+        limits = tuple(float(e) for e in ideal[1:] + span[1:] * normalised)
+        bounded = _bounded(design, chosen[0], tuple(chosen[1:]), limits, scales)
+        result = solve_layout(bounded, x0=warm_from[nearest], starts=1, progress=False,
+                              executor=_INSIDE)
+        out.append((limits, result, _evaluations(result)))
+        if progress is not None:
+            bound = ", ".join(f"{key} ≤ {e:.4g}" for key, e in zip(keys[1:], limits))
+            progress(step + 1, budget, f"adaptive {step + 1}/{budget}: {bound} "
+                                       f"({result.status})")
+        if result.status != "optimal":
+            return None
+        warm_from.append(result)
+        return (np.array(_terms(design, keys, result)) - ideal) / span
+
+    place([(np.array(p.terms) - ideal) / span for p in verified], budget, solve,
+          1.0 + REFERENCE_MARGIN)
+    return out
+
+
+_KEPT = ("optimal", "feasible")
+"""Point statuses that may be on a front: a verified optimum, or a verified interpolated design."""
+
+
+def _values(points, k) -> np.ndarray:
+    return np.array([p.terms if p.status in _KEPT else (np.nan,) * k for p in points],
+                    dtype=float).reshape(-1, k)
+
+
+def _dominance(points, span) -> list:
+    """The points with ``on_front`` set: verified and not dominated (1e-5 of the range)."""
+    mask = non_dominated(_values(points, len(span)), tolerance=_SAME * span)
+    return [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
+
+
+def _interpolated(design, keys, points, ideal, span, count) -> tuple:
+    """``count`` designs on each edge between neighbouring front points, each verified;
+    ``([ParetoPoint of the feasible ones], verifier calls)``."""
+    front = [p for p in points if p.on_front]
+    values = (_values(front, len(keys)) - ideal) / span
+    scales = objective_scales(design)
+    out, calls = [], 0
+    for a, b in neighbour_edges(values):
+        for t in fractions(count):
+            x = (1.0 - t) * front[a].x + t * front[b].x
+            calls += 1
+            try:
+                check = verify(design, x, scales)
+            except (np.linalg.LinAlgError, ValueError):  # a singular layout: not a design
+                continue
+            if not check.feasible:
+                continue
+            result = Interpolated(x, design.space.vehicle(x), check,
+                                  f"feasible: verified design between points {front[a].index} "
+                                  f"and {front[b].index} (t = {t:.4g}); not an ε-optimum")
+            out.append(ParetoPoint(0, "interpolated", (), "feasible",
+                                   _terms(design, keys, result), x, result, 1, 0))
+    return out, calls
+
+
 def _terms(design, keys, result) -> tuple:
     """Every traded-off term at the result's design, from its own verified analysis."""
     values = objective_terms(design, result.x, result.verification.analysis)
@@ -271,35 +357,53 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
                                "front can be swept")
     ideal = np.array([payoff[i, i] for i in range(k)])
     nadir = np.nanmax(payoff, axis=0)
-    # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff row's
-    # own optimum meets it, and that point is on the table already.
-    t = np.arange(settings.points) / settings.points
-    levels = [nadir[j] - (nadir[j] - ideal[j]) * t for j in range(1, k)]
-    constrained = tuple(chosen[1:])
-    if k == 2:
-        chains = [[(e,) for e in levels[0]]]
-    else:
-        chains = [[(e2, e3) for e2 in levels[0]] for e3 in levels[1]]
-    start = payoff_results[0][0].x
-    tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
-    names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})" if k == 3
-                                 else "") for c, chain in enumerate(chains)]
-    for chain_out in run("chain", _chain_task, tasks, names):
-        for limits, result, spent, attempts in chain_out:
+    span = np.where(nadir > ideal, nadir - ideal, np.maximum(np.abs(ideal), 1.0))
+    if settings.method == "adaptive":
+        for limits, result, spent in _adaptive_sweep(design, chosen, keys, points, ideal, span,
+                                                     settings.points, scales, progress):
             evaluations += spent
             points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
-                                      _terms(design, keys, result), result.x, result, spent,
-                                      attempts))
-    span = np.where(nadir > ideal, nadir - ideal, np.maximum(np.abs(ideal), 1.0))
-    values = np.array([p.terms if p.status == "optimal" else (np.nan,) * k for p in points])
-    mask = non_dominated(values, tolerance=_SAME * span)
-    points = [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
+                                      _terms(design, keys, result), result.x, result, spent, 1))
+    else:
+        # t = 0 is the nadir (loose); the ideal itself (t = 1) is left out: only the payoff
+        # row's own optimum meets it, and that point is on the table already.
+        t = np.arange(settings.points) / settings.points
+        levels = [nadir[j] - (nadir[j] - ideal[j]) * t for j in range(1, k)]
+        constrained = tuple(chosen[1:])
+        if k == 2:
+            chains = [[(e,) for e in levels[0]]]
+        else:
+            chains = [[(e2, e3) for e2 in levels[0]] for e3 in levels[1]]
+        start = payoff_results[0][0].x
+        tasks = [(design, chosen[0], constrained, chain, start, scales) for chain in chains]
+        names = [f"chain {c + 1}" + (f" ({keys[2]} ≤ {chain[0][1]:.4g} {units[2]})"
+                                     if k == 3 else "") for c, chain in enumerate(chains)]
+        for chain_out in run("chain", _chain_task, tasks, names):
+            for limits, result, spent, attempts in chain_out:
+                evaluations += spent
+                points.append(ParetoPoint(len(points) + 1, "epsilon", limits, result.status,
+                                          _terms(design, keys, result), result.x, result,
+                                          spent, attempts))
+    optima = _dominance(points, span)
     reference = nadir + REFERENCE_MARGIN * span
-    front = values[mask]
+    normalised_reference = np.full(k, 1.0 + REFERENCE_MARGIN)
+    hv_optima = hypervolume((_values(optima, k)[[p.on_front for p in optima]] - ideal) / span,
+                            normalised_reference)
+    interpolation_calls = 0
+    if settings.interpolate:
+        between, interpolation_calls = _interpolated(design, keys, optima, ideal, span,
+                                                     settings.interpolate)
+        evaluations += interpolation_calls
+        points = _dominance(optima + [dataclasses.replace(p, index=len(optima) + i + 1)
+                                      for i, p in enumerate(between)], span)
+    else:
+        points = optima
+    front = _values(points, k)[[p.on_front for p in points]]
     return ParetoFront(keys=keys, units=units, payoff=payoff, ideal=ideal, nadir=nadir,
                        reference=reference, points=tuple(points),
                        hypervolume=hypervolume(front, reference),
                        hypervolume_normalised=hypervolume((front - ideal) / span,
-                                                          np.full(k, 1.0 + REFERENCE_MARGIN)),
+                                                          normalised_reference),
                        evaluations=int(evaluations), seconds=time.perf_counter() - began,
-                       settings=settings)
+                       settings=settings, hypervolume_normalised_optima=hv_optima,
+                       interpolation_calls=interpolation_calls)
