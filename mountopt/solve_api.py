@@ -93,7 +93,8 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
     settings : ParetoSettings, optional
         Which terms and how many ε values (default: the file's ``[optimize.pareto]``).
     points : int, optional
-        Overrides ``settings.points`` (ε values per constrained term, 2 … 50).
+        Overrides ``settings.points`` (2 … 50): ``method = "grid"``, ε values per constrained
+        term; ``method = "adaptive"``, the most ε-problems solved.
     executor : ExecutorSettings, optional
         Where the payoff rows and the chains run (:mod:`mountopt.executor`: serial, local
         processes, Dask; default ``auto``); the front is the same on every executor.
