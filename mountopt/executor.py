@@ -22,7 +22,7 @@ executor. Documented in ``docs/studies.md``.
 
 A task that raises is retried ``retries`` times, then reported by name
 (:class:`TaskFailed`). A worker killed under a task (a crash, the out-of-memory killer, a lost
-Dask worker) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
+Dask worker; not a task ``serial`` or ``auto`` runs in this process) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
 scheduler re-runs it elsewhere), and its result is kept once, by its position.
 """
 
@@ -369,7 +369,9 @@ CasADi and mountopt afresh), so a batch of short tasks — the four starts of a 
 12 ms each — is quicker in this process. Without a warm pool, ``auto`` runs the first task here
 and sends the rest to local processes only if it took long enough that the remaining tasks,
 at the same pace, would take at least this long; otherwise they run here too. The results are
-the same either way."""
+the same either way. As with ``serial``, a task run here is not protected from the death of its
+process: a crash under it (not an exception, which is retried) ends the caller; ``processes``
+runs every task in a worker."""
 
 
 def _auto_processes(function, tasks, names, progress, retries, workers):

@@ -163,3 +163,19 @@ def test_the_command_line_reports_a_failed_task_in_one_line_with_status_1(monkey
     err = capsys.readouterr().err
     assert err == ("mountopt analyze: error: task 'start 3' failed after 2 attempts: "
                    "ValueError: planted\n")
+
+
+@pytest.mark.parametrize("flags, default, kind", [
+    ([], "auto", "auto"), ([], "serial", "serial"),  # reproduce's default is serial
+    (["--workers", "2"], "serial", "processes"), (["--executor", "auto"], "serial", "auto"),
+    (["--scheduler", "tcp://h:8786"], "serial", "dask")])
+def test_the_flags_give_the_commands_default_kind_only_without_a_flag(flags, default, kind):
+    import argparse
+
+    from mountopt.cli.executor_flags import add_executor_arguments, executor_settings
+    from mountopt.cli.reproduce import SECTIONS_DEFAULT_EXECUTOR
+
+    assert SECTIONS_DEFAULT_EXECUTOR == "serial"
+    parser = argparse.ArgumentParser()
+    add_executor_arguments(parser, default=default)
+    assert executor_settings(parser.parse_args(flags), default=default).kind == kind

@@ -6,6 +6,10 @@ HELP = ("Reproduce the paper's Tables 3-4, Figures 4-9 and section 4.3 from the 
         "files into results/paper/.")
 
 
+SECTIONS_DEFAULT_EXECUTOR = "serial"
+"""Where the sections run without an executor flag (docs/studies.md)."""
+
+
 def add_arguments(parser) -> None:
     """Set up the arguments of ``mountopt reproduce``."""
     from .executor_flags import add_executor_arguments
@@ -16,7 +20,9 @@ def add_arguments(parser) -> None:
                         help="folder holding paper-{3,4,6}cyl.toml and paper-4cyl-tra.toml "
                              "(default: problems)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
-    add_executor_arguments(parser)
+    # serial by default: the four sections take about 2 s together on a 2-core machine, less
+    # than two fresh workers take to import mountopt, CasADi, cvxpy and matplotlib
+    add_executor_arguments(parser, default=SECTIONS_DEFAULT_EXECUTOR)
 
 
 def run(args) -> int:
@@ -28,7 +34,7 @@ def run(args) -> int:
     from .checks import output_folder, plausibility
     from .executor_flags import executor_settings
 
-    executor = executor_settings(args)
+    executor = executor_settings(args, default=SECTIONS_DEFAULT_EXECUTOR)
     output_folder(args.out)  # before the hour of work, not after it
     for name in [f"paper-{v}.toml" for v in VEHICLES] + ["paper-4cyl-tra.toml"]:
         path = Path(args.problems) / name

@@ -124,13 +124,14 @@ def compute_reproduction(problems_dir="problems", progress: bool = False, *, exe
     progress : bool
         One line per section on stderr, as the sections complete.
     executor : ExecutorSettings, optional
-        Where the sections run (default ``auto``: local processes when more than one core is
-        free). The multi-start of section 4.3 runs inside its section's task.
+        Where the sections run (default serial: the four take about 2 s together on a 2-core
+        machine, less than fresh workers take to import what they need; docs/studies.md). The
+        multi-start of section 4.3 runs inside its section's task.
     draw : bool
         Also draw every figure, inside the section's task (``Reproduction.figures``).
     """
     began = time.perf_counter()
-    from ..executor import run_tasks
+    from ..executor import ExecutorSettings, run_tasks
     from ..report.progress import Progress
 
     folder = Path(problems_dir)
@@ -144,7 +145,7 @@ def compute_reproduction(problems_dir="problems", progress: bool = False, *, exe
         steps(done, total, f"[{done}/{total}] {titles[index]}: done "
                            f"({time.perf_counter() - began:.1f} s)")
 
-    outcomes = run_tasks(_section_task, tasks, settings=executor,
+    outcomes = run_tasks(_section_task, tasks, settings=executor or ExecutorSettings("serial"),
                          names=[f"reproduce: {title}" for title in titles],
                          progress=shown if steps is not None else None)
     numbers = {field_name: numbers for (field_name, *_), (numbers, _) in zip(SECTIONS, outcomes)}
