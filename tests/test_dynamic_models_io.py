@@ -125,6 +125,12 @@ CASES = [
      "mounts[0].dynamic.w.relaxation_times_s", "expected 2 relaxation times"),
     (lambda d: d["mounts"][0]["dynamic"]["v"].update(damping_N_s_per_mm=0.2),
      "mounts[0].dynamic.v.loss_factor", "not both"),
+    # A positive but tiny compliance: A²/C1² (not only 1/C1) overflows from about 1e-150 mm⁵/N.
+    (lambda d: d["mounts"][1]["dynamic"]["u"].update(upper_compliance_mm5_per_N=1e-150),
+     "mounts[1].dynamic.u.upper_compliance_mm5_per_N", "got 1e-150; expected a compliance large "
+     "enough that the chamber terms 1/C, A²/C² and A²/(C1·C2) of K* are finite"),
+    (lambda d: d["mounts"][1]["dynamic"]["u"].update(lower_compliance_mm5_per_N=1e-300),
+     "mounts[1].dynamic.u.lower_compliance_mm5_per_N", "got 1e-300; expected a compliance"),
 ]
 
 

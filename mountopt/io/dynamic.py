@@ -156,7 +156,16 @@ def _hydraulic(reader, value, key):
         kwargs["decoupler"] = tuple(reader.number(value[name], f"{key}.{name}",
                                                   exclusive_minimum=0.0)
                                     for name in _DECOUPLER_KEYS)
-    return HydraulicMount(**kwargs)
+    try:
+        return HydraulicMount(**kwargs)
+    except ModelError as exc:  # a compliance whose chamber terms overflow: name its key
+        attribute = getattr(exc, "parameter", None)
+        name = next((n for n, (a, _, _) in HYDRAULIC_FILE_KEYS.items() if a == attribute), None)
+        if name is None:
+            raise
+        raise reader.error(f"{key}.{name}", value[name],
+                           "expected a compliance large enough that the chamber terms 1/C, A²/C² and "
+                           "A²/(C1·C2) of K* are finite doubles with this piston area") from None
 
 
 def _prony(reader, value, key):

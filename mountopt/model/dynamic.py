@@ -74,9 +74,6 @@ def _frequencies(frequency_hz) -> np.ndarray:
     return np.atleast_1d(f)
 
 
-_LARGEST = float(np.finfo(float).max)
-
-
 def _positive(owner: str, name: str, value, *, zero_ok: bool = False) -> float:
     value = float(value)
     if not math.isfinite(value) or value < 0.0 or (value == 0.0 and not zero_ok):
@@ -655,17 +652,37 @@ class HydraulicMount(DynamicStiffness):
         for name in HYDRAULIC_PARAMETERS:
             object.__setattr__(self, name, _positive(owner, name, getattr(self, name),
                                                      zero_ok=name in ("main_damping",)))
-        for name in ("upper_compliance", "lower_compliance"):
-            # K* holds 1/C (eq. of docs/dynamic-mounts.md): a compliance so small that its
-            # inverse overflows (a subnormal number) would make K* NaN, not a stiff chamber.
-            if getattr(self, name) * _LARGEST < 1.0:
-                raise ModelError(f"{owner}: {name} must be ≥ {1.0 / _LARGEST:g} m⁵/N (its "
-                                 f"inverse must be finite), got {getattr(self, name)!r}.")
+        name = self._overflowing_compliance()
+        if name is not None:
+            error = ModelError(
+                f"{owner}: {name} = {getattr(self, name)!r} m⁵/N with piston_area = "
+                f"{self.piston_area!r} m² makes the chamber terms 1/C, A²/C² or A²/(C1·C2) of "
+                "K* overflow; expected a compliance that keeps them finite")
+            error.parameter = name  # the io layer names its file key
+            raise error
         if self.decoupler is not None:
             inertia, resistance = self.decoupler
             object.__setattr__(self, "decoupler", (
                 _positive(owner, "decoupler inertia", inertia),
                 _positive(owner, "decoupler resistance", resistance)))
+
+    def _overflowing_compliance(self) -> str | None:
+        """The compliance (``upper_compliance`` first) whose terms of K* overflow, or None.
+
+        K* holds ``κ = 1/C1 + 1/C2``, ``β = A²/C1²`` and ``A²/(C1·C2)`` (docs/dynamic-mounts.md):
+        a compliance so small that one of them is not a finite double would make K* NaN, not a
+        stiff chamber."""
+        C1, C2, A = (np.float64(v) for v in (self.upper_compliance, self.lower_compliance,
+                                             self.piston_area))
+        with np.errstate(all="ignore"):
+            upper = (1.0 / C1, (A / C1) ** 2, A * A / (C1 * C1))
+            both = (1.0 / C1 + 1.0 / C2, A * A / (C1 * C2), (A / C1) * (A / C2))
+            lower = (1.0 / C2,)
+        if not np.all(np.isfinite(upper)):
+            return "upper_compliance"
+        if not np.all(np.isfinite(lower + both)):
+            return "lower_compliance"
+        return None
 
     @property
     def parameters(self) -> tuple:
