@@ -22,8 +22,9 @@ executor. Documented in ``docs/studies.md``.
 
 A task that raises is retried ``retries`` times, then reported by name
 (:class:`TaskFailed`). A worker killed under a task (a crash, the out-of-memory killer, a lost
-Dask worker; not a task ``serial`` or ``auto`` runs in this process) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
-scheduler re-runs it elsewhere), and its result is kept once, by its position.
+Dask worker) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
+scheduler re-runs it elsewhere), and its result is kept once, by its position. A task that
+``serial`` or ``auto`` runs in this process ends with its process, as any code does.
 """
 
 from __future__ import annotations
