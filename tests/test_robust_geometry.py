@@ -368,3 +368,19 @@ def test_committed_geometry_report_states_both_reliabilities():
     assert robust["robust_optimum"]["status"] == "optimal"
     summary = (RESULT / "summary.md").read_text()
     assert "## Robust design: nominal and robust optima" in summary
+
+
+def test_the_checked_points_name_only_what_scatters():
+    from mountopt.design.robust import RateBox
+
+    zero, some = np.zeros((3, 3)), np.full((3, 3), 0.1)
+    rates = RateBox(-some, some)
+    positions = RateBox(zero, zero, position=np.full((3, 3), 1e-3))
+    assert rates.scattered_names == ("rates",)
+    assert positions.scattered_names == ("positions",)
+    assert rates.checked_points(True) == ("both vertex rate vectors, every corner of the rate "
+                                          "box, the exchange points and random samples of the "
+                                          "box (rates)")
+    text = positions.checked_points(True)  # no rate scatters: no vertices, no corners
+    assert "vertex" not in text and "corner" not in text and "(positions)" in text
+    assert "angles" not in text and "exact-gradient inner search" in text

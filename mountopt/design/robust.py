@@ -119,6 +119,30 @@ class RateBox:
         return bool(np.any(self.position > 0.0) or np.any(self.angle > 0.0))
 
     @property
+    def scattered_names(self) -> tuple:
+        """The tolerances that scatter, of ``("rates", "positions", "angles")``."""
+        flags = (bool(np.any(self.lower != 0.0) or np.any(self.upper != 0.0)),
+                 bool(np.any(self.position > 0.0)), bool(np.any(self.angle > 0.0)))
+        return tuple(n for n, on in zip(("rates", "positions", "angles"), flags) if on)
+
+    def checked_points(self, every_corner: bool) -> str:
+        """The box points the verifier checks a robust design at, in words (the solve's
+        message and report; docs/robust-design.md)."""
+        names = self.scattered_names
+        parts = []
+        if "rates" in names:
+            parts.append("both vertex rate vectors")
+            if every_corner:
+                parts.append("every corner of the rate box"
+                             + (" (nominal positions and angles)" if self.has_geometry else ""))
+        parts.append("the exchange points")
+        parts.append(f"random samples of the box ({', '.join(names)})")
+        if self.has_geometry:
+            parts.append("the worst cases of the grounded frequencies, TRA metrics and KED "
+                         "purities found by the exact-gradient inner search")
+        return ", ".join(parts[:-1]) + " and " + parts[-1]
+
+    @property
     def n_mounts(self) -> int:
         return self.lower.shape[0]
 

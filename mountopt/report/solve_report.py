@@ -246,16 +246,8 @@ def _reliability_cell(rel) -> str:
 def _robust_section(robust: dict) -> list:
     """Nominal and robust optima side by side (``[optimize] robust``, docs/robust-design.md)."""
     nom, rob = robust["nominal_optimum"], robust["robust_optimum"]
-    geometry = robust.get("geometry_box", {})
-    geometry = any(v for key in ("position_m", "angle_rad")
-                   for row in geometry.get(key, []) for v in row)
-    points = ("the two vertex rate vectors, every corner of the rate box when there are at "
-              "most `corner_limit` (nominal positions and angles), the exchange points, random "
-              "samples of the whole box and the worst cases of the grounded frequencies, TRA "
-              "metrics and KED purities found by the exact-gradient inner search"
-              if geometry else
-              "the two vertex rate vectors, every corner of the box when there are at most "
-              "`corner_limit`, the exchange points and random samples")
+    points = rob["checked_points"]
+    geometry = bool({"positions", "angles"} & set(robust["scattered"]))
     lines = ["## Robust design: nominal and robust optima", "",
              f"Both optima re-checked by the verifier at every box point: {points} "
              f"({rob['box']['points']} points; every corner: "

@@ -381,6 +381,7 @@ class RobustOutcome:
         def side(result, box, rel):
             return {"status": result.status, "objective": result.objective,
                     "nominal_feasible": bool(result.feasible), "box": box.to_dict(),
+                    "checked_points": self.box.checked_points(box.corners),
                     "reliability": None if rel is None else rel.to_dict(),
                     "x": result.x.tolist()}
 
@@ -391,6 +392,7 @@ class RobustOutcome:
                              "upper_factor": self.box.upper.tolist()},
                 "geometry_box": {"position_m": self.box.position.tolist(),
                                  "angle_rad": self.box.angle.tolist()},
+                "scattered": list(self.box.scattered_names),
                 "settings": dataclasses.asdict(self.settings),
                 "exchanges": self.exchanges, "seconds": self.seconds}
 
@@ -480,10 +482,7 @@ def solve_robust(design, tolerances, *, stage=None, x0=None, starts=None, seed=N
                    "points checked")
     elif status == "optimal":
         message = (f"{message}; robust: every constraint holds at all {robust_box.points} box "
-                   "points checked (both vertices" + (", every corner" if robust_box.corners
-                                                      else "") +
-                   (", samples and worst cases of the whole box: rates, positions, angles"
-                    if box.has_geometry else "") + ")")
+                   f"points checked ({box.checked_points(robust_box.corners)})")
     outcome = dataclasses.replace(outcome, seconds=time.perf_counter() - began)
     stats = dict(result.stats, robust=outcome.to_dict())
     robust_result = dataclasses.replace(result, status=status, message=message, stats=stats)
