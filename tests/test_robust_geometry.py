@@ -327,10 +327,10 @@ def test_committed_geometry_optimum_holds_at_box_points():
     n = len(vehicle.mounts)
     points = []
     rates = [(i, a) for i, m in enumerate(vehicle.mounts) for a in range(3) if m.stiffness[a]]
-    for signs in itertools.product((-0.1, 0.1), repeat=len(rates)):
+    for sides in itertools.product((tol.rate_lo, tol.rate_hi), repeat=len(rates)):
         r = np.zeros((n, 3))
-        for (i, a), s in zip(rates, signs):
-            r[i, a] = s
+        for (i, a), side in zip(rates, sides):
+            r[i, a] = side[i, a]
         points.append(Perturbation(r))
     for signs in itertools.product((-1.0, 1.0), repeat=2 * n):  # per mount: offset, angle
         s = np.array(signs).reshape(n, 2)

@@ -246,7 +246,7 @@ class Perturbation:
                 "angle_rad": self.angle.tolist()}
 
 
-def _point(p) -> Perturbation:
+def as_perturbation(p) -> Perturbation:
     """A :class:`Perturbation`, or the rate factors ``(n, 3)`` of one."""
     return p if isinstance(p, Perturbation) else Perturbation(p)
 
@@ -304,7 +304,7 @@ def rotation_matrix(alpha) -> np.ndarray:
 
 def turns(vehicle, point) -> dict:
     """Mount name → ``exp([α]×)`` of every mount the point rotates."""
-    point = _point(point)
+    point = as_perturbation(point)
     return {m.name: rotation_matrix(point.angle[i]) for i, m in enumerate(vehicle.mounts)
             if np.any(point.angle[i] != 0.0)}
 
@@ -316,7 +316,7 @@ def perturbed(vehicle, point, orient: bool = True):
     ``orient=False`` leaves every Π alone (and so a mount's Euler angles, which may be design
     variables): the symbolic assembly then applies :func:`turns` itself.
     """
-    point = _point(point)
+    point = as_perturbation(point)
     rotate = turns(vehicle, point) if orient else {}
     mounts = []
     for i, m in enumerate(vehicle.mounts):
@@ -338,7 +338,7 @@ def with_rates(vehicle, factor):
 def perturbed_fields(vehicle, fields: dict, point) -> dict:
     """Design field values (NumPy or CasADi) at a box point: every mount stiffness field ×
     ``1 + rate``, every mount position field + δ (the angles: :func:`turns`)."""
-    point = _point(point)
+    point = as_perturbation(point)
     out = dict(fields)
     for i, m in enumerate(vehicle.mounts):
         key = f"mounts[{m.name}].stiffness"
@@ -377,7 +377,7 @@ def scenarios(problem) -> list:
             high.append((i, sides[1]))
     out = [Scenario("k_lo", Perturbation(robust.box.lower), tuple(low)),
            Scenario("k_hi", Perturbation(robust.box.upper), tuple(high))]
-    out += [Scenario(f"worst #{j + 1}", _point(p), tuple(other))
+    out += [Scenario(f"worst #{j + 1}", as_perturbation(p), tuple(other))
             for j, p in enumerate(robust.points) if other]
     return [s for s in out if s.constraints and (s.name.startswith("worst") or
                                                  np.any(s.point.rate != 0.0))]

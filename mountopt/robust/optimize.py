@@ -28,7 +28,8 @@ import numpy as np
 
 from ..analysis.run import analyze
 from ..design.kinds import kind_of
-from ..design.robust import Perturbation, RateBox, perturbed
+from ..design.kinds.base import constraint_title
+from ..design.robust import Perturbation, RateBox, as_perturbation, perturbed
 from ..errors import MountoptError
 from ..verify.context import NumericContext
 from ..verify.verifier import constraint_checks
@@ -49,10 +50,6 @@ def tolerance_box(tolerances, names=("rates",)) -> RateBox:
                    tolerances.angle if "angles" in names else zero)
 
 
-def _as_point(p) -> Perturbation:
-    return p if isinstance(p, Perturbation) else Perturbation(p)
-
-
 def with_box(design, tolerances, points=()):
     """``design`` with its robust box filled from ``tolerances`` (and exchange ``points``:
     :class:`~mountopt.design.robust.Perturbation` s, or rate factors ``(n, 3)``).
@@ -71,7 +68,7 @@ def with_box(design, tolerances, points=()):
                             "[tolerances] (rate_percent or rate_range_percent, position_mm, "
                             "angle_deg); every one is 0")
     robust = dataclasses.replace(design.robust, box=box,
-                                 points=tuple(_as_point(p) for p in points))
+                                 points=tuple(as_perturbation(p) for p in points))
     return dataclasses.replace(design, robust=robust)
 
 
@@ -96,7 +93,7 @@ def _points(design, box: RateBox, samples: int, seed: int, extra=()) -> list:
     corners = box.corners(design.space.base, settings.corner_limit)
     if corners is not None:
         points += [BoxPoint(f"corner {j + 1}", Perturbation(c)) for j, c in enumerate(corners)]
-    points += [BoxPoint(f"worst #{j + 1}", _as_point(p)) for j, p in enumerate(extra)]
+    points += [BoxPoint(f"worst #{j + 1}", as_perturbation(p)) for j, p in enumerate(extra)]
     points += [BoxPoint(f"sample {j + 1}", p)
                for j, p in enumerate(box.point_samples(samples, seed))]
     return points
@@ -246,8 +243,7 @@ def inner_search_points(vehicle, box: RateBox, samples: int, seed: int = 1, know
 def _titles(design, geometry: bool) -> set:
     """The constraints the exchange method watches: those not rate-monotone, or every one when
     positions or angles scatter."""
-    return {c.name if c.name else f"constraint #{i + 1}"
-            for i, c in enumerate(design.constraints)
+    return {constraint_title(c, i) for i, c in enumerate(design.constraints)
             if geometry or kind_of(c).rate_sides(c) is None}
 
 
