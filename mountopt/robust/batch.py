@@ -32,6 +32,7 @@ from ..coupling.kernels import compiled_available
 from ..model.systems import vehicle_matrices
 
 __all__ = ["Nominal", "nominal", "rotation_vectors", "mount_rows", "grounded_stiffness",
+           "SYSTEMS", "SystemRows", "system_rows", "system_mount_rows", "system_stiffness",
            "whitening", "batched_modes", "sampled_modes", "BatchedModes", "COMPILED",
            "COMPILED_MIN_SAMPLES", "MAX_SWEEPS"]
 
@@ -120,6 +121,129 @@ def mount_rows(r: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     return np.concatenate([rotation, rotation @ A], axis=-1)
 
 
+SYSTEMS = ("grounded", "blocked_chassis", "coupled")
+"""The systems of :meth:`~mountopt.model.systems.VehicleMatrices.system`."""
+
+
+@dataclass(frozen=True)
+class SystemRows:
+    """How the mounts enter one system: ``K(u) = K_fixed + Σ_i Σ_a k_ia b_ia b_iaᵀ``.
+
+    A mount's rows in the system stack, per body it connects there, ``s Π [I | A(p − G)]``
+    (eqs. 5–6, 10): grounded ``Π T(e)``; blocked chassis ``Π T(c)``; coupled
+    ``[Π T(e), −Π T(c)]`` (3×12), whose outer products give eq. (10)'s
+    ``[[K_e, −K_ec], [−K_ecᵀ, K_c]]``.
+
+    Attributes
+    ----------
+    name : str
+        One of :data:`SYSTEMS`.
+    bodies : tuple of (cg (3,) array [m], sign float)
+        The bodies the mounts connect in this system, in dof order (6 dofs each).
+    M : (N, N) array
+        The system's mass matrix; no tolerance moves it.
+    K_fixed : (N, N) array [SI]
+        What the mounts do not give (the suspensions of the chassis; zero when grounded).
+    """
+
+    name: str
+    bodies: tuple
+    M: np.ndarray
+    K_fixed: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+    @property
+    def rotation_rows(self) -> np.ndarray:
+        """``D`` (3×N): ``Σ_b s_b E_b,rot``, the rotation dofs a lever arm acts on."""
+        return np.concatenate([s * np.hstack([np.zeros((3, 3)), np.eye(3)])
+                               for _, s in self.bodies], axis=-1)
+
+
+def system_mount_rows(system: SystemRows, positions: np.ndarray, rotation: np.ndarray,
+                      position_delta: np.ndarray | None = None) -> np.ndarray:
+    """The rows ``b_aᵀ`` of every mount axis in a system, for stacks of mounts.
+
+    Parameters
+    ----------
+    system : SystemRows
+    positions : (..., 3) array [m]
+        Nominal elastic centres ``p``.
+    rotation : (..., 3, 3) array
+        Π (perturbed or not).
+    position_delta : (..., 3) array [m], optional
+        Offsets ``δ``: every lever arm is ``p − G_b + δ`` (a mount moves against both bodies).
+
+    Returns
+    -------
+    (..., 3, N) array
+        Per body b, ``s_b Π [I | A(p − G_b + δ)]`` side by side (:func:`mount_rows`).
+    """
+    parts = []
+    for cg, sign in system.bodies:
+        r = positions - cg
+        if position_delta is not None:
+            r = r + position_delta
+        shape = np.broadcast_shapes(r.shape[:-1], rotation.shape[:-2])
+        B = mount_rows(np.broadcast_to(r, shape + (3,)), np.broadcast_to(rotation, shape + (3, 3)))
+        parts.append(B if sign == 1.0 else sign * B)
+    return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=-1)
+
+
+def system_stiffness(nom: Nominal, system: SystemRows | None, rate_factor, position_delta=None,
+                     angle=None) -> np.ndarray:
+    """Stiffness of one system for every sample, one vectorised pass.
+
+    Parameters
+    ----------
+    nom : Nominal
+    system : SystemRows or None
+        None: the grounded system.
+    rate_factor, position_delta, angle
+        As :func:`grounded_stiffness`.
+
+    Returns
+    -------
+    (S, N, N) array [SI]
+        ``K_fixed + Σ_i Σ_a k_ia b_ia b_iaᵀ``.
+    """
+    system = system_rows(None, "grounded", nom) if system is None else system
+    rate_factor = np.asarray(rate_factor, dtype=float)
+    k = nom.stiffness * (1.0 + rate_factor)
+    rot = nom.rotations
+    if angle is not None:
+        rot = rotation_vectors(angle) @ rot
+    rot = np.broadcast_to(rot, k.shape + (3,))
+    B = system_mount_rows(system, nom.positions, rot, position_delta)  # (S, n, 3, N)
+    S, N = B.shape[0], B.shape[-1]
+    Bk = (B * k[..., None]).reshape(S, -1, N)
+    return system.K_fixed + np.matmul(Bk.transpose(0, 2, 1), B.reshape(S, -1, N))
+
+
+def system_rows(vehicle, name: str, nom: Nominal | None = None) -> SystemRows:
+    """The :class:`SystemRows` of one system of a vehicle.
+
+    ``K_fixed`` is the system's stiffness (:func:`~mountopt.model.systems.vehicle_matrices`)
+    minus the nominal mount sum, so ``K(0) = K_system`` to round-off (tested to 1e-12).
+
+    Raises
+    ------
+    ValueError
+        For an unknown system, or a chassis system of a vehicle without a chassis.
+    """
+    nom = nominal(vehicle) if nom is None else nom
+    if name == "grounded":
+        return SystemRows(name, ((nom.cg, 1.0),), nom.M, np.zeros((6, 6)))
+    mech = vehicle_matrices(vehicle).system(name)  # raises for a vehicle without a chassis
+    cg_c = np.asarray(vehicle.chassis.body.cg, dtype=float)
+    bodies = ((cg_c, 1.0),) if name == "blocked_chassis" else ((nom.cg, 1.0), (cg_c, -1.0))
+    rows = SystemRows(name, bodies, mech.M, np.zeros_like(mech.K))
+    K_mounts = system_stiffness(nom, rows, np.zeros((1,) + nom.stiffness.shape))[0]
+    return SystemRows(name, bodies, mech.M, mech.K - K_mounts)
+
+
 def grounded_stiffness(nom: Nominal, rate_factor, position_delta=None, angle=None) -> np.ndarray:
     """Grounded stiffness ``K(e)`` of every sample, one vectorised pass.
 
@@ -136,20 +260,7 @@ def grounded_stiffness(nom: Nominal, rate_factor, position_delta=None, angle=Non
     -------
     (S, 6, 6) array [SI]
     """
-    rate_factor = np.asarray(rate_factor, dtype=float)
-    k = nom.stiffness * (1.0 + rate_factor)
-    r = nom.positions - nom.cg
-    if position_delta is not None:
-        r = r + position_delta
-    rot = nom.rotations
-    if angle is not None:
-        rot = rotation_vectors(angle) @ rot
-    rot = np.broadcast_to(rot, k.shape + (3,))
-    r = np.broadcast_to(r, k.shape)
-    B = mount_rows(r, rot)  # (S, n, 3, 6)
-    S = B.shape[0]
-    Bk = (B * k[..., None]).reshape(S, -1, 6)
-    return np.matmul(Bk.transpose(0, 2, 1), B.reshape(S, -1, 6))
+    return system_stiffness(nom, None, rate_factor, position_delta, angle)
 
 
 def whitening(M: np.ndarray) -> np.ndarray:

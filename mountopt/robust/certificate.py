@@ -4,8 +4,9 @@
   exactly, from the two vertices ``k_lo`` and ``k_hi`` (Courant–Fischer: each sorted eigenvalue
   of ``(K, M)`` is non-decreasing in every rate).
 * :func:`weyl_bound`: a certified bound ``ε ≥ ‖ΔK̃‖₂`` over the position/angle (and rate) box
-  of the grounded system, so ``λ_i ∈ [λ_i(k_lo) − ε, λ_i(k_hi) + ε]`` (Weyl's inequality).
-* :func:`geometry_worst_case`: attained extremes of every grounded frequency over the whole
+  of any system (grounded, blocked chassis, coupled), so
+  ``λ_i ∈ [λ_i(k_lo) − ε, λ_i(k_hi) + ε]`` (Weyl's inequality).
+* :func:`geometry_worst_case`: attained extremes of every frequency of a system over the whole
   box, by batched sampling and L-BFGS-B refinement (exact gradients), with the gap to the outer
   bound.
 """
@@ -19,7 +20,8 @@ import numpy as np
 
 from ..analysis.run import analyze
 from ..units import hz_from_rad_s
-from .batch import nominal, rotation_vectors, sampled_modes, whitening
+from .batch import (batched_modes, nominal, rotation_vectors, sampled_modes, system_mount_rows,
+                    system_rows, system_stiffness, whitening)
 from .derivatives import modal_derivatives, stiffness_derivatives
 from .search import refine
 
@@ -118,22 +120,24 @@ def certified_ranges(vehicle, tolerances) -> dict:
     return out
 
 
-def weyl_bound(vehicle, tolerances) -> float:
+def weyl_bound(vehicle, tolerances, system: str = "grounded") -> float:
     """A certified ``ε ≥ max ‖K̃(box point) − K̃(same rates, nominal geometry)‖₂`` [rad²/s²].
 
-    ``K̃ = W K W``, ``W = M^{-1/2}`` of the grounded system. Per mount, with ``A = T W`` and
-    ``G = Πᵀ diag(k) Π``: ``‖ΔA‖ ≤ |δ|₂ ‖W_rot‖₂``, ``‖ΔG‖ ≤ 2 k_max · 2 sin(|α|₂/2)`` and
-    ``‖A'ᵀG'A' − AᵀGA‖ ≤ k_max ‖ΔA‖ (2‖A‖ + ‖ΔA‖) + ‖A‖² ‖ΔG‖`` (docs/robust.md).
+    ``K̃ = W K W``, ``W = M^{-1/2}`` of the system (``"grounded"``, ``"blocked_chassis"`` or
+    ``"coupled"``; :func:`~mountopt.robust.batch.system_rows`). Per mount, with ``A = T W``
+    (``T`` the mount's rows with ``Π = I``) and ``G = Πᵀ diag(k) Π``: ``‖ΔA‖ ≤ |δ|₂ ‖D W‖₂``
+    (``D`` the rotation rows the lever arms act on), ``‖ΔG‖ ≤ 2 k_max · 2 sin(|α|₂/2)`` and
+    ``‖A'ᵀG'A' − AᵀGA‖ ≤ k_max ‖ΔA‖ (2‖A‖ + ‖ΔA‖) + ‖A‖² ‖ΔG‖`` (docs/robust.md). The
+    suspensions do not move, so they drop out of ``ΔK̃``.
     """
     nom = nominal(vehicle)
-    W = whitening(nom.M)
-    w_rot = np.linalg.norm(W[3:, :], 2)
+    rows = system_rows(vehicle, system, nom)
+    W = whitening(rows.M)
+    w_rot = np.linalg.norm(rows.rotation_rows @ W, 2)
+    T = system_mount_rows(rows, nom.positions, np.broadcast_to(np.eye(3), nom.rotations.shape))
     eps = 0.0
     for i in range(len(vehicle.mounts)):
-        r = nom.positions[i] - nom.cg
-        x, y, z = r
-        T = np.hstack([np.eye(3), np.array([[0.0, z, -y], [-z, 0.0, x], [y, -x, 0.0]])])
-        a_norm = np.linalg.norm(T @ W, 2)
+        a_norm = np.linalg.norm(T[i] @ W, 2)
         k_max = float(np.max(nom.stiffness[i] * (1.0 + tolerances.rate_hi[i])))
         d_a = np.linalg.norm(tolerances.position[i]) * w_rot
         d_pi = 2.0 * np.sin(min(np.linalg.norm(tolerances.angle[i]), np.pi) / 2.0)
@@ -144,18 +148,20 @@ def weyl_bound(vehicle, tolerances) -> float:
 
 @dataclass(frozen=True)
 class WorstCase:
-    """Extremes of every grounded frequency over the whole box (rates, positions, angles).
+    """Extremes of every frequency of one system over the whole box (rates, positions, angles).
 
     Attributes
     ----------
-    found_lower_hz, found_upper_hz : (6,) arrays [Hz]
+    found_lower_hz, found_upper_hz : (N,) arrays [Hz]
         Attained extremes (sampling and L-BFGS-B with exact gradients from several starts): the
         true extreme is at or beyond them.
-    bound_lower_hz, bound_upper_hz : (6,) arrays [Hz]
+    bound_lower_hz, bound_upper_hz : (N,) arrays [Hz]
         Certified outer bound (rate vertices widened by Weyl's ``ε``).
     epsilon : float [rad²/s²]
     samples : int
         Box points evaluated by the sampling stage.
+    system : str
+        ``"grounded"``, ``"blocked_chassis"`` or ``"coupled"``.
     """
 
     found_lower_hz: np.ndarray
@@ -164,6 +170,7 @@ class WorstCase:
     bound_upper_hz: np.ndarray
     epsilon: float
     samples: int
+    system: str = "grounded"
 
     @property
     def gap_hz(self) -> np.ndarray:
@@ -177,7 +184,7 @@ class WorstCase:
                 "bound_lower_hz": self.bound_lower_hz.tolist(),
                 "bound_upper_hz": self.bound_upper_hz.tolist(),
                 "gap_hz": self.gap_hz.tolist(), "epsilon_rad2_s2": self.epsilon,
-                "samples": self.samples}
+                "samples": self.samples, "system": self.system}
 
 
 def _hz(lam):
@@ -222,34 +229,39 @@ def ked_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
 
 
 def geometry_worst_case(vehicle, tolerances, samples: int = 4000, starts: int = 2,
-                        seed: int = 1) -> WorstCase:
-    """Attained and certified extremes of every grounded frequency over the whole box.
+                        seed: int = 1, system: str = "grounded") -> WorstCase:
+    """Attained and certified extremes of every frequency of one system over the whole box.
 
     Sampling: the two rate vertices with random geometry and ``samples`` uniform points, in one
-    batch; then, for each mode and side, L-BFGS-B (bounded, from the ``starts`` best samples,
-    exact gradients ``∂λ_i = φ_iᵀ ∂K φ_i``) maximises or minimises λ_i.
+    batch (the system's stiffness of every sample from its rows, one batched eigen-solve of the
+    whitened stack); then, for each mode and side, L-BFGS-B (bounded, from the ``starts`` best
+    samples, exact gradients ``∂λ_i = φ_iᵀ ∂K φ_i``) maximises or minimises λ_i. ``system``:
+    ``"grounded"``, ``"blocked_chassis"`` or ``"coupled"`` (the last two need a chassis).
     """
     nom = nominal(vehicle)
-    W = whitening(nom.M)
+    rows = system_rows(vehicle, system, nom)
+    W = whitening(rows.M)
     n = len(vehicle.mounts)
     lo, hi = tolerances.lower(), tolerances.upper()
     u = box_samples(tolerances, samples, seed)
 
     def lams(points):
         rates, pos, ang = unpack(points, n)
-        return sampled_modes(nom, rates, pos, ang, W).eigenvalues
+        if system == "grounded":  # the Monte Carlo's path (compiled when allowed)
+            return sampled_modes(nom, rates, pos, ang, W).eigenvalues
+        return batched_modes(system_stiffness(nom, rows, rates, pos, ang), rows.M, W).eigenvalues
 
     def evaluate(p):
-        md = modal_derivatives(*stiffness_derivatives(nom, p), nom.M, W)
+        md = modal_derivatives(*stiffness_derivatives(nom, p, rows), rows.M, W)
         return md.eigenvalues, md.d_eigenvalues.T
 
     lam = lams(u)
     found_lo = refine(evaluate, u, lam, lo, hi, starts, sign=1.0)[0]
     found_hi = refine(evaluate, u, lam, lo, hi, starts, sign=-1.0)[0]
-    eps = weyl_bound(vehicle, tolerances)
+    eps = weyl_bound(vehicle, tolerances, system)
     rate_lo = lams(np.concatenate([tolerances.rate_lo, 0 * tolerances.position,
                                    0 * tolerances.angle], 1).ravel()[None, :])[0]
     rate_hi = lams(np.concatenate([tolerances.rate_hi, 0 * tolerances.position,
                                    0 * tolerances.angle], 1).ravel()[None, :])[0]
     return WorstCase(_hz(found_lo), _hz(found_hi), _hz(rate_lo - eps), _hz(rate_hi + eps), eps,
-                     samples)
+                     samples, system)

@@ -2,7 +2,8 @@
 
 At any point ``u`` of the box (per mount: 3 rate factors, 3 position offsets [m], 3 rotation
 angles [rad], the order of :meth:`Tolerances.lower`), :func:`stiffness_derivatives` gives the
-grounded ``K(e)`` and ``∂K/∂u_j`` for every parameter; :func:`modal_derivatives` turns them into
+``K`` of any system (grounded by default; :func:`~mountopt.robust.batch.system_rows`) and
+``∂K/∂u_j`` for every parameter; :func:`modal_derivatives` turns them into
 the derivatives of every eigenvalue, mass-normalised mode shape and kinetic-energy share
 (first-order perturbation of a simple eigenvalue, ``M`` fixed); :func:`tra_derivatives` into
 those of eq. (27)'s residual and of the TRA–eTRA misalignment. No finite differences: the tests
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..analysis.decoupling import etra_displacement, misalignment_components
 from ..analysis.tra import tra_parts
-from .batch import mount_rows, rotation_vectors
+from .batch import mount_rows, rotation_vectors, system_mount_rows, system_rows
 
 __all__ = ["cross_matrices", "left_jacobians", "stiffness_derivatives", "ModalDerivatives",
            "modal_derivatives", "TRADerivatives", "tra_derivatives"]
@@ -56,8 +57,8 @@ def _lever_derivatives() -> np.ndarray:
     return np.stack([mount_rows(e, np.eye(3))[:, 3:] for e in np.eye(3)])
 
 
-def stiffness_derivatives(nom, u) -> tuple:
-    """Grounded ``K(e)`` at a box point and its derivative with respect to every parameter.
+def stiffness_derivatives(nom, u, system=None) -> tuple:
+    """A system's ``K`` at a box point and its derivative with respect to every parameter.
 
     Parameters
     ----------
@@ -66,51 +67,59 @@ def stiffness_derivatives(nom, u) -> tuple:
     u : (9 n,) array
         Box point, :meth:`Tolerances.lower` order: per mount rate factors [-] (``k = k₀(1 + ρ)``),
         elastic-centre offsets [m], rotations about the local axes [rad] (``Π' = exp([α]×) Π``).
+    system : SystemRows, optional
+        :func:`mountopt.robust.batch.system_rows`; default the grounded system.
 
     Returns
     -------
-    K : (6, 6) array [SI]
-    dK : (9 n, 6, 6) array
+    K : (N, N) array [SI]
+    dK : (9 n, N, N) array
         ``∂K/∂u_j`` [N/m, N/rad per unit of u_j]. A rate: ``k₀ b bᵀ``; a position or an angle:
-        ``Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with ``∂b_aᵀ = π_a [0 | ∂A/∂r_c]`` (eqs. 5–6) or
-        ``∂b_aᵀ = ([J(α) e_c]× Π')_a T`` (:func:`left_jacobians`).
+        ``Σ_a k_a (∂b_a b_aᵀ + b_a ∂b_aᵀ)`` with, per body b of the system (sign ``s_b``),
+        ``∂b_aᵀ = s_b π_a [0 | ∂A/∂r_c]`` (eqs. 5–6; an offset moves every lever arm alike) or
+        ``∂b_aᵀ = ([J(α) e_c]× Π')_a T`` (:func:`left_jacobians`). ``K_fixed`` (suspensions)
+        does not move.
     """
+    system = system_rows(None, "grounded", nom) if system is None else system
     n = nom.positions.shape[0]
     u = np.asarray(u, dtype=float).reshape(n, 9)
     rates, pos, ang = u[:, 0:3], u[:, 3:6], u[:, 6:9]
     k = nom.stiffness * (1.0 + rates)
-    r = nom.positions - nom.cg + pos
     rot = rotation_vectors(ang) @ nom.rotations
-    B = mount_rows(r, rot)  # (n, 3, 6): rows b_aᵀ
-    K = np.einsum("nai,na,naj->ij", B, k, B)
-    dK = np.empty((n, 9, 6, 6))
+    B = system_mount_rows(system, nom.positions, rot, pos)  # (n, 3, N): rows b_aᵀ
+    N = B.shape[-1]
+    K = system.K_fixed + np.einsum("nai,na,naj->ij", B, k, B)
+    dK = np.empty((n, 9, N, N))
     dK[:, 0:3] = nom.stiffness[:, :, None, None] * B[:, :, :, None] * B[:, :, None, :]
-    dB_pos = np.zeros((n, 3, 3, 6))
-    dB_pos[..., 3:] = np.einsum("nab,cbd->ncad", rot, _lever_derivatives())
+    lever = np.zeros((n, 3, 3, 6))
+    lever[..., 3:] = np.einsum("nab,cbd->ncad", rot, _lever_derivatives())
+    dB_pos = np.concatenate([lever if sign == 1.0 else sign * lever
+                             for _, sign in system.bodies], axis=-1)
     axes = left_jacobians(ang).transpose(0, 2, 1)  # [n, c] = J(α_n) e_c
-    dB_ang = mount_rows(r[:, None, :], cross_matrices(axes) @ rot[:, None])
+    dB_ang = system_mount_rows(system, nom.positions[:, None, :],
+                               cross_matrices(axes) @ rot[:, None], pos[:, None, :])
     for group, dB in ((slice(3, 6), dB_pos), (slice(6, 9), dB_ang)):
         half = np.einsum("na,ncai,naj->ncij", k, dB, B)
         dK[:, group] = half + half.transpose(0, 1, 3, 2)
-    return K, dK.reshape(9 * n, 6, 6)
+    return K, dK.reshape(9 * n, N, N)
 
 
 @dataclass(frozen=True)
 class ModalDerivatives:
-    """Modes of ``(K, M)`` and their first derivatives with respect to every parameter.
+    """Modes of ``(K, M)`` (any system, N dofs) and their first derivatives with respect to every parameter.
 
     Attributes
     ----------
-    eigenvalues : (6,) array [rad²/s²]
-    shapes : (6, 6) array
+    eigenvalues : (N,) array [rad²/s²]
+    shapes : (N, N) array
         Mass-normalised (``φᵀ M φ = I``), columns.
-    energy : (6, 6) array [-]
+    energy : (N, N) array [-]
         ``E_dr = φ_dr (M φ_r)_d``: share of dof d (row) in mode r (column); columns sum to 1.
-    d_eigenvalues : (P, 6) array
+    d_eigenvalues : (P, N) array
         ``∂λ_r/∂u_j = φ_rᵀ ∂K_j φ_r``.
-    d_shapes : (P, 6, 6) array
+    d_shapes : (P, N, N) array
         ``∂φ_r/∂u_j = Σ_{s≠r} φ_s (φ_sᵀ ∂K_j φ_r) / (λ_r − λ_s)`` (``M`` fixed).
-    d_energy : (P, 6, 6) array
+    d_energy : (P, N, N) array
         ``∂E_dr = ∂φ_dr (M φ_r)_d + φ_dr (M ∂φ_r)_d``.
     """
 
@@ -128,10 +137,10 @@ def modal_derivatives(K: np.ndarray, dK: np.ndarray, M: np.ndarray, W: np.ndarra
 
     Parameters
     ----------
-    K : (6, 6) array
-    dK : (P, 6, 6) array
+    K : (N, N) array
+    dK : (P, N, N) array
         ``∂K/∂u_j`` (:func:`stiffness_derivatives`).
-    M, W : (6, 6) arrays
+    M, W : (N, N) arrays
         The fixed mass matrix and ``M^{-1/2}`` (:func:`~mountopt.robust.batch.whitening`).
 
     Notes
