@@ -157,3 +157,32 @@ def test_weyl_bound_is_zero_without_geometry_scatter():
     tol = Tolerances.uniform(len(vehicle.mounts), rate_percent=10)
     for name in SYSTEMS:
         assert weyl_bound(vehicle, tol, name) == 0.0
+
+
+def test_cli_reports_every_system_of_a_chassis_problem(tmp_path, write_problem):
+    import csv
+    import json
+    import subprocess
+    import sys
+    import tomllib
+
+    data = tomllib.loads((PROBLEMS / "demo-4cyl-chassis.toml").read_text(encoding="utf-8"))
+    data["tolerances"] = {"rate_percent": 10, "position_mm": 1.0, "angle_deg": 0.5}
+    path = write_problem(data)
+    out = tmp_path / "tol.json"
+    run = subprocess.run([sys.executable, "-m", "mountopt", "tolerance", str(path), "--json",
+                          str(out), "--mc-samples", "1000", "--no-sobol"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    report = json.loads(out.read_text())
+    for name, key in (("grounded", "geometry-worst-case"),
+                      ("blocked_chassis", "geometry-worst-case-blocked-chassis"),
+                      ("coupled", "geometry-worst-case-coupled")):
+        w = report[f"geometry_worst_case_{name}"]
+        assert w["system"] == name
+        assert len(w["found_lower_hz"]) == len(report["certified_rate_ranges"][name]["lower_hz"])
+        assert all(bl <= fl <= fu <= bu for bl, fl, fu, bu in zip(
+            w["bound_lower_hz"], w["found_lower_hz"], w["found_upper_hz"], w["bound_upper_hz"]))
+        rows = list(csv.reader((tmp_path / f"tol-{key}.csv").read_text().splitlines()))
+        assert [float(r[1]) for r in rows[1:]] == w["found_lower_hz"]  # repr: full precision
+        assert f"{name} modes over the whole box" in run.stdout

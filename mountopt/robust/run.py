@@ -1,9 +1,9 @@
 """``tolerance_analysis``: the whole tolerance study of a problem file (docs/robust.md).
 
 Certified frequency ranges under rate scatter (two evaluations), the position/angle outer bound
-with the attained worst case and their gap, the batched Monte Carlo spread of the grounded
-frequencies and KED, the reliability of every ``[optimize]`` constraint with its Wilson
-interval, Sobol indices (SALib) and exact local sensitivities.
+with the attained worst case and their gap (every system the vehicle has), the batched Monte
+Carlo spread of the grounded frequencies and KED, the reliability of every ``[optimize]``
+constraint with its Wilson interval, Sobol indices (SALib) and exact local sensitivities.
 """
 
 from __future__ import annotations
@@ -41,6 +41,15 @@ class ToleranceReport:
     tra_worst: object = None
     label_worst: object = None
     notes: list = field(default_factory=list)
+    chassis_worst_cases: dict = field(default_factory=dict)
+
+    @property
+    def worst_cases(self) -> dict:
+        """System name → :class:`~mountopt.robust.certificate.WorstCase` of its frequencies
+        under position/angle scatter: the grounded one (``worst_case``), then the blocked
+        chassis and the coupled system when the vehicle has a chassis."""
+        grounded = {} if self.worst_case is None else {"grounded": self.worst_case}
+        return {**grounded, **self.chassis_worst_cases}
 
     @property
     def parameter_names(self) -> list:
@@ -56,8 +65,8 @@ class ToleranceReport:
                               "distribution": t.distribution},
                "certified_rate_ranges": {k: v.to_dict() for k, v in self.certified.items()},
                "certificate_evaluations": 2, "notes": list(self.notes)}
-        if self.worst_case is not None:
-            out["geometry_worst_case_grounded"] = self.worst_case.to_dict()
+        for system, w in self.worst_cases.items():
+            out[f"geometry_worst_case_{system}"] = w.to_dict()
         if self.ked_worst_percent is not None:
             out["ked_worst_case_grounded_percent"] = list(map(float, self.ked_worst_percent))
         if self.label_worst is not None:
@@ -87,13 +96,12 @@ class ToleranceReport:
                                    c.labels_upper[i]))) + ")" if i in c.label_changes else ""
                 lines.append(f"    mode {i + 1:2d} {c.labels_nominal[i]:<26} {f0:8.3f} Hz  in "
                              f"[{lo:8.3f}, {hi:8.3f}]{flag}")
-        if self.worst_case is not None:
-            w = self.worst_case
-            lines += ["", "grounded modes over the whole box (rates, positions, angles): attained "
+        for system, w in self.worst_cases.items():
+            lines += ["", f"{system} modes over the whole box (rates, positions, angles): attained "
                       "extremes (sampling + L-BFGS-B, exact gradients) and certified outer bound "
-                      "(Weyl):"]
+                      f"(Weyl, ε = {w.epsilon:.6g} rad²/s²):"]
             for i in range(len(w.found_lower_hz)):
-                lines.append(f"    mode {i + 1}: attained [{w.found_lower_hz[i]:8.3f}, "
+                lines.append(f"    mode {i + 1:2d}: attained [{w.found_lower_hz[i]:8.3f}, "
                              f"{w.found_upper_hz[i]:8.3f}] Hz, bound [{w.bound_lower_hz[i]:8.3f}, "
                              f"{w.bound_upper_hz[i]:8.3f}] Hz, gap {w.gap_hz[i]:.3f} Hz")
         if self.ked_worst_percent is not None:
@@ -159,10 +167,12 @@ class ToleranceReport:
             (("system", ""), ("mode", ""), ("label", ""), ("nominal", "Hz"), ("lower", "Hz"),
              ("upper", "Hz"), ("label at lower", ""), ("label at upper", ""),
              ("label changes", "")), tuple(rows))
-        if self.worst_case is not None:
-            w = self.worst_case
-            out["geometry-worst-case"] = Table(
-                "grounded frequencies over the whole box: attained extremes and Weyl outer bound",
+        for system, w in self.worst_cases.items():
+            key = "geometry-worst-case" + ("" if system == "grounded"
+                                           else "-" + system.replace("_", "-"))
+            out[key] = Table(
+                f"{system} frequencies over the whole box: attained extremes and Weyl outer "
+                "bound",
                 (("mode", ""), ("attained lower", "Hz"), ("attained upper", "Hz"),
                  ("bound lower", "Hz"), ("bound upper", "Hz"), ("gap", "Hz")),
                 tuple((i + 1, *map(float, v)) for i, v in enumerate(zip(
@@ -245,7 +255,8 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     sobol_samples : int
         SALib base samples N (``N (D + 2)`` evaluations).
     worst_case, sobol : bool
-        Run the worst cases (frequencies under position/angle scatter when the box has any,
+        Run the worst cases (frequencies of every system the vehicle has under position/angle
+        scatter when the box has any,
         KED purity per sorted mode and per label, TRA residual and misalignment) and the Sobol
         indices.
     executor : ExecutorSettings, optional
@@ -267,15 +278,18 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     if tol.has_geometry:
         notes.append("position/angle scatter is not monotone: the certified ranges above cover "
                      "rate scatter only; see the outer bound")
-    wc = geometry_worst_case(vehicle, tol, seed=tol.seed) if worst_case and tol.has_geometry \
-        else None
+    geometry = worst_case and tol.has_geometry
+    wc = geometry_worst_case(vehicle, tol, seed=tol.seed) if geometry else None
+    chassis_wc = {s: geometry_worst_case(vehicle, tol, seed=tol.seed, system=s)
+                  for s in cert if s != "grounded"} if geometry else {}
     ked = ked_worst_case(vehicle, tol, seed=tol.seed) if worst_case and (
         tol.has_rates or tol.has_geometry) else None
     scatter = worst_case and (tol.has_rates or tol.has_geometry)
     if scatter:
-        notes.append("the worst cases over the box (frequencies under position/angle scatter, "
-                     "KED purity, TRA metrics) and the Monte Carlo cover the grounded system "
-                     "only; the rate certificate covers every system")
+        notes.append("the worst cases of the KED purity and TRA metrics and the Monte Carlo "
+                     "cover the grounded system only; the rate certificate and the frequency "
+                     "worst cases under position/angle scatter (with their Weyl bound) cover "
+                     "every system")
     tra = tra_worst_case(vehicle, tol, seed=tol.seed) if scatter else None
     labels = label_worst_case(vehicle, tol, seed=tol.seed) if scatter else None
     spread = grounded_spread(vehicle, tol, mc_samples, tol.seed) if mc_samples else None
@@ -290,4 +304,4 @@ def tolerance_analysis(problem, tolerances: Tolerances | None = None, *,
     if sobol and (tol.has_rates or tol.has_geometry):
         sob = sobol_indices(vehicle, tol, sobol_samples, tol.seed)
     return ToleranceReport(problem.name, names, tol, cert, wc, spread, rel, sob,
-                           sensitivities(vehicle), ked, tra, labels, notes)
+                           sensitivities(vehicle), ked, tra, labels, notes, chassis_wc)
