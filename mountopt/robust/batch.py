@@ -17,6 +17,10 @@ Two paths give the same modes (to round-off; tested):
   eigen-solve and shares in ~2.9 µs, against ~6 µs for the NumPy path. A sample whose Jacobi
   does not converge in :data:`MAX_SWEEPS` sweeps is solved by LAPACK instead.
 
+The blocked-chassis and coupled systems (:class:`SystemRows`, :func:`system_stiffness`) are
+assembled the same way from each mount's rows in that system, plus the fixed suspensions, and
+solved by :func:`batched_modes` (the geometry worst cases; docs/robust.md, "Every system").
+
 :data:`COMPILED` chooses: by default the compiled path is taken when numba is installed and
 there are at least :data:`COMPILED_MIN_SAMPLES` samples (importing numba and loading the cached
 kernel costs more than it saves on fewer).
