@@ -62,8 +62,21 @@ def _random_point(box, rng) -> Perturbation:
 
 
 def _independent(vehicle, point):
-    """The perturbed vehicle by the tolerance analysis' own function (not design/robust.py)."""
-    return perturbed_vehicle(vehicle, point.rate, point.position, point.angle)
+    """The perturbed vehicle built here, not by mountopt's perturbation: rates × (1 + ρ),
+    positions + δ, Π ← exp([α]×) Π with SciPy's rotation vector for exp([α]×)."""
+    import dataclasses
+
+    from scipy.spatial.transform import Rotation
+
+    mounts = []
+    for i, m in enumerate(vehicle.mounts):
+        changes = {"stiffness": m.stiffness * (1.0 + point.rate[i]),
+                   "position": m.position + point.position[i]}
+        if np.any(point.angle[i] != 0.0):
+            changes.update(rotation=Rotation.from_rotvec(point.angle[i]).as_matrix() @ m.rotation,
+                           euler_angles=None, euler_sequence=None)
+        mounts.append(dataclasses.replace(m, **changes))
+    return dataclasses.replace(vehicle, mounts=tuple(mounts))
 
 
 # --- the scenario context --------------------------------------------------------------------
@@ -152,17 +165,21 @@ def test_scenario_stiffness_and_tra_derivatives_match_central_differences():
 
 
 def test_numeric_perturbation_is_the_tolerance_analysis_convention():
-    """design/robust.py's perturbed vehicle (the NLP's start contexts, the box checks) is the
-    tolerance analysis' perturbed_vehicle: same positions and Π to round-off."""
+    """mountopt's one perturbed vehicle (design.robust.perturbed: the NLP's start contexts, the
+    box checks; robust.certificate.perturbed_vehicle delegates to it) is the convention built
+    independently here: same positions, Π and rates to round-off."""
     problem = _problem()
     tol = read_tolerances(problem)
     box = tolerance_box(tol, ("rates", "positions", "angles"))
     point = _random_point(box, np.random.default_rng(2))
-    a, b = perturbed(problem.vehicle, point), _independent(problem.vehicle, point)
-    for m, n in zip(a.mounts, b.mounts):
-        np.testing.assert_allclose(m.position, n.position, rtol=0, atol=1e-15)
-        np.testing.assert_allclose(m.rotation, n.rotation, rtol=0, atol=1e-15)
-        np.testing.assert_allclose(m.stiffness, n.stiffness, rtol=1e-15)
+    b = _independent(problem.vehicle, point)
+    for a in (perturbed(problem.vehicle, point),
+              perturbed_vehicle(problem.vehicle, point.rate, point.position, point.angle)):
+        for m, n in zip(a.mounts, b.mounts):
+            # the same sum, and two evaluations of Rodrigues' formula on O(1) entries: a few ulp
+            np.testing.assert_allclose(m.position, n.position, rtol=0, atol=1e-15)
+            np.testing.assert_allclose(m.rotation, n.rotation, rtol=0, atol=4e-15)
+            np.testing.assert_allclose(m.stiffness, n.stiffness, rtol=1e-15)
 
 
 def test_sdp_basis_at_a_box_point_is_the_perturbed_geometry():

@@ -32,7 +32,7 @@ from ..model import backend as bk
 from .kinds import kind_of
 
 __all__ = ["ROBUST_TOLERANCES", "ROBUST_SHORTHANDS", "RobustSettings", "RateBox", "Perturbation",
-           "Scenario", "RobustDesign", "rotation_matrix", "perturbed", "with_rates",
+           "Scenario", "RobustDesign", "rotation_vectors", "perturbed", "with_rates",
            "perturbed_fields", "turns", "scenarios"]
 
 ROBUST_TOLERANCES = ("rates", "positions", "angles")
@@ -295,17 +295,29 @@ class RobustDesign:
     points: tuple = ()
 
 
-def rotation_matrix(alpha) -> np.ndarray:
-    """``exp([α]×)`` of one rotation vector [rad] (Rodrigues, through SciPy)."""
-    from scipy.spatial.transform import Rotation
+def rotation_vectors(alpha: np.ndarray) -> np.ndarray:
+    """``exp([α]×)`` for one rotation vector [rad] or a stack, shape ``(..., 3, 3)`` (Rodrigues).
 
-    return Rotation.from_rotvec(np.asarray(alpha, dtype=float)).as_matrix()
+    The turn of a mount about its own local axes, ``Π' = exp([α]×) Π`` (docs/robust.md): the
+    one definition of every layer (the NLP's scenario turns, the box checks, the batched
+    Monte Carlo, the tolerance analysis)."""
+    alpha = np.asarray(alpha, dtype=float)
+    theta = np.linalg.norm(alpha, axis=-1)[..., None, None]
+    x, y, z = alpha[..., 0], alpha[..., 1], alpha[..., 2]
+    zero = np.zeros_like(x)
+    S = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1),
+                  np.stack([-y, x, zero], -1)], -2)
+    small = theta < 1e-8
+    safe = np.where(small, 1.0, theta)
+    a = np.where(small, 1.0 - theta**2 / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - theta**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    return np.eye(3) + a * S + b * (S @ S)
 
 
 def turns(vehicle, point) -> dict:
     """Mount name → ``exp([α]×)`` of every mount the point rotates."""
     point = as_perturbation(point)
-    return {m.name: rotation_matrix(point.angle[i]) for i, m in enumerate(vehicle.mounts)
+    return {m.name: rotation_vectors(point.angle[i]) for i, m in enumerate(vehicle.mounts)
             if np.any(point.angle[i] != 0.0)}
 
 

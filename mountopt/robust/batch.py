@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..coupling.kernels import compiled_available
+from ..design.robust import rotation_vectors
 from ..model.systems import vehicle_matrices
 
 __all__ = ["Nominal", "nominal", "rotation_vectors", "mount_rows", "grounded_stiffness",
@@ -86,21 +87,6 @@ def nominal(vehicle) -> Nominal:
         stiffness=np.array([m.stiffness for m in vehicle.mounts], dtype=float),
         M=vehicle_matrices(vehicle).M_e,
     )
-
-
-def rotation_vectors(alpha: np.ndarray) -> np.ndarray:
-    """``exp([α]×)`` for a stack of rotation vectors (Rodrigues), shape ``(..., 3, 3)``."""
-    alpha = np.asarray(alpha, dtype=float)
-    theta = np.linalg.norm(alpha, axis=-1)[..., None, None]
-    x, y, z = alpha[..., 0], alpha[..., 1], alpha[..., 2]
-    zero = np.zeros_like(x)
-    S = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1),
-                  np.stack([-y, x, zero], -1)], -2)
-    small = theta < 1e-8
-    safe = np.where(small, 1.0, theta)
-    a = np.where(small, 1.0 - theta**2 / 6.0, np.sin(safe) / safe)
-    b = np.where(small, 0.5 - theta**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
-    return np.eye(3) + a * S + b * (S @ S)
 
 
 def mount_rows(r: np.ndarray, rotation: np.ndarray) -> np.ndarray:

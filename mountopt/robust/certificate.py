@@ -13,14 +13,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..analysis.run import analyze
+from ..design.robust import Perturbation, perturbed
 from ..units import hz_from_rad_s
-from .batch import (batched_modes, nominal, rotation_vectors, sampled_modes, system_mount_rows,
+from .batch import (batched_modes, nominal, sampled_modes, system_mount_rows,
                     system_rows, system_stiffness, whitening)
 from .derivatives import modal_derivatives, stiffness_derivatives
 from .search import refine
@@ -41,16 +41,7 @@ def perturbed_vehicle(vehicle, rate_factor, position_delta=None, angle=None):
     angle : (n, 3) array [rad], optional
         Rotation about the mount's local axes, ``Π' = exp([α]×) Π``.
     """
-    mounts = []
-    for i, m in enumerate(vehicle.mounts):
-        changes = {"stiffness": m.stiffness * (1.0 + np.asarray(rate_factor[i]))}
-        if position_delta is not None:
-            changes["position"] = m.position + position_delta[i]
-        if angle is not None and np.any(angle[i] != 0.0):
-            changes.update(rotation=rotation_vectors(angle[i]) @ m.rotation, euler_angles=None,
-                           euler_sequence=None)
-        mounts.append(dataclasses.replace(m, **changes))
-    return dataclasses.replace(vehicle, mounts=tuple(mounts))
+    return perturbed(vehicle, Perturbation(rate_factor, position_delta, angle))
 
 
 def unpack(u: np.ndarray, n_mounts: int):
