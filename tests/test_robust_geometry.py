@@ -302,6 +302,13 @@ def test_python_box_naming_no_scattered_tolerance_is_refused():
         with_box(design_problem(problem), tol)
 
 
+def test_python_box_naming_one_unscattered_tolerance_is_refused():
+    # The problem names rates, positions and angles; [tolerances] here scatters no position.
+    tol = Tolerances.uniform(3, rate_percent=10.0, angle_deg=0.5)
+    with pytest.raises(MountoptError, match="positions do not scatter"):
+        with_box(design_problem(_problem()), tol)
+
+
 @pytest.mark.parametrize("edit, words", [
     (lambda t: t.replace('tolerances = ["rates", "positions", "angles"]',
                          'tolerances = ["rates", "angle"]'),

@@ -57,16 +57,17 @@ def with_box(design, tolerances, points=()):
     Raises
     ------
     MountoptError
-        When the design is not robust, or the tolerances scatter none of those it names.
+        When the design is not robust, or the tolerances do not scatter one of those it names.
     """
     if design.robust is None:
         raise MountoptError("the design problem has no [optimize] robust")
     names = design.robust.settings.tolerances
     box = tolerance_box(tolerances, names)
-    if box.empty:
+    missing = [name for name in names if name not in box.scattered_names]
+    if missing:
         raise MountoptError(f"[optimize] robust over {list(names)} needs those tolerances in "
                             "[tolerances] (rate_percent or rate_range_percent, position_mm, "
-                            "angle_deg); every one is 0")
+                            f"angle_deg); {', '.join(missing)} do not scatter (every one is 0)")
     robust = dataclasses.replace(design.robust, box=box,
                                  points=tuple(as_perturbation(p) for p in points))
     return dataclasses.replace(design, robust=robust)
