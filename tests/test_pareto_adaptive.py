@@ -195,3 +195,13 @@ def test_interpolated_designs_are_verified_and_counted(shipped, interpolated2):
     span = front.nadir - front.ideal
     expected = brute_force((front.values - front.ideal) / span, np.full(2, REFERENCE))
     assert abs(front.hypervolume_normalised - expected) <= 1e-12 * expected
+
+
+def test_a_gap_narrower_than_the_floor_is_not_split_again():
+    from mountopt.pareto.adaptive import MIN_GAP, candidates
+
+    # two terms: the constrained term's values 0, 0.4, 0.4 + MIN_GAP/2, 1 -> gaps 0.4, MIN_GAP/2,
+    # 0.6 - MIN_GAP/2: only the two wide gaps give a midpoint
+    front = np.array([[0.9, 0.4], [0.5, 0.4 + MIN_GAP / 2]])
+    np.testing.assert_allclose(candidates(front)[:, 0],
+                               [0.2, 0.5 * (0.4 + MIN_GAP / 2 + 1.0)], rtol=0, atol=1e-15)

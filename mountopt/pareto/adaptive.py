@@ -16,6 +16,11 @@ current front most likely gains hypervolume, in the normalised space of the payo
   inverse-distance-squared mean of the front's ``z_1``, within the known bound (a bound alone,
   ``L = 0`` or ``U = 1 + margin``, is so optimistic that the placement would keep refining one
   corner).
+* **Smallest gap**: a gap narrower than :data:`MIN_GAP` (normalised) is not split again. The
+  prediction brackets a candidate only by points at all-looser or all-tighter limits, so in a
+  gap whose new points land beside, not inside, its bracket the same gain is predicted at
+  every halving; this floor ends such a run (it found 8 of 40 solves of the shipped front
+  adding 0.01 % of its hypervolume together).
 * **Score**: the hypervolume the predicted point would add to the front (exact,
   :func:`~mountopt.pareto.hypervolume.hypervolume`); the largest wins, ties to the first
   candidate (lowest ``ε``, in lexicographic order), so the placement is deterministic.
@@ -36,7 +41,11 @@ import numpy as np
 
 from .hypervolume import hypervolume, non_dominated
 
-__all__ = ["Tried", "candidates", "next_limits", "predicted_gain", "place"]
+__all__ = ["Tried", "candidates", "next_limits", "predicted_gain", "place", "MIN_GAP"]
+
+MIN_GAP = 1e-3
+"""Narrowest gap between consecutive values of a constrained term that is split again [-]
+(normalised: a thousandth of the term's payoff range)."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +67,7 @@ class Tried:
 def candidates(front: np.ndarray) -> np.ndarray:
     """Candidate normalised ε of the constrained terms: per term the midpoints between
     consecutive distinct values of ``{0, 1}`` and that term over ``front`` (clipped to
-    ``[0, 1]``), crossed for two constrained terms.
+    ``[0, 1]``) at least :data:`MIN_GAP` apart, crossed for two constrained terms.
 
     Parameters
     ----------
@@ -72,7 +81,8 @@ def candidates(front: np.ndarray) -> np.ndarray:
     axes = []
     for j in range(1, front.shape[1]):
         values = np.unique(np.clip(np.concatenate([[0.0, 1.0], front[:, j]]), 0.0, 1.0))
-        axes.append(0.5 * (values[:-1] + values[1:]))
+        wide = np.diff(values) >= MIN_GAP
+        axes.append(0.5 * (values[:-1] + values[1:])[wide])
     grid = np.meshgrid(*axes, indexing="ij")
     return np.column_stack([g.ravel() for g in grid])
 
