@@ -128,9 +128,14 @@ CASES = [
     # A positive but tiny compliance: A²/C1² (not only 1/C1) overflows from about 1e-150 mm⁵/N.
     (lambda d: d["mounts"][1]["dynamic"]["u"].update(upper_compliance_mm5_per_N=1e-150),
      "mounts[1].dynamic.u.upper_compliance_mm5_per_N", "got 1e-150; expected a compliance large "
-     "enough that the chamber terms 1/C, A²/C² and A²/(C1·C2) of K* are finite"),
+     "enough that K* and its chamber terms (1/C, A²/C², A²/(C1·C2)) are finite doubles"),
     (lambda d: d["mounts"][1]["dynamic"]["u"].update(lower_compliance_mm5_per_N=1e-300),
      "mounts[1].dynamic.u.lower_compliance_mm5_per_N", "got 1e-300; expected a compliance"),
+    # ... and sooner K*'s own denominator and β·κ (review: these gave NaN or -inf K*)
+    (lambda d: d["mounts"][1]["dynamic"]["u"].update(upper_compliance_mm5_per_N=1e-141),
+     "mounts[1].dynamic.u.upper_compliance_mm5_per_N", "got 1e-141; expected a compliance"),
+    (lambda d: d["mounts"][1]["dynamic"]["u"].update(upper_compliance_mm5_per_N=1e-100),
+     "mounts[1].dynamic.u.upper_compliance_mm5_per_N", "got 1e-100; expected a compliance"),
 ]
 
 

@@ -164,8 +164,9 @@ def _hydraulic(reader, value, key):
         if name is None:
             raise
         raise reader.error(f"{key}.{name}", value[name],
-                           "expected a compliance large enough that the chamber terms 1/C, A²/C² and "
-                           "A²/(C1·C2) of K* are finite doubles with this piston area") from None
+                           "expected a compliance large enough that K* and its chamber terms "
+                           "(1/C, A²/C², A²/(C1·C2)) are finite doubles with this piston area"
+                           ) from None
 
 
 def _prony(reader, value, key):

@@ -670,8 +670,8 @@ class HydraulicMount(DynamicStiffness):
         """The compliance (``upper_compliance`` first) whose terms of K* overflow, or None.
 
         K* holds ``κ = 1/C1 + 1/C2``, ``β = A²/C1²`` and ``A²/(C1·C2)`` (docs/dynamic-mounts.md):
-        a compliance so small that one of them is not a finite double would make K* NaN, not a
-        stiff chamber."""
+        a compliance so small that one of them, or K* itself, is not a finite double would make
+        K* NaN or infinite, not a stiff chamber. The smaller compliance is named."""
         C1, C2, A = (np.float64(v) for v in (self.upper_compliance, self.lower_compliance,
                                              self.piston_area))
         with np.errstate(all="ignore"):
@@ -682,6 +682,13 @@ class HydraulicMount(DynamicStiffness):
             return "upper_compliance"
         if not np.all(np.isfinite(lower + both)):
             return "lower_compliance"
+        # K* itself: its denominator (κ + X)² + Y² and its numerator's β·κ overflow sooner
+        # (from about 1e-130 m⁵/N); evaluated from 0 to 1 MHz, decades apart
+        omega = TWO_PI * np.concatenate([[0.0], np.logspace(-3.0, 6.0, 28)])
+        with np.errstate(all="ignore"):
+            parts = hydraulic_parts(self.parameters, omega, self.decoupler)
+        if not np.all(np.isfinite(parts)):
+            return "upper_compliance" if C1 <= C2 else "lower_compliance"
         return None
 
     @property
