@@ -205,3 +205,21 @@ def test_a_gap_narrower_than_the_floor_is_not_split_again():
     front = np.array([[0.9, 0.4], [0.5, 0.4 + MIN_GAP / 2]])
     np.testing.assert_allclose(candidates(front)[:, 0],
                                [0.2, 0.5 * (0.4 + MIN_GAP / 2 + 1.0)], rtol=0, atol=1e-15)
+
+
+def test_the_counts_keep_optima_and_interpolated_designs_apart():
+    from mountopt.pareto.front import ParetoFront, ParetoPoint
+
+    def point(role, status, on_front):
+        return ParetoPoint(0, role, (), status, (0.0, 0.0), np.zeros(1), None, 0, 0,
+                           on_front=on_front)
+
+    points = (point("payoff", "optimal", True), point("epsilon", "optimal", True),
+              point("epsilon", "infeasible", False), point("interpolated", "feasible", True),
+              point("interpolated", "feasible", True))
+    front = ParetoFront.__new__(ParetoFront)  # only the fields the counts read
+    object.__setattr__(front, "points", points)
+    object.__setattr__(front, "interpolation_calls", 3)
+    counts = front.counts
+    assert (counts["solved"], counts["verified"], counts["infeasible"]) == (3, 2, 1)
+    assert (counts["interpolated"], counts["front"], counts["front_interpolated"]) == (2, 4, 2)

@@ -77,10 +77,7 @@ def run(args) -> int:
         print(f"mountopt pareto: {exc}")
         return 1
     write_pareto_results(out, problem, design, front, warnings, plots=args.plots)
-    verified = sum(p.status == "optimal" for p in front.points)
-    print(f"Pareto front of {', '.join(front.keys)}: {len(front.front)} non-dominated points "
-          f"of {verified} verified ({len(front.points)} solved), normalised hypervolume "
-          f"{front.hypervolume_normalised:.6f}, {front.evaluations} model evaluations")
+    print(f"Pareto front of {', '.join(front.keys)}: {front.describe()}")
     print(f"wrote {out}/ (front.csv, points.csv, front.json, summary.md"
           f"{', front.png' if args.plots else ''}, points/point-NN.toml)")
     return 0 if len(front.front) >= 2 else 1

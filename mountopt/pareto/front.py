@@ -168,6 +168,31 @@ class ParetoFront:
         return tuple(p for p in self.points if p.on_front)
 
     @property
+    def counts(self) -> dict:
+        """How many points of each kind: ``solved`` (payoff rows and ε-problems), ``verified``
+        (their verified optima), ``infeasible`` (solved without a verified point),
+        ``interpolated`` (verified interpolated designs), ``front`` (on the front) and of them
+        ``front_interpolated``, and ``interpolation_calls``."""
+        solved = [p for p in self.points if p.role != "interpolated"]
+        return {"points": len(self.points), "solved": len(solved),
+                "verified": sum(p.status == "optimal" for p in solved),
+                "infeasible": sum(p.status != "optimal" for p in solved),
+                "interpolated": sum(p.role == "interpolated" for p in self.points),
+                "front": len(self.front),
+                "front_interpolated": sum(p.role == "interpolated" for p in self.front),
+                "interpolation_calls": self.interpolation_calls}
+
+    def describe(self) -> str:
+        """One line: the front's points, what they are, the hypervolume and the evaluations."""
+        c = self.counts
+        kinds = (f"{c['front'] - c['front_interpolated']} optima and {c['front_interpolated']} "
+                 "interpolated designs" if c["interpolated"] else "all verified optima")
+        return (f"{c['front']} non-dominated points ({kinds}) of {c['solved']} problems solved "
+                f"({c['verified']} verified, {c['infeasible']} without a verified point), "
+                f"normalised hypervolume {self.hypervolume_normalised:.6f}, {self.evaluations} "
+                "model evaluations")
+
+    @property
     def values(self) -> np.ndarray:
         """``(len(front), k)`` terms of the front [SI]."""
         return np.array([p.terms for p in self.front], dtype=float).reshape(-1, len(self.keys))

@@ -62,12 +62,7 @@ def pareto_document(problem, design, front) -> dict:
                         "normalised": front.hypervolume_normalised,
                         "normalised_reference": 1.0 + front.reference_margin,
                         "normalised_optima": front.hypervolume_normalised_optima},
-        "counts": {"points": len(front.points), "front": len(front.front),
-                   "verified": sum(p.status == "optimal" for p in front.points),
-                   "infeasible": sum(p.status not in ("optimal", "feasible")
-                                     for p in front.points),
-                   "interpolated": sum(p.role == "interpolated" for p in front.points),
-                   "interpolation_calls": front.interpolation_calls},
+        "counts": front.counts,
         "evaluations": front.evaluations,
         "seconds": front.seconds,
         "points": [_point_record(front, p) for p in front.points],
@@ -126,9 +121,7 @@ def _summary(problem, design, front, document, plots: bool) -> str:
               f"{hv['normalised_reference']:g}): {hv['normalised']:.6f}"
               + (f"; of the verified optima alone (payoff and ε points) "
                  f"{hv['normalised_optima']:.6f}" if front.settings.interpolate else ""),
-              f"- {document['counts']['front']} points on the front out of "
-              f"{document['counts']['points']} solved ({document['counts']['infeasible']} "
-              f"without a verified point); {front.evaluations} model evaluations"
+              f"- {front.describe()}"
               + (f" ({front.interpolation_calls} of them verifier calls on designs interpolated "
                  f"between neighbouring front points, {document['counts']['interpolated']} "
                  "feasible: role `interpolated`, status `feasible`, verified but not optima)"
