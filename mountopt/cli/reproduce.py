@@ -20,8 +20,9 @@ def add_arguments(parser) -> None:
                         help="folder holding paper-{3,4,6}cyl.toml and paper-4cyl-tra.toml "
                              "(default: problems)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
-    # serial by default: the four sections take about 2 s together on a 2-core machine, less
-    # than two fresh workers take to import mountopt, CasADi, cvxpy and matplotlib
+    # serial by default: the four sections take about 2 s together on a 2-core machine (the
+    # command about 4 s with its imports), and two fresh workers, which import mountopt,
+    # CasADi, cvxpy and matplotlib first, do not finish sooner (docs/studies.md)
     add_executor_arguments(parser, default=SECTIONS_DEFAULT_EXECUTOR)
 
 

@@ -48,7 +48,7 @@ numba is installed and the system has 6 dof; False = never."""
 
 COMPILED_MIN_SAMPLES = 150_000
 """Smallest stack for which ``COMPILED = None`` takes the compiled path: importing numba and
-loading the cached kernels costs ~0.4 s CPU once per process against a saving of ~3.1 µs a
+loading the cached kernels costs 0.27–0.39 s CPU once per process against a saving of ~3.1 µs a
 sample (NumPy path ~6.0 µs, compiled ~2.9 µs), so it pays from ~1.3×10⁵ samples
 (benchmarks/bench_robust.py; docs/robust.md, "Benchmark")."""
 
