@@ -122,13 +122,12 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
     return sweep(design, settings, executor=executor, progress=progress)
 
 
-_TOLERANCE_KEYS = {  # a name of [optimize.robust] tolerances → its key, test and need
-    "rates": ("tolerances.rate_percent", lambda t: t.has_rates,
+_TOLERANCE_KEYS = {  # a name of [optimize.robust] tolerances → its key and need
+    "rates": ("tolerances.rate_percent",
               "a rate tolerance > 0 in [tolerances] (rate_percent or rate_range_percent)"),
-    "positions": ("tolerances.position_mm", lambda t: bool((t.position > 0.0).any()),
+    "positions": ("tolerances.position_mm",
                   "a position tolerance > 0 in [tolerances] (position_mm)"),
-    "angles": ("tolerances.angle_deg", lambda t: bool((t.angle > 0.0).any()),
-               "an angle tolerance > 0 in [tolerances] (angle_deg)")}
+    "angles": ("tolerances.angle_deg", "an angle tolerance > 0 in [tolerances] (angle_deg)")}
 
 
 def robust_tolerances(problem: Problem, names=("rates",)):
@@ -140,14 +139,16 @@ def robust_tolerances(problem: Problem, names=("rates",)):
     ProblemFileError
         Naming the file, the key, the value and what is allowed.
     """
+    from .robust.optimize import tolerance_box
     from .robust.tolerances import read_tolerances
 
     if not isinstance(problem, Problem):
         raise TypeError("a robust DesignProblem built in Python needs tolerances=Tolerances(...)")
     tolerances = read_tolerances(problem)
+    scattered = () if tolerances is None else tolerance_box(tolerances, names).scattered_names
     for name in names:
-        key, has, needed = _TOLERANCE_KEYS[name]
-        if tolerances is None or not has(tolerances):
+        key, needed = _TOLERANCE_KEYS[name]
+        if name not in scattered:
             raise problem.reader().error(
                 key, 0 if tolerances is not None else "missing",
                 f"[optimize.robust] tolerances names {name!r}: it needs {needed} "
