@@ -188,13 +188,8 @@ def main(argv=None) -> int:
 
     problem = mountopt.load_problem(PROBLEM)
     design = design_problem(problem)
-    settings = pareto_settings(problem, design)
-    if args.method is not None:
-        settings = dataclasses.replace(settings, method=args.method)
-    if args.points is not None:
-        settings = dataclasses.replace(settings, points=args.points)
-    if args.interpolate is not None:
-        settings = dataclasses.replace(settings, interpolate=args.interpolate)
+    settings = pareto_settings(problem, design).overridden(
+        method=args.method, points=args.points, interpolate=args.interpolate)
     if args.starts is not None:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           starts=args.starts))

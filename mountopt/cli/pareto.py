@@ -40,8 +40,6 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Sweep, verify, write; return 0 (a front of ≥ 2 verified points) or 1."""
-    import dataclasses
-
     from ..design import design_problem
     from ..design.pareto import pareto_settings
     from ..io.problem_file import load_problem
@@ -61,13 +59,8 @@ def run(args) -> int:
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "pareto")
     design = design_problem(problem)
-    settings = pareto_settings(problem, design)
-    if args.method is not None:
-        settings = dataclasses.replace(settings, method=args.method)
-    if args.interpolate is not None:
-        settings = dataclasses.replace(settings, interpolate=args.interpolate)
-    if args.points is not None:
-        settings = dataclasses.replace(settings, points=args.points)
+    settings = pareto_settings(problem, design).overridden(
+        method=args.method, interpolate=args.interpolate, points=args.points)
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
     output_folder(out)  # before the sweep: never lose a run to a bad --out
     progress = None if args.quiet else Progress("pareto", unit="tasks")

@@ -8,6 +8,7 @@ position in that list; their weights are ignored by the front.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from ..io.problem_file import Problem
@@ -54,6 +55,11 @@ class ParetoSettings:
     points: int
     method: str = "grid"
     interpolate: int = 0
+
+    def overridden(self, **changes) -> "ParetoSettings":
+        """These settings with every given, non-None field replaced (``--method``,
+        ``--points`` and ``--interpolate`` of the command line and the benchmark)."""
+        return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
 
     def terms(self, design: DesignProblem) -> tuple:
         """The :class:`~mountopt.design.spec.Objective` of each traded-off term, in order."""
