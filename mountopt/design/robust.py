@@ -3,11 +3,11 @@
 ``[optimize] robust`` (docs/robust-design.md) asks that every constraint hold at **every** point
 of the tolerance box of ``[tolerances]`` that ``[optimize.robust] tolerances`` names: mount
 rates ``k₀ (1 + lower) ≤ k ≤ k₀ (1 + upper)``, elastic-centre offsets ``|δ| ≤ position`` [m] and
-rotations ``|α| ≤ angle`` [rad] about the mount's local axes (``Π' = exp([α]×) Π``, the
-convention of :func:`mountopt.robust.certificate.perturbed_vehicle`). The solvers (``nlp/``,
-``convex/``) and the verifier see only this module's plain description: a :class:`RateBox`, the
-:class:`Perturbation` of one box point, and the :class:`Scenario` s at which each constraint is
-posed besides the nominal point:
+rotations ``|α| ≤ angle`` [rad] about the mount's local axes (``Π' = exp([α]×) Π``: the
+convention of :func:`rotation_vectors` and :func:`perturbed`, which every layer uses). The
+solvers (``nlp/``, ``convex/``) and the verifier see only this module's plain description: a
+:class:`RateBox`, the :class:`Perturbation` of one box point, and the :class:`Scenario` s at
+which each constraint is posed besides the nominal point:
 
 * a kind whose rows are non-decreasing in every mount rate (:meth:`ConstraintKind.rate_sides`:
   the sorted frequencies and the TRA's Rayleigh frequency, by Courant–Fischer) is posed at the
@@ -323,7 +323,8 @@ def turns(vehicle, point) -> dict:
 
 def perturbed(vehicle, point, orient: bool = True):
     """The numeric vehicle at a box point: rates × ``1 + rate``, positions + δ and, with
-    ``orient``, Π ← ``exp([α]×) Π`` (as :func:`mountopt.robust.certificate.perturbed_vehicle`).
+    ``orient``, Π ← ``exp([α]×) Π`` (:func:`mountopt.robust.certificate.perturbed_vehicle`
+    delegates here).
 
     ``orient=False`` leaves every Π alone (and so a mount's Euler angles, which may be design
     variables): the symbolic assembly then applies :func:`turns` itself.
