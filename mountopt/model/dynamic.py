@@ -667,29 +667,21 @@ class HydraulicMount(DynamicStiffness):
                 _positive(owner, "decoupler resistance", resistance)))
 
     def _overflowing_compliance(self) -> str | None:
-        """The compliance (``upper_compliance`` first) whose terms of K* overflow, or None.
+        """The smaller compliance when K* is not finite, or None.
 
-        K* holds ``κ = 1/C1 + 1/C2``, ``β = A²/C1²`` and ``A²/(C1·C2)`` (docs/dynamic-mounts.md):
-        a compliance so small that one of them, or K* itself, is not a finite double would make
-        K* NaN or infinite, not a stiff chamber. The smaller compliance is named."""
-        C1, C2, A = (np.float64(v) for v in (self.upper_compliance, self.lower_compliance,
-                                             self.piston_area))
-        with np.errstate(all="ignore"):
-            upper = (1.0 / C1, (A / C1) ** 2, A * A / (C1 * C1))
-            both = (1.0 / C1 + 1.0 / C2, A * A / (C1 * C2), (A / C1) * (A / C2))
-            lower = (1.0 / C2,)
-        if not np.all(np.isfinite(upper)):
-            return "upper_compliance"
-        if not np.all(np.isfinite(lower + both)):
-            return "lower_compliance"
-        # K* itself: its denominator (κ + X)² + Y² and its numerator's β·κ overflow sooner
-        # (from about 1e-130 m⁵/N); evaluated from 0 to 1 MHz, decades apart
+        K* holds ``κ = 1/C1 + 1/C2``, ``β = A²/C1²`` and ``A²/(C1·C2)`` (docs/dynamic-mounts.md),
+        and its denominator ``(κ + X)² + Y²`` and ``β·κ`` overflow sooner still (from about
+        1e-130 m⁵/N): a compliance that small would make K* NaN or infinite, not a stiff chamber.
+        K* is evaluated from 0 to 1 MHz, decades apart, in NumPy doubles (an overflow gives inf,
+        not Python's ZeroDivisionError)."""
         omega = TWO_PI * np.concatenate([[0.0], np.logspace(-3.0, 6.0, 28)])
         with np.errstate(all="ignore"):
-            parts = hydraulic_parts(self.parameters, omega, self.decoupler)
-        if not np.all(np.isfinite(parts)):
-            return "upper_compliance" if C1 <= C2 else "lower_compliance"
-        return None
+            parts = hydraulic_parts(np.array(self.parameters, dtype=float), omega,
+                                    self.decoupler)
+        if np.all(np.isfinite(parts)):
+            return None
+        return ("upper_compliance" if self.upper_compliance <= self.lower_compliance
+                else "lower_compliance")
 
     @property
     def parameters(self) -> tuple:
