@@ -174,6 +174,8 @@ def main(argv=None) -> int:
     parser.add_argument("--points", type=int, help="the sweep's points (default: the file's)")
     parser.add_argument("--interpolate", type=int, help="the sweep's interpolate (default: "
                                                         "the file's)")
+    parser.add_argument("--predict", type=int, help="the sweep's predict (default: the "
+                                                    "file's)")
     parser.add_argument("--starts", type=int, help="[optimize] starts of the sweep's payoff "
                                                    "rows (default: the file's)")
     parser.add_argument("--no-nsga", dest="nsga", action="store_false",
@@ -189,7 +191,8 @@ def main(argv=None) -> int:
     problem = mountopt.load_problem(PROBLEM)
     design = design_problem(problem)
     settings = pareto_settings(problem, design).overridden(
-        method=args.method, points=args.points, interpolate=args.interpolate)
+        method=args.method, points=args.points, interpolate=args.interpolate,
+        predict=args.predict)
     if args.starts is not None:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           starts=args.starts))
@@ -199,6 +202,9 @@ def main(argv=None) -> int:
     sweep = {"method": settings.method, "points": settings.points,
              "interpolate": settings.interpolate,
              "interpolation_calls": front.interpolation_calls,
+             "predict": settings.predict, "prediction_evaluations": front.prediction_calls,
+             "predicted_front_points": front.counts["front_predicted"],
+             "predicted_feasible": front.counts["predicted"],
              "hypervolume_optima": front.hypervolume_normalised_optima,
              "starts": design.settings.starts, "evaluations": front.evaluations,
              "ipopt_iterations": sum(r.iterations for p in front.points
@@ -216,9 +222,13 @@ def main(argv=None) -> int:
     sweep["hypervolume_pymoo"] = _hv_pymoo(front.values, normalise)
     payoff = sum(p.evaluations for p in front.points if p.role == "payoff")
     print(f"ε-constraint ({settings.method}, points {settings.points}, interpolate "
-          f"{settings.interpolate}, starts {design.settings.starts}): normalised hypervolume of "
-          f"the optima alone {front.hypervolume_normalised_optima:.6f}; "
+          f"{settings.interpolate}, predict {settings.predict}, starts {design.settings.starts}): "
+          f"normalised hypervolume of the optima alone "
+          f"{front.hypervolume_normalised_optima:.6f}; "
           f"{front.interpolation_calls} verifier calls on interpolated designs; "
+          f"{front.prediction_calls} evaluations on predicted designs "
+          f"({front.counts['predicted']} feasible, {front.counts['front_predicted']} on the "
+          "front); "
           f"{sweep['front_points']} front points of "
           f"{sweep['verified_points']} verified ({sweep['solved_points']} solved), normalised "
           f"hypervolume {sweep['hypervolume']:.6f} (pymoo {sweep['hypervolume_pymoo']:.6f}), "

@@ -30,6 +30,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--interpolate", type=int, metavar="M",
                         help="0 … 20 verified designs on each edge between neighbouring front "
                              "points (overrides [optimize.pareto] interpolate)")
+    parser.add_argument("--predict", type=int, metavar="M",
+                        help="0 … 100 verified designs predicted along the tangent of each "
+                             "ε-optimum on the front (overrides [optimize.pareto] predict)")
     parser.add_argument("--method", choices=("grid", "adaptive"),
                         help="how the ε limits are placed (overrides [optimize.pareto] method)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -41,7 +44,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     """Sweep, verify, write; return 0 (a front of ≥ 2 verified points) or 1."""
     from ..design import design_problem
-    from ..design.pareto import pareto_settings
+    from ..design.pareto import PREDICT_MAX, pareto_settings
     from ..io.problem_file import load_problem
     from ..io.validate import FileReader
     from ..pareto import pareto_front
@@ -55,12 +58,16 @@ def run(args) -> int:
     if args.interpolate is not None:
         FileReader("command line").integer(args.interpolate, "--interpolate", minimum=0,
                                            maximum=20)
+    if args.predict is not None:
+        FileReader("command line").integer(args.predict, "--predict", minimum=0,
+                                           maximum=PREDICT_MAX)
     executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "pareto")
     design = design_problem(problem)
     settings = pareto_settings(problem, design).overridden(
-        method=args.method, interpolate=args.interpolate, points=args.points)
+        method=args.method, interpolate=args.interpolate, points=args.points,
+        predict=args.predict)
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
     output_folder(out)  # before the sweep: never lose a run to a bad --out
     progress = None if args.quiet else Progress("pareto", unit="tasks")

@@ -17,7 +17,7 @@ from .kinds import objective_kind
 from .spec import DesignProblem
 
 __all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS", "DEFAULT_ADAPTIVE_POINTS",
-           "METHODS"]
+           "METHODS", "PREDICT_MAX"]
 
 METHODS = ("grid", "adaptive")
 """How the ε limits are placed: a uniform grid swept in warm-started chains, or one at a time
@@ -26,6 +26,9 @@ where the front is predicted to gain the most hypervolume (docs/pareto.md)."""
 DEFAULT_POINTS = {2: 9, 3: 5}
 """``method = "grid"``: ε values per constrained term when ``points`` is not given: 9 points
 for two terms, a 5 × 5 grid for three."""
+
+PREDICT_MAX = 100
+"""Largest ``predict``: designs predicted per front optimum (each one verifier call)."""
 
 DEFAULT_ADAPTIVE_POINTS = 20
 """``method = "adaptive"``: ε-problems solved at most when ``points`` is not given."""
@@ -49,16 +52,21 @@ class ParetoSettings:
     interpolate : int
         Designs verified on each edge between neighbouring front points after the sweep
         (:mod:`mountopt.pareto.interpolate`); 0: none.
+    predict : int
+        Designs predicted along the tangent of each ε-optimum on the front after the sweep,
+        each verified (:mod:`mountopt.pareto.tangent`); 0: none.
     """
 
     objectives: tuple
     points: int
     method: str = "grid"
     interpolate: int = 0
+    predict: int = 0
 
     def overridden(self, **changes) -> "ParetoSettings":
         """These settings with every given, non-None field replaced (``--method``,
-        ``--points`` and ``--interpolate`` of the command line and the benchmark)."""
+        ``--points``, ``--interpolate`` and ``--predict`` of the command line and the
+        benchmark)."""
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
 
     def terms(self, design: DesignProblem) -> tuple:
@@ -80,7 +88,8 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     if "pareto" not in section:
         raise reader.error(key, MISSING, "an [optimize.pareto] table is needed for a Pareto "
                                          "front (docs/pareto.md)")
-    table = reader.table(section["pareto"], key, ("objectives", "points", "method", "interpolate"),
+    table = reader.table(section["pareto"], key, ("objectives", "points", "method", "interpolate",
+                                                     "predict"),
                          required=("objectives",))
     names = [objective_kind(o).key(o) for o in design.objectives]
     raw = table["objectives"]
@@ -109,4 +118,6 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
                             maximum=50)
     interpolate = reader.integer(table.get("interpolate", 0), f"{key}.interpolate", minimum=0,
                                  maximum=20)
-    return ParetoSettings(tuple(chosen), points, method, interpolate)
+    predict = reader.integer(table.get("predict", 0), f"{key}.predict", minimum=0,
+                             maximum=PREDICT_MAX)
+    return ParetoSettings(tuple(chosen), points, method, interpolate, predict)

@@ -110,6 +110,43 @@ class LayoutNLP:
         """``(w, p) ↦ g`` (scaled rows, for residual checks)."""
         return ca.Function("g", [self.builder.w, self.builder.p], [self.builder.g_expr()])
 
+    KKT_EVALUATIONS = 4
+    """Model evaluations one call of :attr:`kkt` counts: the objective gradient, the constraint
+    Jacobian, the Lagrangian Hessian (IPOPT's ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l``)
+    and the Jacobian of the rows' physical values, one each."""
+
+    @cached_property
+    def kkt(self) -> ca.Function:
+        """``(w, p, lam_g) ↦ (∇f, ∂g/∂w, ∇²L, ∂v/∂w)``: the pieces of the KKT matrix.
+
+        ``L = f + lam_gᵀ g`` (objective multiplier 1, as IPOPT's ``nlp_hess_l``); ``f`` and
+        ``g`` the scaled objective and rows IPOPT sees; ``v`` the stacked physical values of
+        :attr:`inequality_rows` (the first output of :attr:`quantities`). Dense outputs; one
+        call counts :data:`KKT_EVALUATIONS` model evaluations (:mod:`mountopt.pareto.tangent`).
+        """
+        b = self.builder
+        g = b.g_expr()
+        lam = ca.SX.sym("lam_g", g.numel())
+        values = [r.value for r in self.inequality_rows]
+        v = ca.vertcat(*values) if values else ca.SX(0, 1)
+        lagrangian = self.objective + ca.dot(lam, g)
+        return ca.Function("kkt", [b.w, b.p, lam],
+                           [ca.gradient(self.objective, b.w), ca.jacobian(g, b.w),
+                            ca.hessian(lagrangian, b.w)[0], ca.jacobian(v, b.w)])
+
+    @cached_property
+    def curvature(self) -> ca.Function:
+        """``(w, p, u, v) ↦ (uᵀ ∇²g_i v, uᵀ ∇²v_i v)``: second directional derivatives of every
+        scaled row and of every physical row value (as :attr:`kkt`'s), by forward-over-forward
+        AD; one call counts one model evaluation (:mod:`mountopt.pareto.tangent`)."""
+        b = self.builder
+        u, v = ca.SX.sym("u", b.w.numel()), ca.SX.sym("v", b.w.numel())
+        values = [r.value for r in self.inequality_rows]
+        stacked = ca.vertcat(b.g_expr(), *values)
+        second = ca.jtimes(ca.jtimes(stacked, b.w, u), b.w, v)
+        n = int(b.g_expr().numel())
+        return ca.Function("curvature", [b.w, b.p, u, v], [second[:n], second[n:]])
+
     def solver(self, max_iter: int, tol: float, warm: bool = False) -> ca.Function:
         """The IPOPT solver (exact Hessian), built once per option set."""
         key = (max_iter, tol, warm)

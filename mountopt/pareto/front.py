@@ -48,10 +48,12 @@ from ..design.pareto import ParetoSettings
 from ..design.spec import DesignProblem
 from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
+from ..nlp.formulation import build_layout_nlp
 from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms, verify
 from .adaptive import place
 from .interpolate import Interpolated, fractions, neighbour_edges
+from .tangent import RADIUS_FRACTION, TANGENT_EVALUATIONS, predicted_designs
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -71,6 +73,9 @@ class PayoffFailed(MountoptError, RuntimeError):
     unknown. The message names the term and carries IPOPT's."""
 
 
+_SAMPLED = ("interpolated", "predicted")
+"""Roles of verified designs that are no solve's optimum (status ``feasible``)."""
+
 _INSIDE = ExecutorSettings("serial")
 """The solves inside one task run in the task's own process: the tasks are what is spread."""
 
@@ -83,23 +88,24 @@ class ParetoPoint:
     ----------
     index : int
         1-based, in the order of the table (payoff rows first, then the chains).
-    role : {"payoff", "epsilon", "interpolated"}
+    role : {"payoff", "epsilon", "interpolated", "predicted"}
     limits : tuple of float [SI]
         ``ε_j`` of the constrained terms (empty for a payoff row).
     status : {"optimal", "feasible", "infeasible", "failed"}
         ``optimal`` only when the verifier accepts the point (every ε row included);
-        ``feasible`` for an interpolated design the verifier accepts (not an optimum).
+        ``feasible`` for an interpolated or predicted design the verifier accepts (not an
+        optimum).
     terms : tuple of float [SI]
         The verified value of each traded-off term at ``x``.
     x : (n,) array [SI]
     result : LayoutResult or Interpolated
         The verified solve (its vehicle is the optimised problem of the point), or for an
-        interpolated design its verification.
+        interpolated or predicted design its verification.
     evaluations : int
         Model evaluations spent on this point (IPOPT's and the verifier's).
     attempts : int
         1: the warm start (or the payoff multi-start); 2: the warm start failed and the full
-        multi-start ran; 0: an interpolated design (no solve).
+        multi-start ran; 0: an interpolated or predicted design (no solve).
     on_front : bool
         Verified and not dominated by another verified point.
     """
@@ -141,9 +147,14 @@ class ParetoFront:
         :data:`REFERENCE_MARGIN`, recorded with the front.
     hypervolume_normalised_optima : float [-]
         ``hypervolume_normalised`` of the verified optima alone (payoff and ε points), before
-        any interpolated design; equal to it when ``settings.interpolate`` is 0.
+        any interpolated or predicted design; equal to it when ``settings.interpolate`` and
+        ``settings.predict`` are 0.
     interpolation_calls : int
         Verifier calls spent on interpolated designs (feasible or not), in ``evaluations``.
+    prediction_calls : int
+        Model evaluations spent on predicted designs (:mod:`.tangent`: each tangent's
+        analysis and KKT pieces, one verifier call per design, feasible or not), in
+        ``evaluations``.
     """
 
     keys: tuple
@@ -161,6 +172,7 @@ class ParetoFront:
     reference_margin: float = REFERENCE_MARGIN
     hypervolume_normalised_optima: float = float("nan")
     interpolation_calls: int = 0
+    prediction_calls: int = 0
 
     @property
     def front(self) -> tuple:
@@ -171,22 +183,29 @@ class ParetoFront:
     def counts(self) -> dict:
         """How many points of each kind: ``solved`` (payoff rows and ε-problems), ``verified``
         (their verified optima), ``infeasible`` (solved without a verified point),
-        ``interpolated`` (verified interpolated designs), ``front`` (on the front) and of them
-        ``front_interpolated``, and ``interpolation_calls``."""
-        solved = [p for p in self.points if p.role != "interpolated"]
+        ``interpolated`` and ``predicted`` (verified designs of those roles), ``front`` (on the
+        front) and of them ``front_interpolated`` and ``front_predicted``, and
+        ``interpolation_calls`` and ``prediction_calls``."""
+        solved = [p for p in self.points if p.role not in _SAMPLED]
         return {"points": len(self.points), "solved": len(solved),
                 "verified": sum(p.status == "optimal" for p in solved),
                 "infeasible": sum(p.status != "optimal" for p in solved),
                 "interpolated": sum(p.role == "interpolated" for p in self.points),
                 "front": len(self.front),
                 "front_interpolated": sum(p.role == "interpolated" for p in self.front),
-                "interpolation_calls": self.interpolation_calls}
+                "interpolation_calls": self.interpolation_calls,
+                "predicted": sum(p.role == "predicted" for p in self.points),
+                "front_predicted": sum(p.role == "predicted" for p in self.front),
+                "prediction_calls": self.prediction_calls}
 
     def describe(self) -> str:
         """One line: the front's points, what they are, the hypervolume and the evaluations."""
         c = self.counts
-        kinds = (f"{c['front'] - c['front_interpolated']} optima and {c['front_interpolated']} "
-                 "interpolated designs" if c["interpolated"] else "all verified optima")
+        optima = c["front"] - c["front_interpolated"] - c["front_predicted"]
+        sampled = [f"{c[f'front_{role}']} {role} designs" for role in ("interpolated",
+                                                                          "predicted") if c[role]]
+        kinds = f"{optima} optima and " + " and ".join(sampled) if sampled else \
+            "all verified optima"
         return (f"{c['front']} non-dominated points ({kinds}) of {c['solved']} problems solved "
                 f"({c['verified']} verified, {c['infeasible']} without a verified point), "
                 f"normalised hypervolume {self.hypervolume_normalised:.6f}, {self.evaluations} "
@@ -284,7 +303,8 @@ def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, p
 
 
 _KEPT = ("optimal", "feasible")
-"""Point statuses that may be on a front: a verified optimum, or a verified interpolated design."""
+"""Point statuses that may be on a front: a verified optimum, or a verified interpolated or
+predicted design."""
 
 
 def _values(points, k) -> np.ndarray:
@@ -309,18 +329,66 @@ def _interpolated(design, keys, points, ideal, span, count) -> tuple:
         for t in fractions(count):
             x = (1.0 - t) * front[a].x + t * front[b].x
             calls += 1
-            try:
-                check = verify(design, x, scales)
-            except (np.linalg.LinAlgError, ValueError):  # a singular layout: not a design
-                continue
-            if not check.feasible:
-                continue
-            result = Interpolated(x, design.space.vehicle(x), check,
-                                  f"feasible: verified design between points {front[a].index} "
-                                  f"and {front[b].index} (t = {t:.4g}); not an ε-optimum")
-            out.append(ParetoPoint(0, "interpolated", (), "feasible",
-                                   _terms(design, keys, result), x, result, 1, 0))
+            out += _sampled(design, keys, x, scales, "interpolated",
+                            f"between points {front[a].index} and {front[b].index} "
+                            f"(t = {t:.4g})")
     return out, calls
+
+
+def _sampled(design, keys, x, scales, role, where) -> list:
+    """``[ParetoPoint]`` of the design ``x`` (role ``interpolated`` or ``predicted``, status
+    ``feasible``) when the verifier finds it feasible, else ``[]``: one verifier call."""
+    try:
+        check = verify(design, x, scales)
+    except (np.linalg.LinAlgError, ValueError):  # a singular layout: not a design
+        return []
+    if not check.feasible:
+        return []
+    result = Interpolated(x, design.space.vehicle(x), check,
+                          f"feasible: verified design {where}; not an ε-optimum")
+    return [ParetoPoint(0, role, (), "feasible", _terms(design, keys, result), x, result, 1, 0)]
+
+
+def _farthest_neighbours(values) -> np.ndarray:
+    """Per point of a normalised front, the distance in the constrained terms to its farthest
+    neighbour (:func:`.interpolate.neighbour_edges`); 0 for a lone point."""
+    reach = np.zeros(len(values))
+    for a, b in neighbour_edges(values):
+        d = float(np.linalg.norm(values[a, 1:] - values[b, 1:]))
+        reach[a], reach[b] = max(reach[a], d), max(reach[b], d)
+    return reach
+
+
+def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tuple:
+    """``count`` designs predicted along the tangent of each ε-optimum on the front
+    (:mod:`.tangent`), each verified; ``([ParetoPoint of the feasible ones], evaluations)``.
+
+    The offsets reach :data:`.tangent.RADIUS_FRACTION` of the distance to the point's farthest
+    neighbour on the front (normalised constrained terms)."""
+    front = [p for p in points if p.on_front]
+    reach = _farthest_neighbours((_values(front, len(keys)) - ideal) / span)
+    check_scales = objective_scales(design)
+    out, spent = [], 0
+    for point, distance in zip(front, reach):
+        if point.role != "epsilon" or distance == 0.0:
+            continue
+        bounded = _bounded(design, chosen[0], tuple(chosen[1:]), point.limits, scales)
+        nlp = build_layout_nlp(bounded, scales)
+        try:
+            designs, steps, t = predicted_designs(nlp, point.x, point.result.multipliers,
+                                                  point.limits, span[1:],
+                                                  RADIUS_FRACTION * distance, count)
+        except (np.linalg.LinAlgError, ValueError):  # no tangent there: no predictions
+            spent += TANGENT_EVALUATIONS  # at most what was spent before it failed
+            continue
+        spent += t.evaluations
+        for x, step in zip(designs, steps):
+            spent += 1
+            moved = ", ".join(f"{key} {d:+.4g}" for key, d in zip(keys[1:], step))
+            out += _sampled(design, keys, x, check_scales, "predicted",
+                            f"predicted along the tangent of point {point.index} "
+                            f"(Δε: {moved})")
+    return out, spent
 
 
 def _terms(design, keys, result) -> tuple:
@@ -414,15 +482,18 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
     normalised_reference = np.full(k, 1.0 + REFERENCE_MARGIN)
     hv_optima = hypervolume((_values(optima, k)[[p.on_front for p in optima]] - ideal) / span,
                             normalised_reference)
-    interpolation_calls = 0
+    interpolation_calls = prediction_calls = 0
+    sampled = []
+    if settings.predict:
+        sampled, prediction_calls = _predicted(design, chosen, keys, optima, ideal, span,
+                                               settings.predict, scales)
     if settings.interpolate:
         between, interpolation_calls = _interpolated(design, keys, optima, ideal, span,
                                                      settings.interpolate)
-        evaluations += interpolation_calls
-        points = _dominance(optima + [dataclasses.replace(p, index=len(optima) + i + 1)
-                                      for i, p in enumerate(between)], span)
-    else:
-        points = optima
+        sampled += between
+    evaluations += interpolation_calls + prediction_calls
+    points = _dominance(optima + [dataclasses.replace(p, index=len(optima) + i + 1)
+                                  for i, p in enumerate(sampled)], span) if sampled else optima
     front = _values(points, k)[[p.on_front for p in points]]
     return ParetoFront(keys=keys, units=units, payoff=payoff, ideal=ideal, nadir=nadir,
                        reference=reference, points=tuple(points),
@@ -431,4 +502,5 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
                                                           normalised_reference),
                        evaluations=int(evaluations), seconds=time.perf_counter() - began,
                        settings=settings, hypervolume_normalised_optima=hv_optima,
-                       interpolation_calls=interpolation_calls)
+                       interpolation_calls=interpolation_calls,
+                       prediction_calls=prediction_calls)

@@ -51,6 +51,7 @@ def pareto_document(problem, design, front) -> dict:
         "points_per_limit": front.settings.points if front.settings.method == "grid" else None,
         "adaptive_budget": front.settings.points if front.settings.method == "adaptive" else None,
         "interpolate": front.settings.interpolate,
+        "predict": front.settings.predict,
         "payoff": [{"minimised": front.keys[i],
                     "terms": dict(zip(front.keys, map(float, front.payoff[i])))}
                    for i in range(k)],
@@ -120,12 +121,17 @@ def _summary(problem, design, front, document, plots: bool) -> str:
               f"- normalised (each term as (f − ideal)/(nadir − ideal), reference "
               f"{hv['normalised_reference']:g}): {hv['normalised']:.6f}"
               + (f"; of the verified optima alone (payoff and ε points) "
-                 f"{hv['normalised_optima']:.6f}" if front.settings.interpolate else ""),
+                 f"{hv['normalised_optima']:.6f}"
+                 if front.settings.interpolate or front.settings.predict else ""),
               f"- {front.describe()}"
               + (f" ({front.interpolation_calls} of them verifier calls on designs interpolated "
                  f"between neighbouring front points, {document['counts']['interpolated']} "
                  "feasible: role `interpolated`, status `feasible`, verified but not optima)"
-                 if front.settings.interpolate else ""), "",
+                 if front.settings.interpolate else "")
+              + (f" ({front.prediction_calls} of them on designs predicted along the tangents "
+                 f"of the front's ε-optima, {document['counts']['predicted']} feasible: role "
+                 "`predicted`, status `feasible`, verified but not optima)"
+                 if front.settings.predict else ""), "",
               "## Front", "", _table(front, front.front, "front").to_markdown(), ""]
     if plots:
         lines += ["![front](front.png)", ""]
