@@ -53,7 +53,8 @@ from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms, verify
 from .adaptive import place
 from .interpolate import Interpolated, fractions, neighbour_edges
-from .tangent import RADIUS_FRACTION, TANGENT_EVALUATIONS, predicted_designs
+from .tangent import (RADIUS_FRACTION, STATIONARITY_TOLERANCE, TANGENT_EVALUATIONS,
+                      predicted_designs, tangent)
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -359,6 +360,19 @@ def _farthest_neighbours(values) -> np.ndarray:
     return reach
 
 
+def _tangent(design, chosen, point, scales) -> tuple:
+    """``(nlp, tangent, evaluations)`` of the ε-problem of ``point`` at its optimum
+    (:func:`.tangent.tangent`); the tangent None where it cannot be had (no KKT point to
+    :data:`.tangent.STATIONARITY_TOLERANCE`, or no row at the limit)."""
+    nlp = build_layout_nlp(_bounded(design, chosen[0], tuple(chosen[1:]), point.limits,
+                                    scales), scales)
+    try:
+        t = tangent(nlp, point.x, point.result.multipliers, point.limits)
+    except (np.linalg.LinAlgError, ValueError):
+        return nlp, None, TANGENT_EVALUATIONS  # at most what was spent before it failed
+    return nlp, (t if t.residual <= STATIONARITY_TOLERANCE else None), t.evaluations
+
+
 def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tuple:
     """``count`` designs predicted along the tangent of each ε-optimum on the front
     (:mod:`.tangent`), each verified; ``([ParetoPoint of the feasible ones], evaluations)``.
@@ -372,16 +386,12 @@ def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tupl
     for point, distance in zip(front, reach):
         if point.role != "epsilon" or distance == 0.0:
             continue
-        bounded = _bounded(design, chosen[0], tuple(chosen[1:]), point.limits, scales)
-        nlp = build_layout_nlp(bounded, scales)
-        try:
-            designs, steps, t = predicted_designs(nlp, point.x, point.result.multipliers,
-                                                  point.limits, span[1:],
-                                                  RADIUS_FRACTION * distance, count)
-        except (np.linalg.LinAlgError, ValueError):  # no tangent there: no predictions
-            spent += TANGENT_EVALUATIONS  # at most what was spent before it failed
+        nlp, t, cost = _tangent(design, chosen, point, scales)
+        spent += cost
+        if t is None:
             continue
-        spent += t.evaluations
+        designs, steps = predicted_designs(nlp, t, span[1:], RADIUS_FRACTION * distance,
+                                           count)
         for x, step in zip(designs, steps):
             spent += 1
             moved = ", ".join(f"{key} {d:+.4g}" for key, d in zip(keys[1:], step))

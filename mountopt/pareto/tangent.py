@@ -55,9 +55,13 @@ the tangent is used [-]: IPOPT stops at a dual infeasibility of ``tol`` (1e-8 sc
 rebuilt auxiliaries agree with its own to round-off; a larger residual means the active set (or
 the rebuilt point) is not IPOPT's, and the point gets no predictions."""
 
-RADIUS_FRACTION = 0.5
+RADIUS_FRACTION = 0.25
 """The predictions around a front optimum reach this fraction of the distance to its farthest
-neighbour on the front (normalised constrained terms): neighbouring patches meet."""
+neighbour on the front (normalised constrained terms) [-]. Measured on pareto-4cyl (adaptive
+6, predict 60, docs/pareto.md): 0.1 / 0.15 / 0.25 / 0.5 / 0.75 / 1.0 gave normalised
+hypervolumes 1.1287 / 1.1305 / 1.1304 / 1.1209 / 1.1134 / 1.1059 with INSIDE = 1e-4, and
+0.25 / 0.35 gave 1.1434 / 1.1395 with INSIDE = 5e-3: a farther reach covers more of the gaps, but
+the third-order error then rejects more of the designs."""
 
 _GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 
@@ -176,11 +180,15 @@ class Tangent:
         object.__setattr__(self, "_limit_mask", np.zeros(len(self.g), dtype=bool))
 
 
-INSIDE = 1e-4
+INSIDE = 5e-3
 """Where :meth:`Tangent.step` aims the held inequality rows: this far inside their bounds, in
-IPOPT's scaled units [-] (rows O(1)): the third-order error of the step, and IPOPT's own
-last few 1e-6 of slack, then stay on the feasible side of the verifier's tolerance. It costs
-the prediction a relative 1e-4 of a row's range in optimality, far below the front's gaps."""
+IPOPT's scaled units [-] (rows O(1): a band row is ``λ/λ_ref``, an objective limit
+``f/s``), so that the step's third-order error (large where two modes meet at a band edge)
+and IPOPT's last few 1e-6 of slack stay on the feasible side. Measured on pareto-4cyl
+(adaptive 6, predict 60, radius 0.25): 1e-4 / 1e-3 / 3e-3 / 5e-3 / 1e-2 / 3e-2 accepted 107 /
+146 / 166 / 177 / 191 / 223 of 300 predicted designs, normalised hypervolume 1.1304 / 1.1395
+/ 1.1419 / 1.1434 / 1.1429 / 1.1358: aimed farther inside, more are feasible but each is
+farther from the front."""
 
 MAX_ADDED_ROUNDS = 5
 """Rounds of :meth:`Tangent.step` that hold the rows and bounds a linearised step crosses."""
@@ -403,40 +411,35 @@ def offsets(count: int, dimensions: int, radius: float) -> np.ndarray:
     return np.column_stack([rho * np.cos(angle), rho * np.sin(angle)])
 
 
-def predicted_designs(nlp: LayoutNLP, x, multipliers: dict, limits, span, radius: float,
-                      count: int) -> tuple:
-    """Designs predicted around the ε-optimum ``x`` along its tangent.
+def predicted_designs(nlp: LayoutNLP, t: Tangent, span, radius: float, count: int) -> tuple:
+    """Designs predicted around an ε-optimum along its tangent.
 
     Parameters
     ----------
     nlp : LayoutNLP
         The ε-problem's NLP.
-    x : (n,) array [SI]
-        Its verified optimum; ``multipliers`` IPOPT's there; ``limits`` its ε [SI].
+    t : Tangent
+        Its tangent at the verified optimum (:func:`tangent`).
     span : (m,) array [SI]
         ``nadir − ideal`` of the constrained terms (the normalisation of the offsets).
     radius : float [-]
         The offsets' reach in normalised limits (:func:`offsets`).
     count : int
-        Designs predicted (:func:`offsets` in the active limits; none if no limit is active
-        or the stationarity residual exceeds :data:`STATIONARITY_TOLERANCE`).
+        Designs predicted (:func:`offsets` in the active limits; none if no limit is active).
 
     Returns
     -------
     designs : list of (n,) arrays [SI]
-        ``x_of(w* + S Δ)``, clipped to the variable bounds; not verified yet.
+        ``x_of(w* + dw)`` of :meth:`Tangent.step`, clipped to the variable bounds; not
+        verified yet.
     steps : list of (m,) arrays [SI]
         The ``Δε`` of each.
-    tangent : Tangent
     """
-    t = tangent(nlp, x, multipliers, limits)
     active = np.flatnonzero(t.active)
-    if not len(active) or not t.residual <= STATIONARITY_TOLERANCE:
-        return [], [], t
     designs, steps = [], []
     for offset in offsets(count, len(active), radius):
-        step = np.zeros(len(limits))
+        step = np.zeros(len(t.active))
         step[active] = np.asarray(span, dtype=float)[active] * offset
         designs.append(nlp.x_of(t.w + t.step(step)))
         steps.append(step)
-    return designs, steps, t
+    return designs, steps
