@@ -65,7 +65,8 @@ def test_a_dask_local_cluster_gives_the_serial_front(shipped, serial_view, local
     assert _view(problem, design, front) == serial_view
 
 
-ADAPTIVE = ParetoSettings((0, 1, 2), 3, "adaptive")  # 3 payoff tasks, then 3 placed ε-problems
+ADAPTIVE = ParetoSettings((0, 1, 2), 3, "adaptive", predict=4)  # 3 payoff tasks, then 3
+# placed ε-problems and 4 designs predicted along the tangent of each ε-optimum on the front
 
 
 def test_a_dask_local_cluster_gives_the_serial_adaptive_front(shipped, local_cluster):  # noqa: F811
