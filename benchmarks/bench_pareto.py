@@ -23,15 +23,17 @@ with the sweep's payoff ideal and nadir, against the reference point 1.1 in each
 beyond it add nothing), by mountopt's exact hypervolume and, as a check, pymoo's. NSGA-II's
 hypervolume is also recorded every ``--every`` generations, with the evaluations it had spent.
 
-``--method``, ``--points`` and ``--starts`` override the file's ``[optimize.pareto] method``
-and ``points`` and the payoff rows' ``[optimize] starts``; ``--no-nsga`` runs the sweep only
+``--method``, ``--points``, ``--interpolate``, ``--predict`` and ``--starts`` override the
+file's ``[optimize.pareto] method``, ``points``, ``interpolate`` and ``predict`` and the payoff
+rows' ``[optimize] starts``; ``--no-nsga`` runs the sweep only
 (NSGA-II's run does not depend on them). The sweep's IPOPT iterations are printed beside its
 evaluations (an extra column; the counting rule above is unchanged).
 
 Run from the repository root::
 
     python benchmarks/bench_pareto.py [--population 100] [--generations 100] [--seed 0]
-        [--every 10] [--method grid|adaptive] [--points N] [--starts N] [--no-nsga]
+        [--every 10] [--method grid|adaptive] [--points N] [--interpolate M] [--predict M]
+        [--starts N] [--no-nsga]
         [--json FILE]
 """
 
@@ -210,7 +212,7 @@ def main(argv=None) -> int:
              "ipopt_iterations": sum(r.iterations for p in front.points
                                      for r in p.result.starts), "seconds": time.perf_counter() - began,
              "cpu_seconds": time.process_time() - cpu, "front_points": len(front.front),
-             "solved_points": len(front.points),
+             "solved_points": front.counts["solved"],
              "verified_points": sum(p.status == "optimal" for p in front.points),
              "hypervolume": front.hypervolume_normalised}
     span = front.nadir - front.ideal
