@@ -110,9 +110,23 @@ class LayoutNLP:
         """``(w, p) ↦ g`` (scaled rows, for residual checks)."""
         return ca.Function("g", [self.builder.w, self.builder.p], [self.builder.g_expr()])
 
-    def solver(self, max_iter: int, tol: float, warm: bool = False) -> ca.Function:
-        """The IPOPT solver (exact Hessian), built once per option set."""
-        key = (max_iter, tol, warm)
+    def solver(self, max_iter: int, tol: float, warm: bool = False,
+               options: tuple = ()) -> ca.Function:
+        """The IPOPT solver (exact Hessian), built once per option set.
+
+        Parameters
+        ----------
+        max_iter : int
+        tol : float
+            IPOPT's ``tol``.
+        warm : bool
+            Start from given primal and dual values (``warm_start_init_point``, small pushes
+            off the bounds, ``mu_init = 1e-6``).
+        options : tuple of (str, value) pairs
+            Further IPOPT options, applied last (e.g. the ε-solves' of
+            :data:`mountopt.pareto.front.EPSILON_IPOPT`).
+        """
+        key = (max_iter, tol, warm, tuple(options))
         cache = self.__dict__.setdefault("_solvers", {})
         if key not in cache:
             ipopt = {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": float(tol),
@@ -122,6 +136,7 @@ class LayoutNLP:
             if warm:
                 ipopt.update(warm_start_init_point="yes", warm_start_bound_push=1e-9,
                              warm_start_mult_bound_push=1e-9, mu_init=1e-6)
+            ipopt.update(dict(options))
             b = self.builder
             cache[key] = ca.nlpsol("layout", "ipopt",
                                    {"x": b.w, "p": b.p, "f": self.objective, "g": b.g_expr()},

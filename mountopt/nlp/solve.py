@@ -164,11 +164,44 @@ def start_points(problem: DesignProblem, count: int, seed: int, x0=None) -> list
     return points
 
 
-def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers):
+def _layout(nlp: LayoutNLP) -> tuple:
+    """What the multipliers of ``nlp`` belong to: ``(variable blocks, constraint rows)``.
+
+    An auxiliary equation is keyed by its name; an inequality by its kind and its rank among
+    that kind's rows (its name may carry its bound: the ε limit of a Pareto point), so that
+    two ε-problems of one sweep have the same layout and a payoff row's NLP (another
+    objective, no ε rows) has another."""
+    b = nlp.builder
+    blocks = tuple((block.name, int(block.symbol.numel())) for block in b.blocks)
+    seen: dict = {}
+    rows = []
+    for row in b.rows:
+        if row.kind == "equation":
+            rows.append((row.name, row.size))
+        else:
+            rank = seen.get(row.kind, 0)
+            seen[row.kind] = rank + 1
+            rows.append((row.kind, rank, row.size))
+    return blocks, tuple(rows)
+
+
+def _fits(multipliers: dict, nlp: LayoutNLP) -> bool:
+    """Whether another solve's multipliers can warm-start ``nlp``: the same sizes and, when
+    they say what they belong to (:func:`_layout`), the same layout."""
+    if not multipliers:
+        return False
+    n_w, n_g = nlp.size
+    layout = multipliers.get("layout")
+    return len(multipliers["lam_x"]) == n_w and len(multipliers["lam_g"]) == n_g \
+        and (layout is None or layout == _layout(nlp))
+
+
+def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers,
+               options=None):
     w0, p = nlp.start(x0)
-    warm = bool(multipliers) and len(multipliers["lam_x"]) == len(w0) \
-        and len(multipliers["lam_g"]) == nlp.size[1]
-    solver = nlp.solver(settings.max_iter, settings.tolerance, warm=warm)
+    warm = _fits(multipliers, nlp)
+    extra = (options or {}).get("dual" if warm else "primal", ())
+    solver = nlp.solver(settings.max_iter, settings.tolerance, warm=warm, options=extra)
     lbg, ubg = nlp.builder.bounds_g()
     args = dict(x0=w0, p=p, lbx=nlp.builder.lbw, ubx=nlp.builder.ubw, lbg=lbg, ubg=ubg)
     if warm:
@@ -180,7 +213,8 @@ def _run_start(nlp: LayoutNLP, index, origin, x0, settings, scales, multipliers)
         return_status = str(stats.get("return_status", "unknown"))
         w = np.array(out["x"]).ravel()
         nlp_f = float(out["f"])
-        lam = {"lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel()}
+        lam = {"lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel(),
+               "layout": _layout(nlp)}
         iterations = int(stats.get("iter_count", 0))
         evaluations = {name: int(stats.get(f"n_call_{name}", 0)) for name in EVALUATIONS}
     except RuntimeError as exc:  # CasADi raises on an evaluation error inside IPOPT
@@ -239,16 +273,18 @@ def _start_task(task) -> tuple:
     the last task of the batch, a short one that fills a worker's idle time at the end instead
     of running in the parent before the starts.
     """
-    digest, blob, index, origin, x0, multipliers = task
+    digest, blob, index, origin, x0, multipliers, options = task
     nlp = _cached_nlp(digest, blob)
     if index == BASELINE_TASK:
         return verify(nlp.problem, x0, nlp.scales), nlp.size
-    return _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales, multipliers)
+    return _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales, multipliers,
+                      options)
 
 
 def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                  seed: int | None = None, progress: bool = True,
-                 nlp: LayoutNLP | None = None, executor=None) -> LayoutResult:
+                 nlp: LayoutNLP | None = None, executor=None,
+                 warm_options=None) -> LayoutResult:
     """Solve a layout problem with IPOPT from several starts; verify every result.
 
     Parameters
@@ -268,6 +304,14 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     executor : ExecutorSettings, optional
         Where the starts run (:func:`mountopt.executor.run_tasks`; default ``auto``). The
         result is the same bit for bit on every executor, apart from the timings.
+    warm_options : mapping, optional
+        Further IPOPT options for the warm start's run only (the first start when ``x0`` is
+        given; the random starts keep the defaults): under ``"dual"`` those of a start with
+        the multipliers of ``x0`` (a :class:`LayoutResult` of an NLP of the same layout), under
+        ``"primal"`` those of a start from the design alone (an array, or a result of another
+        NLP: a payoff row's optimum starting an ε-problem); each a mapping of IPOPT option
+        names to values. The Pareto sweep's ε-solves pass
+        :data:`mountopt.pareto.front.EPSILON_IPOPT`.
 
     Returns
     -------
@@ -302,9 +346,17 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                f"{r.return_status} in {r.iterations} it, {r.seconds:.2f} s; "
                f"verified objective {r.objective:.6g}; feasible {'yes' if r.feasible else 'no'}")
 
-    tasks = [(digest, blob, i, origin, point, multipliers if origin == "warm" else {})
+    warm_options = dict(warm_options or {})
+    unknown = sorted(set(warm_options) - {"dual", "primal"})
+    if unknown:
+        raise ValueError(f"solve_layout: warm_options keys {unknown}; allowed: 'dual', "
+                         "'primal'")
+    warm_options = {case: tuple(sorted(dict(values).items()))
+                    for case, values in warm_options.items()}
+    tasks = [(digest, blob, i, origin, point,
+              *((multipliers, warm_options) if origin == "warm" else ({}, None)))
              for i, (origin, point) in enumerate(points, start=1)]
-    tasks.append((digest, blob, BASELINE_TASK, "baseline", problem.space.baseline, {}))
+    tasks.append((digest, blob, BASELINE_TASK, "baseline", problem.space.baseline, {}, None))
     outcomes = run_tasks(_start_task, tasks, settings=executor,
                          names=[f"start {i}/{len(points)} of {problem.name}"
                                 for i in range(1, len(points) + 1)]

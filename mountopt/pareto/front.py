@@ -71,6 +71,19 @@ class PayoffFailed(MountoptError, RuntimeError):
     unknown. The message names the term and carries IPOPT's."""
 
 
+EPSILON_IPOPT = {
+    # From a neighbouring ε-point with its multipliers: the start is near the new optimum
+    # already, so the barrier starts small, and a limit tighter than the front reaches
+    # (an infeasible corner) is detected early. docs/pareto.md, "Cost of a solve".
+    "dual": {"mu_init": 1e-8, "expect_infeasible_problem": "yes"},
+    # From a payoff row's optimum (another objective, no ε rows: its multipliers do not
+    # fit): the design alone, the barrier started small (IPOPT's default 0.1 undoes it).
+    "primal": {"mu_init": 1e-6},
+}
+"""IPOPT options of the warm-started ε-solves (``solve_layout(warm_options=…)``), on top of
+:meth:`~mountopt.nlp.formulation.LayoutNLP.solver`'s; the payoff rows and every other solve
+keep the defaults."""
+
 _INSIDE = ExecutorSettings("serial")
 """The solves inside one task run in the task's own process: the tasks are what is spread."""
 
@@ -234,7 +247,8 @@ def _chain_task(task) -> list:
     warm, out, retry_allowed = x_start, [], True
     for limits in chain:
         bounded = _bounded(design, primary, constrained, limits, scales)
-        result = solve_layout(bounded, x0=warm, starts=1, progress=False, executor=_INSIDE)
+        result = solve_layout(bounded, x0=warm, starts=1, progress=False, executor=_INSIDE,
+                              warm_options=EPSILON_IPOPT)
         evaluations, attempts = _evaluations(result), 1
         if result.status != "optimal" and retry_allowed:
             retry = solve_layout(bounded, progress=False,  # the full seeded multi-start
@@ -267,7 +281,7 @@ def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, p
         limits = tuple(float(e) for e in ideal[1:] + span[1:] * normalised)
         bounded = _bounded(design, chosen[0], tuple(chosen[1:]), limits, scales)
         result = solve_layout(bounded, x0=warm_from[nearest], starts=1, progress=False,
-                              executor=_INSIDE)
+                              executor=_INSIDE, warm_options=EPSILON_IPOPT)
         out.append((limits, result, _evaluations(result)))
         if progress is not None:
             bound = ", ".join(f"{key} ≤ {e:.4g}" for key, e in zip(keys[1:], limits))
