@@ -39,6 +39,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -71,15 +72,17 @@ class PayoffFailed(MountoptError, RuntimeError):
     unknown. The message names the term and carries IPOPT's."""
 
 
-EPSILON_IPOPT = {
+EPSILON_IPOPT = MappingProxyType({
     # From a neighbouring ε-point with its multipliers: the start is near the new optimum
-    # already, so the barrier starts small, and a limit tighter than the front reaches
-    # (an infeasible corner) is detected early. docs/pareto.md, "Cost of a solve".
-    "dual": {"mu_init": 1e-8, "expect_infeasible_problem": "yes"},
+    # already, so the barrier starts small (not at 1e-9 = tol/10, IPOPT's last barrier value:
+    # there the line search stalls, 910 trials in one solve of the shipped front), and a limit
+    # tighter than the front reaches (an infeasible corner) is detected early.
+    # docs/pareto.md, "Cost of a solve".
+    "dual": MappingProxyType({"mu_init": 1e-8, "expect_infeasible_problem": "yes"}),
     # From a payoff row's optimum (another objective, no ε rows: its multipliers do not
     # fit): the design alone, the barrier started small (IPOPT's default 0.1 undoes it).
-    "primal": {"mu_init": 1e-6},
-}
+    "primal": MappingProxyType({"mu_init": 1e-6}),
+})
 """IPOPT options of the warm-started ε-solves (``solve_layout(warm_options=…)``), on top of
 :meth:`~mountopt.nlp.formulation.LayoutNLP.solver`'s; the payoff rows and every other solve
 keep the defaults."""
