@@ -23,8 +23,12 @@ executor. Documented in ``docs/studies.md``.
 A task that raises is retried ``retries`` times, then reported by name
 (:class:`TaskFailed`). A worker killed under a task (a crash, the out-of-memory killer, a lost
 Dask worker) does not lose it: the task is re-run (on a fresh pool for ``processes``; Dask's
-scheduler re-runs it elsewhere), and its result is kept once, by its position. A task that
-``serial`` or ``auto`` runs in this process ends with its process, as any code does.
+scheduler re-runs it elsewhere), and its result is kept once, by its position. For
+``processes``, a worker's death fails every unfinished task of its pool, so a task whose
+retries end that way runs once more alone, in a worker of its own: only a task that dies there
+is reported, so the name is the one of the task that kills its workers, never of one that
+merely shared its pool. A task that ``serial`` or ``auto`` runs in this process ends with its
+process, as any code does.
 """
 
 from __future__ import annotations
@@ -52,13 +56,14 @@ class TaskFailed(MountoptError, RuntimeError):
     same input fails the same way again.
     """
 
-    def __init__(self, name: str, attempts: int, cause: BaseException):
+    def __init__(self, name: str, attempts: int, cause: BaseException, alone: bool = False):
         self.name = name
         self.attempts = attempts
         self.cause = cause
         detail = " ".join(f"{type(cause).__name__}: {cause}".split())
+        where = " (the last alone in a worker of its own)" if alone else ""
         super().__init__(f"task {name!r} failed after {attempts} attempt"
-                         f"{'s' if attempts != 1 else ''}: {detail[:300]}")
+                         f"{'s' if attempts != 1 else ''}{where}: {detail[:300]}")
 
 
 @dataclass(frozen=True)
@@ -205,6 +210,14 @@ def _processes(function, tasks, names, progress, retries, workers):
                 _drop_pool(workers, pool)
         raise TaskFailed(names[i], attempts[i], BrokenProcessPool("no worker process starts"))
 
+    def keep(i):
+        nonlocal finished
+        done[i] = True
+        finished += 1
+        if progress is not None:
+            progress(finished, n, i, results[i])
+
+    isolation = None  # the one-worker pool of _alone, while it lasts
     try:
         for i in range(n):
             submit(i)
@@ -215,10 +228,8 @@ def _processes(function, tasks, names, progress, retries, workers):
                 exc = future.exception()
                 if exc is None:
                     if not done[i]:  # kept once, by its position
-                        results[i], done[i] = future.result(), True
-                        finished += 1
-                        if progress is not None:
-                            progress(finished, n, i, results[i])
+                        results[i] = future.result()
+                        keep(i)
                     continue
                 if isinstance(exc, MountoptError):
                     raise exc  # the input's error, as it is (not retried)
@@ -227,7 +238,15 @@ def _processes(function, tasks, names, progress, retries, workers):
                     # pool fails with it. Each is re-run on a fresh pool, within its retries.
                     _drop_pool(workers, pool)
                 if attempts[i] > retries:
-                    raise TaskFailed(names[i], attempts[i], exc) from exc
+                    if not isinstance(exc, BrokenProcessPool):
+                        raise TaskFailed(names[i], attempts[i], exc) from exc
+                    # Its worker's death may have been another task's: it is told apart by
+                    # running it alone, where a death can only be its own.
+                    attempts[i] += 1
+                    results[i], isolation = _alone(function, tasks[i], names[i], attempts[i],
+                                                   isolation)
+                    keep(i)
+                    continue
                 submit(i)
     except BaseException as exc:
         for future in pending:
@@ -235,7 +254,34 @@ def _processes(function, tasks, names, progress, retries, workers):
         if not isinstance(exc, Exception):  # Ctrl-C, SIGTERM: the workers go with us
             _drop_pool(workers)
         raise
+    finally:
+        if isolation is not None:
+            isolation.shutdown(wait=False, cancel_futures=True)
     return results
+
+
+def _alone(function, task, name, attempt, pool):
+    """``(result, pool)``: ``task`` run in a one-worker pool of its own (``pool``, or a new one),
+    after its retries ended in broken pools: a worker death there is the task's own, and is
+    reported by its name (:class:`TaskFailed`); a task that merely shared a pool with the one
+    that killed it gets its result. The pool is returned for the next such task."""
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+    import multiprocessing
+
+    if pool is None:
+        pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        return pool.submit(function, task).result(), pool
+    except BaseException as exc:
+        pool.shutdown(wait=False, cancel_futures=True)
+        if isinstance(exc, BrokenProcessPool):
+            raise TaskFailed(name, attempt, exc, alone=True) from exc
+        if isinstance(exc, (MountoptError, KeyboardInterrupt, SystemExit)):
+            raise
+        if isinstance(exc, Exception):  # as any failed last attempt: named
+            raise TaskFailed(name, attempt, exc) from exc
+        raise
 
 
 # --- Dask -------------------------------------------------------------------------------------

@@ -73,3 +73,12 @@ def refuses_input(task):
 def process_of(task) -> tuple:
     """``(index, the id of the process that ran the task)``."""
     return task, os.getpid()
+
+
+def kills_if_victim(task):
+    """Kill the worker process on every attempt of the task whose index is ``victim``; the
+    others return ``seeded`` of themselves (they only share its pool)."""
+    index, seed, victim = task
+    if index == victim:
+        os._exit(17)
+    return seeded((index, seed))

@@ -89,9 +89,36 @@ def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n
 
 
 def test_a_task_that_kills_every_worker_is_named():
-    with pytest.raises(TaskFailed, match="task 'variant 1' failed after 2 attempts: "
-                                         "BrokenProcessPool"):
+    # two attempts in the pool (the first and its retry), the third alone
+    with pytest.raises(TaskFailed, match=r"task 'variant 1' failed after 3 attempts \(the last "
+                                         r"alone in a worker of its own\): BrokenProcessPool"):
         run_tasks(helpers.always_dies, [0], settings=PROCESSES, names=["variant 1"], retries=1)
+
+
+@pytest.mark.parametrize("victim", [0, 3, 7])
+def test_the_task_that_kills_its_workers_is_named_not_one_that_shared_its_pool(victim):
+    # Every unfinished task of a broken pool fails with it, so without running the suspects
+    # alone the first innocent task to run out of retries was named (seen: 'variant 5' and
+    # 'variant 1' for victim 3, in two of three runs).
+    tasks = [(i, 1000 + i, victim) for i in range(8)]
+    with pytest.raises(TaskFailed) as info:
+        run_tasks(helpers.kills_if_victim, tasks, settings=PROCESSES,
+                  names=[f"variant {i}" for i in range(8)], retries=1)
+    assert info.value.name == f"variant {victim}"
+    assert "alone in a worker of its own" in str(info.value)
+
+
+def test_a_task_that_only_shared_a_broken_pool_gets_its_result_even_without_retries(tmp_path):
+    runs = tmp_path / "runs"
+    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == 2 else f"never-{i}")), str(runs))
+             for i in range(6)]
+    for i in range(6):
+        if i != 2:
+            (tmp_path / f"never-{i}").write_text("")
+    results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=0)
+    assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
+    ran = [int(line) for line in runs.read_text().split()]
+    assert ran.count(2) == 2  # the run that killed its worker, then the one alone
 
 
 def test_auto_is_serial_on_a_busy_machine_and_processes_on_a_free_one(monkeypatch):
