@@ -154,3 +154,31 @@ def test_dispatch(monkeypatch):
     assert batch._use_compiled(1, 6) is available
     monkeypatch.setattr(batch, "COMPILED", False)
     assert batch._use_compiled(10**9, 6) is False
+
+
+def test_jacobi_sees_convergence_reached_in_its_last_allowed_sweep():
+    """A matrix that is diagonal but for one pair needs one rotation: one sweep ends it, and
+    ``max_sweeps = 1`` reports it converged (the check once ran only before each sweep, so the
+    sample went to LAPACK); an already diagonal matrix converges with no sweep at all."""
+    pytest.importorskip("numba")
+    from mountopt.robust import _compiled
+
+    a = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    a[1, 4] = a[4, 1] = 0.3
+    v = np.empty((6, 6))
+    expected = np.linalg.eigvalsh(a)
+    for sweeps, start in ((1, a), (0, np.diag(np.diag(a)))):
+        work = start.copy()
+        assert _compiled._jacobi(work, v, sweeps)
+        if sweeps:
+            # a single 2×2 rotation: the eigenvalues to a few ulps of LAPACK's
+            assert np.allclose(np.sort(np.diag(work)), expected, rtol=4 * np.finfo(float).eps,
+                               atol=0.0)
+            # A V = V Λ: entries of size ≤ 6, so 1e-14 is a few ulps of the products
+            assert np.allclose(start @ v, v * np.diag(work), rtol=0.0, atol=1e-14)
+    blocked = a.copy()
+    blocked[0, 5] = blocked[5, 0] = 0.2  # two disjoint pairs: still one sweep
+    assert _compiled._jacobi(blocked, v, 1)
+    coupled = a.copy()
+    coupled[1, 2] = coupled[2, 1] = 0.2  # pairs that share row 1: one sweep is not enough
+    assert not _compiled._jacobi(coupled, v, 1)

@@ -37,11 +37,7 @@ def _jacobi(a, v, max_sweeps):  # pragma: no cover - compiled
             v[i, j] = 0.0
         v[i, i] = 1.0
     for _ in range(max_sweeps):
-        off = 0.0
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                off += abs(a[p, q])
-        if off == 0.0:
+        if _diagonal(a):
             return True
         for p in range(n - 1):
             for q in range(p + 1, n):
@@ -86,7 +82,17 @@ def _jacobi(a, v, max_sweeps):  # pragma: no cover - compiled
                     h1 = v[r, q]
                     v[r, p] = g1 - s * (h1 + g1 * tau)
                     v[r, q] = h1 + s * (g1 - h1 * tau)
-    return False
+    return _diagonal(a)  # the last allowed sweep may have ended it
+
+
+@numba.njit(cache=True)
+def _diagonal(a):  # pragma: no cover - compiled
+    """True when every off-diagonal entry of ``a`` (n×n) is exactly zero."""
+    for p in range(N - 1):
+        for q in range(p + 1, N):
+            if a[p, q] != 0.0:
+                return False
+    return True
 
 
 @numba.njit(cache=True)
