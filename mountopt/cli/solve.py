@@ -68,10 +68,8 @@ def warm_start_point(path, design):
         if missing:
             raise _bad(str(path), "variables", missing[:3],
                        "the same design variables as the problem being solved")
-        from ..report.solve_report import _UNITS
-
         try:
-            return np.array([float(rows[v.name]["optimum"]) * _UNITS[v.field.rsplit(".", 1)[1]][1]
+            return np.array([float(rows[v.name]["optimum"]) * v.unit[1]
                              for v in design.space.variables])
         except (KeyError, TypeError, ValueError) as exc:
             raise _bad(str(path), "variables[].optimum", None,

@@ -19,11 +19,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..io.dynamic import PARAMETER_UNITS
 from ..model import backend as bk
 from ..model.bodies import Vehicle
 from ..model.fields import FIELD_SIZES, field_value, parse_field, with_field_values
+from ..units import DEG, MM, N_PER_MM
 
-__all__ = ["Variable", "DesignSpace", "DesignSpaceBuilder"]
+__all__ = ["Variable", "DesignSpace", "DesignSpaceBuilder", "VARIABLE_UNITS"]
+
+VARIABLE_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM),
+                  **PARAMETER_UNITS}  # hydraulic design variables (io/dynamic.py)
+"""The last segment of a variable's field → ``(unit, its size in SI)``: the unit in which
+problem files, reports and the verifier's bound rows give a design variable."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +56,13 @@ class Variable:
     lower: float
     upper: float
     baseline: float
+
+    @property
+    def unit(self) -> tuple:
+        """``(unit, its size in SI)`` in which files and reports give this variable
+        (:data:`VARIABLE_UNITS`): ``("mm", 1e-3)`` for a position, ``("N/mm", 1e3)`` for a
+        rate, and so on."""
+        return VARIABLE_UNITS[self.field.rsplit(".", 1)[1]]
 
 
 _COMPONENT_NAMES = {"position": "xyz", "euler": ("phi", "theta", "psi"), "stiffness": "uvw"}

@@ -19,7 +19,6 @@ from ..io.toml_writer import dumps_problem
 from ..model.fields import field_value
 from ..model.systems import vehicle_matrices
 from ..units import DEG, MM, N_PER_MM, rad_s_from_hz
-from ..io.dynamic import PARAMETER_UNITS
 from .json_document import dumps_json
 from .plotting import fixed_title_builder, log_minor_ticks, new_figure, png_bytes
 
@@ -33,8 +32,6 @@ no point falls exactly on the round-number resonance of an undamped test layout)
 COUPLING_HZ = np.linspace(20.0, 30.0, 101)
 """The paper's band for the coupling-order finding (section 4.2, Figures 8-9) [Hz]."""
 
-_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM),
-          **PARAMETER_UNITS}  # hydraulic design variables (io/dynamic.py)
 
 
 def _torque(vehicle, torque_N_m: float = 1.0) -> np.ndarray:
@@ -86,7 +83,7 @@ def coupling_errors(vehicle, frequencies_hz=COUPLING_HZ, torque_N_m: float = 1.0
 def _variables(design, x) -> list:
     rows = []
     for v, base, value in zip(design.space.variables, design.space.baseline, x):
-        unit, scale = _UNITS[v.field.rsplit(".", 1)[1]]
+        unit, scale = v.unit
         rows.append({"name": v.name, "unit": unit, "lower": v.lower / scale,
                      "upper": v.upper / scale, "baseline": base / scale, "optimum": value / scale})
     return rows

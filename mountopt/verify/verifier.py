@@ -29,8 +29,6 @@ from ..analysis.run import Analysis, analyze
 from ..design.kinds import constraint_title, kind_of, objective_kind
 from ..design.kinds.chassis_coupling import CHASSIS_COUPLING_UNITS, chassis_coupling_name
 from ..design.spec import DesignProblem
-from ..units import DEG, MM, N_PER_MM
-from ..io.dynamic import PARAMETER_UNITS
 from . import quantities as qty
 from .context import NumericContext
 
@@ -163,12 +161,10 @@ def _check(name, kind, value, lower, upper, unit, tolerance, zero_scale=1.0,
                            margin >= -tolerance * scale, scale, constraint)
 
 
-_DISPLAY_UNITS = {"position": ("mm", MM), "euler": ("deg", DEG), "stiffness": ("N/mm", N_PER_MM),
-                  **PARAMETER_UNITS}  # hydraulic design variables (io/dynamic.py)
 
 
 def _bound_check(variable, value, tolerance) -> ConstraintCheck:
-    unit, scale = _DISPLAY_UNITS[variable.field.rsplit(".", 1)[1]]
+    unit, scale = variable.unit
     return _check(f"{variable.name} within bounds", "bounds", value / scale,
                   variable.lower / scale, variable.upper / scale, unit, tolerance)
 
