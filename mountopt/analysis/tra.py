@@ -89,11 +89,17 @@ def tra_parts(K_e, M_e: np.ndarray, q: np.ndarray) -> tuple:
     NLP's rows and the SDP's affine pieces are built on it. NumPy or CasADi ``K_e`` (M and q
     numeric); ``r = 0`` exactly when ``q`` is a mode of ``(K_e, M_e)``, with ``ω_TRA² = λ``.
 
+    A NumPy stack ``K_e`` of shape ``(s, 6, 6)`` (the variants of a study) gives ``(s, 6)``,
+    ``(s,)`` and ``(s, 6)``: the same formula, row by row.
+
     Returns
     -------
     (Kq, lam, r) : arrays or casadi expressions [N/rad, rad²/s², N/rad]
     """
     Kq = bk.matmul(K_e, q)
+    if isinstance(K_e, np.ndarray) and K_e.ndim == 3:
+        lam = (Kq @ q) / float(q @ M_e @ q)
+        return Kq, lam, Kq - lam[:, None] * (M_e @ q)
     lam = bk.dot(q, Kq) / float(q @ M_e @ q)
     return Kq, lam, Kq - lam * (M_e @ q)
 
@@ -113,9 +119,16 @@ def tra_residual(K_e, M_e: np.ndarray, q: np.ndarray):
     Returns
     -------
     float or casadi scalar [-]
+        For a NumPy stack ``K_e`` of shape ``(s, 6, 6)``, an ``(s,)`` array, NaN where
+        ``K_e q = 0`` (where a single ``K_e`` raises ZeroDivisionError).
     """
     W = np.linalg.inv(M_e)
     Kq, _, r = tra_parts(K_e, M_e, q)
+    if isinstance(K_e, np.ndarray) and K_e.ndim == 3:
+        scale = np.einsum("si,ij,sj->s", Kq, W, Kq)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.einsum("si,ij,sj->s", r, W, r) / scale
+        return np.where(scale == 0.0, np.nan, np.sqrt(ratio))
     return bk.sqrt(bk.quadratic_form(r, W) / bk.quadratic_form(Kq, W))
 
 

@@ -287,20 +287,14 @@ def _batched_block(task) -> dict:
             columns[f"{system}_ked{i + 1}_percent"] = ked[:, i]
         if system == "grounded":
             grounded_K, shapes, f_grounded = K, modes.shapes, f
-    # The TRA (eqs. 26-27) with the analysis' own functions, on each variant's K(e).
+    # The TRA (eqs. 26-27) with the analysis' own functions, on the stack of K(e).
     M_e = matrices.M_e
     q = tra_direction(M_e, conventions.torque_axis)
     fractions = np.einsum("sij,i->sj", shapes, M_e @ q) ** 2 / float(q @ M_e @ q)
     mode = np.argmax(fractions, axis=1)
     rows = np.arange(len(values))
-    residual = np.empty(len(values))
-    rayleigh = np.empty(len(values))
-    for s, K_e in enumerate(grounded_K):
-        try:
-            residual[s] = float(tra_residual(K_e, M_e, q))
-        except ZeroDivisionError:  # K(e) q_TRA = 0, as in tra_analysis
-            residual[s] = np.nan
-        rayleigh[s] = float(hz_from_rad_s(tra_rayleigh_omega(K_e, M_e, q)))
+    residual = tra_residual(grounded_K, M_e, q)  # NaN where K(e) q_TRA = 0, as in tra_analysis
+    rayleigh = hz_from_rad_s(tra_rayleigh_omega(grounded_K, M_e, q))
     columns.update(tra_residual=residual, tra_rayleigh_frequency_Hz=rayleigh,
                    tra_mode=mode + 1, tra_mode_frequency_Hz=f_grounded[rows, mode],
                    tra_energy_fraction=fractions[rows, mode])
