@@ -147,9 +147,23 @@ class LayoutNLP:
         n = int(b.g_expr().numel())
         return ca.Function("curvature", [b.w, b.p, u, v], [second[:n], second[n:]])
 
-    def solver(self, max_iter: int, tol: float, warm: bool = False) -> ca.Function:
-        """The IPOPT solver (exact Hessian), built once per option set."""
-        key = (max_iter, tol, warm)
+    def solver(self, max_iter: int, tol: float, warm: bool = False,
+               options: tuple = ()) -> ca.Function:
+        """The IPOPT solver (exact Hessian), built once per option set.
+
+        Parameters
+        ----------
+        max_iter : int
+        tol : float
+            IPOPT's ``tol``.
+        warm : bool
+            Start from given primal and dual values (``warm_start_init_point``, small pushes
+            off the bounds, ``mu_init = 1e-6``).
+        options : tuple of (str, value) pairs
+            Further IPOPT options, applied last (e.g. the ε-solves' of
+            :data:`mountopt.pareto.front.EPSILON_IPOPT`).
+        """
+        key = (max_iter, tol, warm, tuple(options))
         cache = self.__dict__.setdefault("_solvers", {})
         if key not in cache:
             ipopt = {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": float(tol),
@@ -159,6 +173,7 @@ class LayoutNLP:
             if warm:
                 ipopt.update(warm_start_init_point="yes", warm_start_bound_push=1e-9,
                              warm_start_mult_bound_push=1e-9, mu_init=1e-6)
+            ipopt.update(dict(options))
             b = self.builder
             cache[key] = ca.nlpsol("layout", "ipopt",
                                    {"x": b.w, "p": b.p, "f": self.objective, "g": b.g_expr()},
