@@ -110,29 +110,36 @@ class LayoutNLP:
         """``(w, p) ↦ g`` (scaled rows, for residual checks)."""
         return ca.Function("g", [self.builder.w, self.builder.p], [self.builder.g_expr()])
 
-    KKT_EVALUATIONS = 4
-    """Model evaluations one call of :attr:`kkt` counts: the objective gradient, the constraint
-    Jacobian, the Lagrangian Hessian (IPOPT's ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l``)
-    and the Jacobian of the rows' physical values, one each."""
+    KKT_EVALUATIONS = 5
+    """Model evaluations of the KKT pieces at a point: :attr:`kkt` (the objective gradient, the
+    constraint Jacobian and the Jacobian of the rows' physical values: three, as IPOPT's
+    ``nlp_grad_f`` and ``nlp_jac_g`` count one each), one :attr:`lagrangian_hessian` call
+    (``nlp_hess_l``) and one :attr:`constraints` call (``nlp_g``)."""
 
     @cached_property
     def kkt(self) -> ca.Function:
-        """``(w, p, lam_g) ↦ (∇f, ∂g/∂w, ∇²L, ∂v/∂w)``: the pieces of the KKT matrix.
+        """``(w, p) ↦ (∇f, ∂g/∂w, ∂v/∂w)``: the first-order pieces of the KKT matrix.
 
-        ``L = f + lam_gᵀ g`` (objective multiplier 1, as IPOPT's ``nlp_hess_l``); ``f`` and
-        ``g`` the scaled objective and rows IPOPT sees; ``v`` the stacked physical values of
-        :attr:`inequality_rows` (the first output of :attr:`quantities`). Dense outputs; one
-        call counts :data:`KKT_EVALUATIONS` model evaluations (:mod:`mountopt.pareto.tangent`).
+        ``f`` and ``g`` the scaled objective and rows IPOPT sees; ``v`` the stacked physical
+        values of :attr:`inequality_rows` (the first output of :attr:`quantities`). Dense
+        outputs; :data:`KKT_EVALUATIONS` counts them (:mod:`mountopt.pareto.tangent`).
         """
+        b = self.builder
+        values = [r.value for r in self.inequality_rows]
+        v = ca.vertcat(*values) if values else ca.SX(0, 1)
+        return ca.Function("kkt", [b.w, b.p],
+                           [ca.gradient(self.objective, b.w), ca.jacobian(b.g_expr(), b.w),
+                            ca.jacobian(v, b.w)])
+
+    @cached_property
+    def lagrangian_hessian(self) -> ca.Function:
+        """``(w, p, lam_g) ↦ ∇²L``, ``L = f + lam_gᵀ g`` (objective multiplier 1, as IPOPT's
+        ``nlp_hess_l``); dense."""
         b = self.builder
         g = b.g_expr()
         lam = ca.SX.sym("lam_g", g.numel())
-        values = [r.value for r in self.inequality_rows]
-        v = ca.vertcat(*values) if values else ca.SX(0, 1)
-        lagrangian = self.objective + ca.dot(lam, g)
-        return ca.Function("kkt", [b.w, b.p, lam],
-                           [ca.gradient(self.objective, b.w), ca.jacobian(g, b.w),
-                            ca.hessian(lagrangian, b.w)[0], ca.jacobian(v, b.w)])
+        return ca.Function("hess_l", [b.w, b.p, lam],
+                           [ca.hessian(self.objective + ca.dot(lam, g), b.w)[0]])
 
     @cached_property
     def curvature(self) -> ca.Function:

@@ -20,16 +20,19 @@ column (the optimum does not move: AUGMECON's jump).
 ``w*`` is rebuilt from the verified design (:meth:`~mountopt.nlp.formulation.LayoutNLP.start`:
 the auxiliary blocks — eigenpairs, deflections, responses — from direct solves at ``x*``, one
 analysis), so the multipliers are recomputed there as the least-squares solution of
-stationarity on the active set (IPOPT's own may belong to eigenvector slots of the other sign);
-IPOPT's multipliers decide which rows are active (:func:`active_rows`). The designs predicted
-at ``x(ε + Δ) = x_of(w* + S Δ)`` (clipped to the variable bounds) are checked by the NumPy
-verifier, one model evaluation each, like interpolated designs: feasible ones are labelled
-``predicted``, never called optima.
+stationarity on the active set (IPOPT's own belong to its eigenpair slots, which the rebuilt
+point may order differently); the slacks, and IPOPT's multipliers, decide which rows are
+active (:func:`active_rows`). The step (:meth:`Tangent.step`) adds the rows a linearised step
+would cross, a second-order part from the rows' curvature, and aims the held rows
+:data:`INSIDE` their bounds. The designs ``x_of(w* + dw)`` (clipped to the variable bounds) are
+checked by the NumPy verifier, one model evaluation each, like interpolated designs: feasible
+ones are labelled ``predicted``, never called optima.
 
 Model evaluations, as everywhere in the sweep: the rebuilt start is one (an analysis), the KKT
 pieces :data:`~mountopt.nlp.formulation.LayoutNLP.KKT_EVALUATIONS` (objective gradient,
-constraint Jacobian, Lagrangian Hessian, the rows' values' Jacobian), so
-:data:`TANGENT_EVALUATIONS` per front optimum, plus one verifier call per predicted design.
+constraint Jacobian, the rows' values' Jacobian, Lagrangian Hessian, the rows), so
+:data:`TANGENT_EVALUATIONS` per front optimum, one per curvature call (one per pair of active
+limits), and one verifier call per predicted design.
 """
 
 from __future__ import annotations
@@ -295,9 +298,9 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
     w, p = b.initial(context), b.parameters(context)
     lbg, ubg = b.bounds_g()
     lbw, ubw = b.lbw, b.ubw
-    grad, J, _, V = (np.array(v) for v in nlp.kkt(w, p, np.zeros(len(lbg))))
+    grad, J, V = (np.array(v) for v in nlp.kkt(w, p))
     grad = grad.ravel()
-    g = np.array(nlp.constraints(w, p)).ravel()  # the rows at w (part of the KKT pieces' work)
+    g = np.array(nlp.constraints(w, p)).ravel()
     held_g = active_rows(g, lbg, ubg, multipliers["lam_g"])
     held_w = active_rows(w, lbw, ubw, multipliers["lam_x"])  # fixed variables included
     # stationarity with the posed rows, ∇f + J_Aᵀ μ_g + E_Aᵀ μ_w = 0, by least squares
@@ -307,7 +310,7 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
     residual = float(np.linalg.norm(grad + A.T @ mu) / max(np.linalg.norm(grad), 1e-300))
     lam = np.zeros(len(g))
     lam[rows_g] = mu[: len(rows_g)]
-    H = np.array(nlp.kkt(w, p, lam)[2])
+    H = np.array(nlp.lagrangian_hessian(w, p, lam))
     limit_mask = np.zeros(len(g), dtype=bool)
     limit_rows, active = np.zeros((len(limits), len(w))), np.zeros(len(limits), dtype=bool)
     for j, (rows, value_index) in enumerate(_limit_groups(nlp, limits)):
