@@ -23,15 +23,17 @@ with the sweep's payoff ideal and nadir, against the reference point 1.1 in each
 beyond it add nothing), by mountopt's exact hypervolume and, as a check, pymoo's. NSGA-II's
 hypervolume is also recorded every ``--every`` generations, with the evaluations it had spent.
 
-``--method``, ``--points`` and ``--starts`` override the file's ``[optimize.pareto] method``
-and ``points`` and the payoff rows' ``[optimize] starts``; ``--no-nsga`` runs the sweep only
+``--method``, ``--points``, ``--interpolate``, ``--predict`` and ``--starts`` override the
+file's ``[optimize.pareto] method``, ``points``, ``interpolate`` and ``predict`` and the payoff
+rows' ``[optimize] starts``; ``--no-nsga`` runs the sweep only
 (NSGA-II's run does not depend on them). The sweep's IPOPT iterations are printed beside its
 evaluations (an extra column; the counting rule above is unchanged).
 
 Run from the repository root::
 
     python benchmarks/bench_pareto.py [--population 100] [--generations 100] [--seed 0]
-        [--every 10] [--method grid|adaptive] [--points N] [--starts N] [--no-nsga]
+        [--every 10] [--method grid|adaptive] [--points N] [--interpolate M] [--predict M]
+        [--starts N] [--no-nsga]
         [--json FILE]
 """
 
@@ -174,6 +176,8 @@ def main(argv=None) -> int:
     parser.add_argument("--points", type=int, help="the sweep's points (default: the file's)")
     parser.add_argument("--interpolate", type=int, help="the sweep's interpolate (default: "
                                                         "the file's)")
+    parser.add_argument("--predict", type=int, help="the sweep's predict (default: the "
+                                                    "file's)")
     parser.add_argument("--starts", type=int, help="[optimize] starts of the sweep's payoff "
                                                    "rows (default: the file's)")
     parser.add_argument("--no-nsga", dest="nsga", action="store_false",
@@ -189,7 +193,8 @@ def main(argv=None) -> int:
     problem = mountopt.load_problem(PROBLEM)
     design = design_problem(problem)
     settings = pareto_settings(problem, design).overridden(
-        method=args.method, points=args.points, interpolate=args.interpolate)
+        method=args.method, points=args.points, interpolate=args.interpolate,
+        predict=args.predict)
     if args.starts is not None:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           starts=args.starts))
@@ -199,12 +204,15 @@ def main(argv=None) -> int:
     sweep = {"method": settings.method, "points": settings.points,
              "interpolate": settings.interpolate,
              "interpolation_calls": front.interpolation_calls,
+             "predict": settings.predict, "prediction_evaluations": front.prediction_calls,
+             "predicted_front_points": front.counts["front_predicted"],
+             "predicted_feasible": front.counts["predicted"],
              "hypervolume_optima": front.hypervolume_normalised_optima,
              "starts": design.settings.starts, "evaluations": front.evaluations,
              "ipopt_iterations": sum(r.iterations for p in front.points
                                      for r in p.result.starts), "seconds": time.perf_counter() - began,
              "cpu_seconds": time.process_time() - cpu, "front_points": len(front.front),
-             "solved_points": len(front.points),
+             "solved_points": front.counts["solved"],
              "verified_points": sum(p.status == "optimal" for p in front.points),
              "hypervolume": front.hypervolume_normalised}
     span = front.nadir - front.ideal
@@ -216,9 +224,13 @@ def main(argv=None) -> int:
     sweep["hypervolume_pymoo"] = _hv_pymoo(front.values, normalise)
     payoff = sum(p.evaluations for p in front.points if p.role == "payoff")
     print(f"ε-constraint ({settings.method}, points {settings.points}, interpolate "
-          f"{settings.interpolate}, starts {design.settings.starts}): normalised hypervolume of "
-          f"the optima alone {front.hypervolume_normalised_optima:.6f}; "
+          f"{settings.interpolate}, predict {settings.predict}, starts {design.settings.starts}): "
+          f"normalised hypervolume of the optima alone "
+          f"{front.hypervolume_normalised_optima:.6f}; "
           f"{front.interpolation_calls} verifier calls on interpolated designs; "
+          f"{front.prediction_calls} evaluations on predicted designs "
+          f"({front.counts['predicted']} feasible, {front.counts['front_predicted']} on the "
+          "front); "
           f"{sweep['front_points']} front points of "
           f"{sweep['verified_points']} verified ({sweep['solved_points']} solved), normalised "
           f"hypervolume {sweep['hypervolume']:.6f} (pymoo {sweep['hypervolume_pymoo']:.6f}), "

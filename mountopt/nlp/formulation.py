@@ -110,6 +110,50 @@ class LayoutNLP:
         """``(w, p) ↦ g`` (scaled rows, for residual checks)."""
         return ca.Function("g", [self.builder.w, self.builder.p], [self.builder.g_expr()])
 
+    KKT_EVALUATIONS = 5
+    """Model evaluations of the KKT pieces at a point: :attr:`kkt` (the objective gradient, the
+    constraint Jacobian and the Jacobian of the rows' physical values: three, as IPOPT's
+    ``nlp_grad_f`` and ``nlp_jac_g`` count one each), one :attr:`lagrangian_hessian` call
+    (``nlp_hess_l``) and one :attr:`constraints` call (``nlp_g``)."""
+
+    @cached_property
+    def kkt(self) -> ca.Function:
+        """``(w, p) ↦ (∇f, ∂g/∂w, ∂v/∂w)``: the first-order pieces of the KKT matrix.
+
+        ``f`` and ``g`` the scaled objective and rows IPOPT sees; ``v`` the stacked physical
+        values of :attr:`inequality_rows` (the first output of :attr:`quantities`). Dense
+        outputs; :data:`KKT_EVALUATIONS` counts them (:mod:`mountopt.pareto.tangent`).
+        """
+        b = self.builder
+        values = [r.value for r in self.inequality_rows]
+        v = ca.vertcat(*values) if values else ca.SX(0, 1)
+        return ca.Function("kkt", [b.w, b.p],
+                           [ca.gradient(self.objective, b.w), ca.jacobian(b.g_expr(), b.w),
+                            ca.jacobian(v, b.w)])
+
+    @cached_property
+    def lagrangian_hessian(self) -> ca.Function:
+        """``(w, p, lam_g) ↦ ∇²L``, ``L = f + lam_gᵀ g`` (objective multiplier 1, as IPOPT's
+        ``nlp_hess_l``); dense."""
+        b = self.builder
+        g = b.g_expr()
+        lam = ca.SX.sym("lam_g", g.numel())
+        return ca.Function("hess_l", [b.w, b.p, lam],
+                           [ca.hessian(self.objective + ca.dot(lam, g), b.w)[0]])
+
+    @cached_property
+    def curvature(self) -> ca.Function:
+        """``(w, p, u, v) ↦ (uᵀ ∇²g_i v, uᵀ ∇²v_i v)``: second directional derivatives of every
+        scaled row and of every physical row value (as :attr:`kkt`'s), by forward-over-forward
+        AD; one call counts one model evaluation (:mod:`mountopt.pareto.tangent`)."""
+        b = self.builder
+        u, v = ca.SX.sym("u", b.w.numel()), ca.SX.sym("v", b.w.numel())
+        values = [r.value for r in self.inequality_rows]
+        stacked = ca.vertcat(b.g_expr(), *values)
+        second = ca.jtimes(ca.jtimes(stacked, b.w, u), b.w, v)
+        n = int(b.g_expr().numel())
+        return ca.Function("curvature", [b.w, b.p, u, v], [second[:n], second[n:]])
+
     def solver(self, max_iter: int, tol: float, warm: bool = False,
                options: tuple = ()) -> ca.Function:
         """The IPOPT solver (exact Hessian), built once per option set.
