@@ -5,7 +5,8 @@ misalignment against full-load travel, 12 design variables, 20 verifier rows (ev
 mode in 5-17 Hz, sag, the force at idle, the variable bounds).
 
 * ε-constraint: :func:`mountopt.pareto.pareto_front` with the file's settings (3 payoff rows,
-  a 5 × 5 grid), every point verified.
+  the adaptive placement of at most 10 ε-problems, 60 designs predicted along the tangent of
+  each ε-optimum) or those the options give, every point verified.
 * NSGA-II (pymoo, ``pip install ".[bench]"``): the same 12 variables (scaled to [0, 1]), the
   three terms as objectives and every verifier row as a constraint ``g = −margin / scale ≤ 0``,
   every evaluation one call of the NumPy verifier; seeded. Its front is the non-dominated set
@@ -56,7 +57,7 @@ from method import format_load, load_average, pin_blas_threads  # noqa: E402
 
 import mountopt  # noqa: E402
 from mountopt.design import design_problem  # noqa: E402
-from mountopt.design.pareto import pareto_settings  # noqa: E402
+from mountopt.design.pareto import checked_overrides, pareto_settings  # noqa: E402
 from mountopt.executor import ExecutorSettings  # noqa: E402
 from mountopt.io.atomic import write_text_atomic  # noqa: E402
 from mountopt.pareto import hypervolume, non_dominated, pareto_front  # noqa: E402
@@ -192,9 +193,9 @@ def main(argv=None) -> int:
 
     problem = mountopt.load_problem(PROBLEM)
     design = design_problem(problem)
-    settings = pareto_settings(problem, design).overridden(
-        method=args.method, points=args.points, interpolate=args.interpolate,
-        predict=args.predict)
+    settings = pareto_settings(problem, design).overridden(**checked_overrides(
+        "bench_pareto", flags=True, method=args.method, points=args.points,
+        interpolate=args.interpolate, predict=args.predict))
     if args.starts is not None:
         design = dataclasses.replace(design, settings=dataclasses.replace(design.settings,
                                                                           starts=args.starts))
@@ -237,7 +238,9 @@ def main(argv=None) -> int:
           f"{sweep['evaluations']} model evaluations ({payoff} in the payoff rows), "
           f"{sweep['ipopt_iterations']} IPOPT iterations, {sweep['cpu_seconds']:.1f} s CPU")
     if not args.nsga:
-        print(format_load(before, load_average()))
+        after = load_average()
+        print(format_load(before, after))
+        _write_json(args, info, before, after, sweep, None, front)
         return 0
 
     nsga = run_nsga2(design, front.keys, normalise, args.population, args.generations,
@@ -260,13 +263,18 @@ def main(argv=None) -> int:
              "this run"))
     after = load_average()
     print(format_load(before, after))
+    _write_json(args, info, before, after, sweep, nsga, front)
+    return 0
+
+
+def _write_json(args, info, before, after, sweep, nsga, front) -> None:
+    """``--json FILE``: every figure of the run (``nsga2`` null with ``--no-nsga``)."""
     if args.json:
         document = {"machine": info, "load_average_before": before, "load_average_after": after,
                     "settings": vars(args), "epsilon_constraint": sweep, "nsga2": nsga,
                     "ideal": front.ideal.tolist(), "nadir": front.nadir.tolist(),
                     "keys": list(front.keys)}
         write_text_atomic(args.json, json.dumps(document, indent=2))
-    return 0
 
 
 if __name__ == "__main__":

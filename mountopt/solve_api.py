@@ -81,7 +81,8 @@ def solve(problem: Problem | DesignProblem, *, stage: str | None = None, starts:
 
 
 def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int | None = None,
-                 executor=None, progress=None):
+                 method: str | None = None, interpolate: int | None = None,
+                 predict: int | None = None, executor=None, progress=None):
     """The verified Pareto front of 2 or 3 objective terms by ε-constraint sweeps
     (``docs/pareto.md``).
 
@@ -95,6 +96,11 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
     points : int, optional
         Overrides ``settings.points`` (2 … 50): ``method = "grid"``, ε values per constrained
         term; ``method = "adaptive"``, the most ε-problems solved.
+    method, interpolate, predict : optional
+        Override ``settings.method`` (``"grid"`` or ``"adaptive"``), ``interpolate`` (0 … 20
+        designs on each edge between front neighbours) and ``predict`` (0 … 100 designs along
+        the tangent of each ε-optimum), as ``--method``, ``--interpolate`` and ``--predict``
+        do on the command line.
     executor : ExecutorSettings, optional
         Where the payoff rows and the chains run (:mod:`mountopt.executor`: serial, local
         processes, Dask; default ``auto``); the front is the same on every executor.
@@ -107,7 +113,7 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
         ``front`` (the verified non-dominated points), ``points`` (every solve), ``payoff``,
         ``ideal``, ``nadir``, ``reference``, ``hypervolume``, ``evaluations``.
     """
-    from .design.pareto import pareto_settings
+    from .design.pareto import checked_overrides, pareto_settings
     from .pareto import pareto_front as sweep
 
     if isinstance(problem, Problem):
@@ -117,8 +123,8 @@ def pareto_front(problem: Problem | DesignProblem, settings=None, *, points: int
         design = problem
         if settings is None:
             raise ValueError("a DesignProblem needs settings=ParetoSettings(objectives, points)")
-    if points is not None:
-        settings = dataclasses.replace(settings, points=int(points))
+    settings = settings.overridden(**checked_overrides(
+        "pareto_front", points=points, method=method, interpolate=interpolate, predict=predict))
     return sweep(design, settings, executor=executor, progress=progress)
 
 

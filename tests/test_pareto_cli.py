@@ -30,7 +30,7 @@ def swept(repo_root, tmp_path_factory):
     """The shipped 3-term problem, 2 limits per term: 3 payoff rows and a 2 × 2 grid."""
     out = tmp_path_factory.mktemp("pareto") / "front"
     status = main(["pareto", str(repo_root / "problems" / "pareto-4cyl.toml"), "--out",
-                   str(out), "--method", "grid", "--points", "2", "--quiet"])
+                   str(out), "--method", "grid", "--points", "2", "--predict", "0", "--quiet"])
     return status, out
 
 

@@ -172,7 +172,8 @@ def test_objective_limit_errors_are_one_line(repo_root, entry, key, words):
 
 def test_pareto_settings_by_key_or_position(repo_root, shipped):
     problem, design = shipped
-    assert pareto_settings(problem, design) == ParetoSettings((0, 1, 2), 40, "adaptive")
+    assert pareto_settings(problem, design) == ParetoSettings((0, 1, 2), 10, "adaptive",
+                                                             predict=60)
     data = _with(repo_root, lambda s: s.__setitem__("pareto", {"objectives": [3, 1]}))
     problem2 = parse_problem(data, source="f.toml")
     settings = pareto_settings(problem2, design_problem(problem2))

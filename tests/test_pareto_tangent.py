@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import mountopt
 from mountopt import load_problem, parse_problem
 from mountopt.design import design_problem
 from mountopt.design.pareto import PREDICT_MAX, ParetoSettings, pareto_settings
@@ -188,3 +189,18 @@ def test_a_bad_predict_option_is_refused_in_one_line(repo_root, capsys):
                    str(PREDICT_MAX + 1)])
     err = capsys.readouterr().err
     assert status == 2 and "--predict" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("keywords, words", [
+    ({"predict": PREDICT_MAX + 1}, f"key 'predict': got {PREDICT_MAX + 1}; expected an integer ≤"),
+    ({"interpolate": -1}, "key 'interpolate': got -1; expected an integer ≥ 0"),
+    ({"points": 1}, "key 'points': got 1; expected an integer ≥ 2"),
+    ({"method": "nsga"}, "key 'method': got 'nsga'; expected one of ['grid', 'adaptive']"),
+])
+def test_the_api_checks_its_overrides_as_the_file_does_before_any_solve(repo_root, keywords,
+                                                                        words):
+    problem = load_problem(repo_root / "problems" / "pareto-4cyl.toml")
+    with pytest.raises(ProblemFileError) as info:
+        mountopt.pareto_front(problem, **keywords)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("pareto_front") and words in message

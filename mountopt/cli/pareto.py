@@ -33,6 +33,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--predict", type=int, metavar="M",
                         help="0 … 100 verified designs predicted along the tangent of each "
                              "ε-optimum on the front (overrides [optimize.pareto] predict)")
+    # design.pareto.METHODS, spelled out: the parser imports nothing heavy (--help's speed)
     parser.add_argument("--method", choices=("grid", "adaptive"),
                         help="how the ε limits are placed (overrides [optimize.pareto] method)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -44,30 +45,22 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     """Sweep, verify, write; return 0 (a front of ≥ 2 verified points) or 1."""
     from ..design import design_problem
-    from ..design.pareto import PREDICT_MAX, pareto_settings
+    from ..design.pareto import checked_overrides, pareto_settings
     from ..io.problem_file import load_problem
-    from ..io.validate import FileReader
     from ..pareto import pareto_front
     from ..pareto.front import PayoffFailed
     from ..report.pareto_report import write_pareto_results
     from ..report.progress import Progress
     from .checks import output_folder, plausibility
 
-    if args.points is not None:
-        FileReader("command line").integer(args.points, "--points", minimum=2, maximum=50)
-    if args.interpolate is not None:
-        FileReader("command line").integer(args.interpolate, "--interpolate", minimum=0,
-                                           maximum=20)
-    if args.predict is not None:
-        FileReader("command line").integer(args.predict, "--predict", minimum=0,
-                                           maximum=PREDICT_MAX)
+    overrides = checked_overrides("command line", flags=True, method=args.method,
+                                  points=args.points, interpolate=args.interpolate,
+                                  predict=args.predict)
     executor = executor_settings(args)
     problem = load_problem(args.file)
     warnings = plausibility(problem, args, "pareto")
     design = design_problem(problem)
-    settings = pareto_settings(problem, design).overridden(
-        method=args.method, interpolate=args.interpolate, points=args.points,
-        predict=args.predict)
+    settings = pareto_settings(problem, design).overridden(**overrides)
     out = Path(args.out) if args.out else Path("results") / f"pareto-{design.name}"
     output_folder(out)  # before the sweep: never lose a run to a bad --out
     progress = None if args.quiet else Progress("pareto", unit="tasks")

@@ -12,12 +12,12 @@ import dataclasses
 from dataclasses import dataclass
 
 from ..io.problem_file import Problem
-from ..io.validate import MISSING
+from ..io.validate import MISSING, FileReader
 from .kinds import objective_kind
 from .spec import DesignProblem
 
 __all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS", "DEFAULT_ADAPTIVE_POINTS",
-           "METHODS", "PREDICT_MAX"]
+           "METHODS", "PREDICT_MAX", "COUNT_RANGES", "checked_overrides"]
 
 METHODS = ("grid", "adaptive")
 """How the ε limits are placed: a uniform grid swept in warm-started chains, or one at a time
@@ -32,6 +32,41 @@ PREDICT_MAX = 100
 
 DEFAULT_ADAPTIVE_POINTS = 20
 """``method = "adaptive"``: ε-problems solved at most when ``points`` is not given."""
+
+COUNT_RANGES = {"points": (2, 50), "interpolate": (0, 20), "predict": (0, PREDICT_MAX)}
+"""The integers each count of ``[optimize.pareto]`` allows, ``(lowest, highest)``: in the file,
+on the command line (``--points``, ``--interpolate``, ``--predict``) and as
+:func:`mountopt.pareto_front`'s keywords."""
+
+
+def checked_overrides(source: str, flags: bool = False, **changes) -> dict:
+    """``changes`` (``method``, ``points``, ``interpolate``, ``predict``; None: not given),
+    each checked as its file key is.
+
+    Parameters
+    ----------
+    source : str
+        What the values come from, for the message (``"command line"``, ``"pareto_front"``).
+    flags : bool
+        Name them ``--points`` … (the command line) instead of ``points`` ….
+
+    Raises
+    ------
+    ProblemFileError
+        One line naming the source, the key, the value and what is allowed.
+    """
+    reader = FileReader(source)
+    for name, value in changes.items():
+        if value is None:
+            continue
+        key = f"--{name}" if flags else name
+        if name == "method":
+            if value not in METHODS:
+                raise reader.error(key, value, f"expected one of {list(METHODS)}")
+        else:
+            low, high = COUNT_RANGES[name]
+            reader.integer(value, key, minimum=low, maximum=high)
+    return changes
 
 
 @dataclass(frozen=True)
@@ -114,10 +149,8 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     if method not in METHODS:
         raise reader.error(f"{key}.method", method, f"expected one of {list(METHODS)}")
     default = DEFAULT_POINTS[len(chosen)] if method == "grid" else DEFAULT_ADAPTIVE_POINTS
-    points = reader.integer(table.get("points", default), f"{key}.points", minimum=2,
-                            maximum=50)
-    interpolate = reader.integer(table.get("interpolate", 0), f"{key}.interpolate", minimum=0,
-                                 maximum=20)
-    predict = reader.integer(table.get("predict", 0), f"{key}.predict", minimum=0,
-                             maximum=PREDICT_MAX)
+    points, interpolate, predict = (
+        reader.integer(table.get(name, fallback), f"{key}.{name}", minimum=COUNT_RANGES[name][0],
+                       maximum=COUNT_RANGES[name][1])
+        for name, fallback in (("points", default), ("interpolate", 0), ("predict", 0)))
     return ParetoSettings(tuple(chosen), points, method, interpolate, predict)

@@ -284,7 +284,7 @@ def _start_task(task) -> tuple:
 def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                  seed: int | None = None, progress: bool = True,
                  nlp: LayoutNLP | None = None, executor=None,
-                 warm_options=None) -> LayoutResult:
+                 warm_options=None, diagnose: bool = True) -> LayoutResult:
     """Solve a layout problem with IPOPT from several starts; verify every result.
 
     Parameters
@@ -312,6 +312,11 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
         NLP: a payoff row's optimum starting an ε-problem); each a mapping of IPOPT option
         names to values. The Pareto sweep's ε-solves pass
         :data:`mountopt.pareto.front.EPSILON_IPOPT`.
+    diagnose : bool
+        When no start is feasible, explain why (:func:`~mountopt.nlp.elastic.
+        diagnose_infeasibility`: further IPOPT runs of the elastic problem, ``diagnosis``).
+        The Pareto sweep passes False: an ε-limit tighter than the front reaches is expected
+        to be infeasible, and the sweep counts every model evaluation it makes.
 
     Returns
     -------
@@ -389,7 +394,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                    f"{best + 1}, largest relative violation {records[best].violation:.3g}, "
                    f"violated: {violated}")
     diagnosis = None
-    if status == "infeasible":
+    if status == "infeasible" and diagnose:
         from .elastic import diagnose_infeasibility
 
         diagnosis = diagnose_infeasibility(problem, records[best].x, objective_scales(problem))

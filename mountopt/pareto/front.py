@@ -31,7 +31,9 @@
 
 Model evaluations are counted honestly: for each IPOPT run, CasADi's counts of objective,
 constraint, gradient, Jacobian and Hessian evaluations
-(:data:`~mountopt.nlp.solve.EVALUATIONS`), plus one per verifier call.
+(:data:`~mountopt.nlp.solve.EVALUATIONS`), plus one per verifier call and one per start's
+analysis (its starting values); the sweep's solves skip the infeasibility diagnosis
+(``solve_layout(diagnose=False)``), whose elastic runs would be evaluations too.
 """
 
 from __future__ import annotations
@@ -236,9 +238,10 @@ class ParetoFront:
 
 def _evaluations(result: LayoutResult) -> int:
     """IPOPT's model evaluations over the starts, plus the verifier's calls (one per start
-    and the baseline)."""
+    and the baseline) and each start's analysis (the starting values of the NLP's auxiliary
+    unknowns: eigenpairs, deflections, responses; one per start, as a tangent's)."""
     ipopt = sum(sum(r.evaluations.values()) for r in result.starts)
-    return int(ipopt + len(result.starts) + 1)
+    return int(ipopt + 2 * len(result.starts) + 1)
 
 
 def _single(design: DesignProblem, index: int) -> DesignProblem:
@@ -250,7 +253,8 @@ def _single(design: DesignProblem, index: int) -> DesignProblem:
 def _payoff_task(task) -> tuple:
     """One row of the payoff table: term ``index`` alone, multi-start (an executor task)."""
     design, index = task
-    result = solve_layout(_single(design, index), progress=False, executor=_INSIDE)
+    result = solve_layout(_single(design, index), progress=False, executor=_INSIDE,
+                          diagnose=False)
     return result, _evaluations(result), 1
 
 
@@ -271,11 +275,11 @@ def _chain_task(task) -> list:
     for limits in chain:
         bounded = _bounded(design, primary, constrained, limits, scales)
         result = solve_layout(bounded, x0=warm, starts=1, progress=False, executor=_INSIDE,
-                              warm_options=EPSILON_IPOPT)
+                              warm_options=EPSILON_IPOPT, diagnose=False)
         evaluations, attempts = _evaluations(result), 1
         if result.status != "optimal" and retry_allowed:
             retry = solve_layout(bounded, progress=False,  # the full seeded multi-start
-                                 executor=_INSIDE)
+                                 executor=_INSIDE, diagnose=False)
             evaluations += _evaluations(retry)
             attempts = 2
             if retry.status == "optimal" or retry.stats.get("feasible_starts", 0) > \
@@ -304,7 +308,7 @@ def _adaptive_sweep(design, chosen, keys, points, ideal, span, budget, scales, p
         limits = tuple(float(e) for e in ideal[1:] + span[1:] * normalised)
         bounded = _bounded(design, chosen[0], tuple(chosen[1:]), limits, scales)
         result = solve_layout(bounded, x0=warm_from[nearest], starts=1, progress=False,
-                              executor=_INSIDE, warm_options=EPSILON_IPOPT)
+                              executor=_INSIDE, warm_options=EPSILON_IPOPT, diagnose=False)
         out.append((limits, result, _evaluations(result)))
         if progress is not None:
             bound = ", ".join(f"{key} ≤ {e:.4g}" for key, e in zip(keys[1:], limits))
@@ -386,7 +390,8 @@ def _tangent(design, chosen, point, scales) -> tuple:
     try:
         t = tangent(nlp, point.x, point.result.multipliers, point.limits)
     except (np.linalg.LinAlgError, ValueError):
-        return nlp, None, TANGENT_EVALUATIONS  # at most what was spent before it failed
+        # a tangent's calls before its curvature: at least what the failed one spent
+        return nlp, None, TANGENT_EVALUATIONS
     return nlp, (t if t.residual <= STATIONARITY_TOLERANCE else None), t.evaluations
 
 

@@ -2,7 +2,9 @@
 
 Two terms: the front as a staircase in the plane of the terms, the dominated verified points
 hollow, the payoff optima marked. Three terms: the three pairwise projections, the front's
-points coloured by the third term. The numbers are the verifier's (:mod:`mountopt.pareto`).
+points coloured by the third term. The front's optima (payoff rows, ε-problems) are drawn
+large with a black edge, its interpolated and predicted designs (verified, not optima) small.
+The numbers are the verifier's (:mod:`mountopt.pareto`).
 """
 
 from __future__ import annotations
@@ -23,20 +25,37 @@ def _points(front, which):
     return np.array([p.terms for p in rows], dtype=float).reshape(-1, len(front.keys))
 
 
+_SAMPLED = ("interpolated", "predicted")
+"""Roles of verified designs that are not optima of an ε-problem (drawn smaller, no edge)."""
+
+
 def _draw_pair(ax, front, i, j, colour=None):
     on = _points(front, lambda p: p.on_front)
+    kinds = (("front: optima (verified)", 40, "k",
+              _points(front, lambda p: p.on_front and p.role not in _SAMPLED)),
+             ("front: interpolated or predicted designs (verified, not optima)", 12, "none",
+              _points(front, lambda p: p.on_front and p.role in _SAMPLED)))
     off = _points(front, lambda p: p.status in ("optimal", "feasible") and not p.on_front)
     payoff = _points(front, lambda p: p.role == "payoff" and p.status == "optimal")
     if len(off):
-        ax.scatter(off[:, i], off[:, j], s=18, facecolors="none", edgecolors="0.6",
+        ax.scatter(off[:, i], off[:, j], s=14, facecolors="none", edgecolors="0.6", lw=0.6,
                    label="verified, dominated")
     if colour is None:
-        ax.scatter(on[:, i], on[:, j], s=26, color="C0", zorder=3, label="front (verified)")
         order = np.argsort(on[:, i])
         ax.step(on[order, i], on[order, j], where="post", color="C0", lw=0.8, alpha=0.6)
-    else:
-        art = ax.scatter(on[:, i], on[:, j], s=26, c=on[:, colour], cmap="viridis", zorder=3,
-                         label="front (verified)")
+    scale = None if colour is None else (on[:, colour].min(), on[:, colour].max())
+    art = None
+    for label, size, edge, values in sorted(kinds, key=lambda kind: kind[1]):
+        if not len(values):
+            continue
+        if colour is None:
+            ax.scatter(values[:, i], values[:, j], s=size, color="C0", edgecolors=edge,
+                       lw=0.6, zorder=3, label=label)
+        else:  # optima last, on top of the designs around them
+            art = ax.scatter(values[:, i], values[:, j], s=size, c=values[:, colour],
+                             cmap="viridis", vmin=scale[0], vmax=scale[1], edgecolors=edge,
+                             lw=0.6, zorder=3, label=label)
+    if art is not None:
         ax.figure.colorbar(art, ax=ax, label=_label(front.keys[colour], front.units[colour]))
     ax.scatter(payoff[:, i], payoff[:, j], s=70, marker="x", color="C3", zorder=4,
                label="payoff optima")
@@ -70,6 +89,8 @@ def front_png(front, title: str) -> bytes:
                 _draw_pair(ax, front, i, j, colour=c)
                 if n == 0:
                     ax.legend(fontsize=7)
-    figure.suptitle(f"{title}: Pareto front, {len(front.front)} verified non-dominated points, "
-                    f"normalised hypervolume {front.hypervolume_normalised:.4f}", fontsize=10)
+    optima = sum(p.role not in _SAMPLED for p in front.front)
+    figure.suptitle(f"{title}: Pareto front, {len(front.front)} verified non-dominated points "
+                    f"({optima} optima), normalised hypervolume "
+                    f"{front.hypervolume_normalised:.4f}", fontsize=10)
     return png_bytes(figure)
