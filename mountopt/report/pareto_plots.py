@@ -82,13 +82,14 @@ def front_png(front, title: str) -> bytes:
             _draw_pair(ax, front, 0, 1)
             ax.legend(fontsize=8)
         else:
-            figure = new_figure((15.0, 4.6), left=0.06, right=0.97, bottom=0.13, top=0.86,
+            figure = new_figure((15.0, 5.0), left=0.06, right=0.97, bottom=0.2, top=0.88,
                                 wspace=0.45)
             for n, (i, j, c) in enumerate(((0, 1, 2), (0, 2, 1), (1, 2, 0))):
                 ax = figure.add_subplot(1, 3, n + 1)
                 _draw_pair(ax, front, i, j, colour=c)
-                if n == 0:
-                    ax.legend(fontsize=7)
+            # one legend for the three panels, below them, where it hides no point
+            figure.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=4,
+                          fontsize=8, frameon=False)
     optima = sum(p.role not in _SAMPLED for p in front.front)
     figure.suptitle(f"{title}: Pareto front, {len(front.front)} verified non-dominated points "
                     f"({optima} optima), normalised hypervolume "
