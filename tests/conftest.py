@@ -61,6 +61,16 @@ def repo_root() -> Path:
 
 
 @pytest.fixture(scope="session")
+def pareto_design():
+    """The design problem of ``problems/pareto-4cyl.toml`` (the shipped Pareto front)."""
+    pytest.importorskip("casadi")
+    from mountopt.design import design_problem
+    from mountopt.io.problem_file import load_problem
+
+    return design_problem(load_problem(PROBLEMS / "pareto-4cyl.toml"))
+
+
+@pytest.fixture(scope="session")
 def paper_problem_path():
     """``paper_problem_path("6cyl")`` → path of ``problems/paper-6cyl.toml``."""
 

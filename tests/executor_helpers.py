@@ -82,3 +82,17 @@ def kills_if_victim(task):
     if index == victim:
         os._exit(17)
     return seeded((index, seed))
+
+
+def dies_once_tasks(folder, n: int, victim: int, first_seed: int) -> tuple:
+    """``(tasks, runs)``: ``n`` tasks of :func:`dies_once` in which only task ``victim`` kills
+    its worker (the others find their marker already there), seeds from ``first_seed``, and
+    the file that records every run."""
+    folder = Path(folder)
+    runs = folder / "runs"
+    tasks = [(i, first_seed + i, str(folder / ("die" if i == victim else f"never-{i}")),
+              str(runs)) for i in range(n)]
+    for i in range(n):
+        if i != victim:
+            (folder / f"never-{i}").write_text("")
+    return tasks, runs

@@ -73,12 +73,7 @@ def test_an_input_error_in_a_task_is_raised_as_it_is_without_retry(settings, tmp
 
 @pytest.mark.parametrize("victim, n", [(3, 8), (0, 60)], ids=["mid-batch", "while-submitting"])
 def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n):
-    runs = tmp_path / "runs"
-    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == victim else f"never-{i}")), str(runs))
-             for i in range(n)]
-    for i in range(n):  # only the victim dies; the others find their marker already there
-        if i != victim:
-            (tmp_path / f"never-{i}").write_text("")
+    tasks, runs = helpers.dies_once_tasks(tmp_path, n, victim, 1000)
     results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
     ran = [int(line) for line in runs.read_text().split()]
@@ -109,12 +104,7 @@ def test_the_task_that_kills_its_workers_is_named_not_one_that_shared_its_pool(v
 
 
 def test_a_task_that_only_shared_a_broken_pool_gets_its_result_even_without_retries(tmp_path):
-    runs = tmp_path / "runs"
-    tasks = [(i, 1000 + i, str(tmp_path / ("die" if i == 2 else f"never-{i}")), str(runs))
-             for i in range(6)]
-    for i in range(6):
-        if i != 2:
-            (tmp_path / f"never-{i}").write_text("")
+    tasks, runs = helpers.dies_once_tasks(tmp_path, 6, 2, 1000)
     results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=0)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
     ran = [int(line) for line in runs.read_text().split()]

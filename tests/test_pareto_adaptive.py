@@ -12,8 +12,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mountopt import load_problem
-from mountopt.design import design_problem
 from mountopt.design.pareto import ParetoSettings
 from mountopt.executor import ExecutorSettings
 from mountopt.pareto import hypervolume
@@ -101,9 +99,8 @@ def test_place_stops_when_nothing_is_predicted_to_gain():
 
 
 @pytest.fixture(scope="module")
-def shipped(repo_root):
-    pytest.importorskip("casadi")
-    return design_problem(load_problem(repo_root / "problems" / "pareto-4cyl.toml"))
+def shipped(pareto_design):
+    return pareto_design
 
 
 @pytest.fixture(scope="module")

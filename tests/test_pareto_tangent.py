@@ -19,9 +19,8 @@ SERIAL = ExecutorSettings("serial")
 
 
 @pytest.fixture(scope="module")
-def shipped(repo_root):
-    pytest.importorskip("casadi")
-    return design_problem(load_problem(repo_root / "problems" / "pareto-4cyl.toml"))
+def shipped(pareto_design):
+    return pareto_design
 
 
 @pytest.fixture(scope="module")
