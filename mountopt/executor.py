@@ -178,14 +178,34 @@ def _pool(workers: int):
     return pool
 
 
-def _drop_pool(workers: int, pool=None, wait: bool = False) -> None:
-    """Forget the pool of ``workers`` (only if it is ``pool``, when given) and shut it down."""
-    if pool is not None and _POOLS.get(workers) is not pool:
-        pool.shutdown(wait=False, cancel_futures=True)
+def _drop_pool(workers: int, pool=None, wait: bool = False, broken: bool = False) -> None:
+    """Forget the pool of ``workers`` (only if it is ``pool``, when given) and shut it down;
+    a ``broken`` one with :func:`_end_broken`."""
+    if pool is None or _POOLS.get(workers) is pool:
+        pool = _POOLS.pop(workers, None)
+    else:
+        wait = False  # not the kept pool: a broken one, already replaced
+    if pool is None:
         return
-    pool = _POOLS.pop(workers, None)
-    if pool is not None:
+    if broken:
+        _end_broken(pool)
+    else:
         pool.shutdown(wait=wait, cancel_futures=True)
+
+
+def _end_broken(pool) -> None:
+    """Shut down a pool that a worker's death broke, and terminate every worker it still has.
+
+    CPython's own clean-up of a broken pool terminates the workers it knows of when it notices
+    the death, then joins them all; a worker that a ``submit`` racing with it starts on demand
+    (``spawn`` context) is joined without being terminated, and that join never returns: the
+    interpreter then hangs at exit (seen once in CI, after the killed-worker tests). Every
+    ``submit`` here runs in this thread, so by now every worker of the pool is known."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
 
 
 def _processes(function, tasks, names, progress, retries, workers):
@@ -207,7 +227,7 @@ def _processes(function, tasks, names, progress, retries, workers):
                 pending[pool.submit(function, tasks[i])] = (i, pool)
                 return
             except BrokenProcessPool:  # a worker died while we were submitting
-                _drop_pool(workers, pool)
+                _drop_pool(workers, pool, broken=True)
         raise TaskFailed(names[i], attempts[i], BrokenProcessPool("no worker process starts"))
 
     def keep(i):
@@ -236,7 +256,7 @@ def _processes(function, tasks, names, progress, retries, workers):
                 if isinstance(exc, BrokenProcessPool):
                     # A worker died: its pool is unusable and every unfinished future of that
                     # pool fails with it. Each is re-run on a fresh pool, within its retries.
-                    _drop_pool(workers, pool)
+                    _drop_pool(workers, pool, broken=True)
                 if attempts[i] > retries:
                     if not isinstance(exc, BrokenProcessPool):
                         raise TaskFailed(names[i], attempts[i], exc) from exc
@@ -274,9 +294,10 @@ def _alone(function, task, name, attempt, pool):
     try:
         return pool.submit(function, task).result(), pool
     except BaseException as exc:
-        pool.shutdown(wait=False, cancel_futures=True)
         if isinstance(exc, BrokenProcessPool):
+            _end_broken(pool)
             raise TaskFailed(name, attempt, exc, alone=True) from exc
+        pool.shutdown(wait=False, cancel_futures=True)
         if isinstance(exc, (MountoptError, KeyboardInterrupt, SystemExit)):
             raise
         if isinstance(exc, Exception):  # as any failed last attempt: named

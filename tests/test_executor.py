@@ -196,3 +196,18 @@ def test_the_flags_give_the_commands_default_kind_only_without_a_flag(flags, def
     parser = argparse.ArgumentParser()
     add_executor_arguments(parser, default=default)
     assert executor_settings(parser.parse_args(flags), default=default).kind == kind
+
+
+def test_ending_a_broken_pool_terminates_every_worker_it_still_has():
+    # A worker that a submit starts while CPython cleans up a broken pool is joined without
+    # being terminated (the interpreter then hangs at exit): _end_broken terminates them all.
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    assert pool.submit(helpers.seeded, (0, 1)).result()[0] == 0
+    (worker,) = pool._processes.values()
+    assert worker.is_alive()  # idle, waiting for the next task
+    executor._end_broken(pool)
+    worker.join(timeout=30)  # SIGTERM: at once; 30 s only bounds a failure
+    assert not worker.is_alive()
