@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mountopt.io.problem_file import load_problem
+from robust_helpers import WIDTH, drawn_layout, point_and_direction
 from mountopt.model.systems import vehicle_matrices
 from mountopt.robust.batch import (SYSTEMS, batched_modes, nominal, system_rows,
                                    system_stiffness, whitening)
@@ -23,7 +24,6 @@ from mountopt.robust.tolerances import Tolerances
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 CHASSIS_SYSTEMS = ("blocked_chassis", "coupled")
-WIDTH = np.array([0.15] * 3 + [5e-3] * 3 + [0.05] * 3)  # ±15 %, ±5 mm, ±0.05 rad per mount
 
 
 def _demo():
@@ -59,9 +59,7 @@ def test_rows_reproduce_vehicle_matrices_on_the_chassis_demo():
 @settings(max_examples=15)
 @given(data=st.data())
 def test_rows_reproduce_vehicle_matrices_on_random_layouts(data, random_layout):
-    vehicle = data.draw(random_layout(chassis=True))
-    n = len(vehicle.mounts)
-    rng = np.random.default_rng(data.draw(st.integers(0, 2**31)))
+    vehicle, n, rng = drawn_layout(data, random_layout, chassis=True)
     _rows_match_vehicle_matrices(vehicle, np.tile(WIDTH, n) * rng.uniform(-1, 1, (3, 9 * n)))
 
 
@@ -86,12 +84,8 @@ def test_chassis_systems_need_a_chassis():
 @settings(max_examples=12)
 @given(data=st.data())
 def test_chassis_derivatives_match_central_differences(data, random_layout):
-    vehicle = data.draw(random_layout(chassis=True))
-    n = len(vehicle.mounts)
-    rng = np.random.default_rng(data.draw(st.integers(0, 2**31)))
-    width = np.tile(WIDTH, n)
-    u = width * rng.uniform(-1.0, 1.0, 9 * n)  # an interior point, angles not at zero
-    v = width * rng.uniform(-1.0, 1.0, 9 * n)  # a direction across the box
+    vehicle, n, rng = drawn_layout(data, random_layout, chassis=True)
+    u, v = point_and_direction(rng, n)
     nom = nominal(vehicle)
     for name in CHASSIS_SYSTEMS:
         rows = system_rows(vehicle, name, nom)

@@ -13,7 +13,6 @@ import dataclasses
 import json
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import casadi as ca
@@ -21,10 +20,11 @@ import numpy as np
 import pytest
 
 import mountopt
+from robust_helpers import file_data, parsed, robust_key_error
 from mountopt.design import design_problem
 from mountopt.design.robust import Perturbation, perturbed, scenarios
 from mountopt.errors import MountoptError, ProblemFileError
-from mountopt.io.problem_file import load_problem, parse_problem
+from mountopt.io.problem_file import load_problem
 from mountopt.model.systems import vehicle_matrices
 from mountopt.robust.certificate import perturbed_vehicle
 from mountopt.robust.optimize import tolerance_box, with_box
@@ -39,12 +39,11 @@ RESULT = REPO / "results" / "robust-4cyl-geometry"
 
 
 def _data() -> dict:
-    with open(PROBLEM, "rb") as f:
-        return tomllib.load(f)
+    return file_data(PROBLEM)
 
 
 def _problem(data=None):
-    return parse_problem(data if data is not None else _data(), source="geometry.toml")
+    return parsed(PROBLEM, "geometry.toml", data)
 
 
 def _with_ked_and_free_euler(data):
@@ -273,12 +272,9 @@ def test_box_samples_keep_the_rate_draws_of_a_rate_box():
     ("boxes", "optimize.robust", "expected one of ['rates', 'box', 'none'] (did you mean 'box'?)"),
 ])
 def test_bad_tolerance_names_are_one_line_errors(value, key, allowed):
-    data = _data()
-    data["optimize"]["robust"] = value
-    with pytest.raises(ProblemFileError) as err:
-        design_problem(_problem(data))
-    assert err.value.key == key
-    assert allowed in str(err.value) and "\n" not in str(err.value)
+    error = robust_key_error(PROBLEM, "geometry.toml", value)
+    assert error.key == key
+    assert allowed in str(error) and "\n" not in str(error)
 
 
 @pytest.mark.parametrize("drop, key", [("position_mm", "tolerances.position_mm"),

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import mountopt
+from robust_helpers import file_data, parsed, robust_key_error
 from mountopt.design import design_problem
 from mountopt.design.robust import RateBox, scenarios
 from mountopt.errors import ProblemFileError
@@ -38,12 +39,11 @@ ACTIVE_HZ = 1e-6
 
 
 def _data() -> dict:
-    with open(PROBLEM, "rb") as f:
-        return tomllib.load(f)
+    return file_data(PROBLEM)
 
 
 def _problem(data=None):
-    return parse_problem(data if data is not None else _data(), source="robust.toml")
+    return parsed(PROBLEM, "robust.toml", data)
 
 
 def _bands_only(design):
@@ -79,12 +79,9 @@ def test_robust_key_forms():
     ({"reliability_samples": 1.5}, "optimize.robust.reliability_samples", ""),
 ])
 def test_bad_robust_values_are_one_line_errors(value, key, allowed):
-    data = _data()
-    data["optimize"]["robust"] = value
-    with pytest.raises(ProblemFileError) as err:
-        design_problem(_problem(data))
-    assert err.value.key == key
-    assert allowed in str(err.value) and "\n" not in str(err.value)
+    error = robust_key_error(PROBLEM, "robust.toml", value)
+    assert error.key == key
+    assert allowed in str(error) and "\n" not in str(error)
 
 
 def test_robust_needs_rate_tolerances():

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mountopt.analysis.run import analyze
+from robust_helpers import drawn_layout, point_and_direction
 from mountopt.io.problem_file import load_problem
 from mountopt.robust.batch import batched_modes, grounded_stiffness, nominal, whitening
 from mountopt.robust.certificate import perturbed_vehicle, unpack
@@ -21,7 +22,6 @@ from mountopt.robust.worstcase import label_worst_case, track_modes, tra_worst_c
 from mountopt.analysis.tra import tra_direction
 
 PROBLEMS = __import__("pathlib").Path(__file__).resolve().parents[1] / "problems"
-WIDTH = np.array([0.15] * 3 + [5e-3] * 3 + [0.05] * 3)  # ±15 %, ±5 mm, ±0.05 rad per mount
 
 
 def _simple(lam, gap=1e-2):
@@ -37,12 +37,8 @@ def _simple(lam, gap=1e-2):
 @settings(max_examples=15)
 @given(data=st.data())
 def test_box_derivatives_match_central_differences(data, random_layout):
-    vehicle = data.draw(random_layout())
-    n = len(vehicle.mounts)
-    rng = np.random.default_rng(data.draw(st.integers(0, 2**31)))
-    width = np.tile(WIDTH, n)
-    u = width * rng.uniform(-1.0, 1.0, 9 * n)  # an interior point, angles not at zero
-    v = width * rng.uniform(-1.0, 1.0, 9 * n)  # a direction across the box
+    vehicle, n, rng = drawn_layout(data, random_layout)
+    u, v = point_and_direction(rng, n)
     nom = nominal(vehicle)
     W = whitening(nom.M)
     K, dK = stiffness_derivatives(nom, u)
