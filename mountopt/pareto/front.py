@@ -340,12 +340,12 @@ def _dominance(points, span) -> list:
     return [dataclasses.replace(p, on_front=bool(m)) for p, m in zip(points, mask)]
 
 
-def _interpolated(design, keys, points, ideal, span, count) -> tuple:
-    """``count`` designs on each edge between neighbouring front points, each verified;
-    ``([ParetoPoint of the feasible ones], verifier calls)``."""
+def _interpolated(design, keys, points, ideal, span, count, scales) -> tuple:
+    """``count`` designs on each edge between neighbouring front points, each verified
+    (``scales``: the design's objective scales); ``([ParetoPoint of the feasible ones],
+    verifier calls)``."""
     front = [p for p in points if p.on_front]
     values = (_values(front, len(keys)) - ideal) / span
-    scales = objective_scales(design)
     out, calls = [], 0
     for a, b in neighbour_edges(values):
         for t in fractions(count):
@@ -403,7 +403,6 @@ def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tupl
     neighbour on the front (normalised constrained terms)."""
     front = [p for p in points if p.on_front]
     reach = _farthest_neighbours((_values(front, len(keys)) - ideal) / span)
-    check_scales = objective_scales(design)
     out, spent = [], 0
     for point, distance in zip(front, reach):
         if point.role != "epsilon" or distance == 0.0:
@@ -417,7 +416,7 @@ def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tupl
         for x, step in zip(designs, steps):
             spent += 1
             moved = ", ".join(f"{key} {d:+.4g}" for key, d in zip(keys[1:], step))
-            out += _sampled(design, keys, x, check_scales, "predicted",
+            out += _sampled(design, keys, x, scales, "predicted",
                             f"predicted along the tangent of point {point.index} "
                             f"(Δε: {moved})")
     return out, spent
@@ -521,7 +520,7 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
                                                settings.predict, scales)
     if settings.interpolate:
         between, interpolation_calls = _interpolated(design, keys, optima, ideal, span,
-                                                     settings.interpolate)
+                                                     settings.interpolate, scales)
         sampled += between
     evaluations += interpolation_calls + prediction_calls
     points = _dominance(optima + [dataclasses.replace(p, index=len(optima) + i + 1)
