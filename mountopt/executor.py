@@ -11,7 +11,8 @@ executor. Documented in ``docs/studies.md``.
 * ``serial``: a loop in this process.
 * ``processes``: :class:`concurrent.futures.ProcessPoolExecutor` (``spawn`` context: a worker
   inherits no state of the parent, on every platform); the pool is kept for the life of the
-  process, so a second batch pays no start-up.
+  process, so a second batch pays no start-up. The tasks travel in guided chunks (large first,
+  single tasks last: :data:`CHUNKS_PER_WORKER`), each task's error judged on its own.
 * ``dask``: a :class:`distributed.Client` on an existing scheduler (``scheduler="tcp://…"``) or
   on a :class:`distributed.LocalCluster` of ``workers`` processes started for this process
   (the ``dask`` extra, ``pip install "mountopt[dask]"``, imported only here and only then).
@@ -208,6 +209,37 @@ def _end_broken(pool) -> None:
             process.terminate()
 
 
+CHUNKS_PER_WORKER = 2
+"""``c``: local processes send the tasks in guided chunks, each of ``ceil(r / (c w))`` of the
+``r`` tasks not yet sent (``w`` workers), so the first chunks are large and the last ``c w - 1``
+or more are single tasks, which even out the workers' ends. Each message costs the parent
+about half a millisecond of CPU (its threads' pickling, pipes and wake-ups), taken from the
+workers' cores: 8 IPOPT starts of 11 ms and the baseline's verification go as chunks of 3, 2,
+1, 1, 1 and 1 instead of 9 messages (measured in docs/studies.md)."""
+
+
+def _guided_chunks(indices: list, workers: int) -> list:
+    """``indices`` cut into consecutive guided chunks (:data:`CHUNKS_PER_WORKER`)."""
+    chunks, at = [], 0
+    while at < len(indices):
+        size = -(-(len(indices) - at) // (CHUNKS_PER_WORKER * workers))
+        chunks.append(indices[at:at + size])
+        at += size
+    return chunks
+
+
+def _chunk(function, tasks) -> list:
+    """In a worker: ``[(True, result) or (False, exception)]`` of each task of a chunk, so that
+    one task's error is judged (retried, named or raised) on its own by the parent."""
+    out = []
+    for task in tasks:
+        try:
+            out.append((True, function(task)))
+        except Exception as exc:  # noqa: BLE001 - sent back: the parent judges each task's error
+            out.append((False, exc))
+    return out
+
+
 def _processes(function, tasks, names, progress, retries, workers):
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
@@ -217,57 +249,76 @@ def _processes(function, tasks, names, progress, retries, workers):
     done = [False] * n
     attempts = [0] * n
     finished = 0
-    pending = {}  # future -> (task index, the pool it was submitted to)
+    pending = {}  # future -> (the task indices of its chunk, the pool it was submitted to)
 
-    def submit(i):
-        attempts[i] += 1
+    def submit(chunk):
+        for i in chunk:
+            attempts[i] += 1
         for _ in range(3):
             pool = _pool(workers)
             try:
-                pending[pool.submit(function, tasks[i])] = (i, pool)
+                pending[pool.submit(_chunk, function, [tasks[i] for i in chunk])] = (chunk, pool)
                 return
             except BrokenProcessPool:  # a worker died while we were submitting
                 _drop_pool(workers, pool, broken=True)
-        raise TaskFailed(names[i], attempts[i], BrokenProcessPool("no worker process starts"))
+        raise TaskFailed(names[chunk[0]], attempts[chunk[0]],
+                         BrokenProcessPool("no worker process starts"))
 
-    def keep(i):
+    def keep(i, result):
         nonlocal finished
+        if done[i]:  # kept once, by its position
+            return
+        results[i] = result
         done[i] = True
         finished += 1
         if progress is not None:
-            progress(finished, n, i, results[i])
+            progress(finished, n, i, result)
+
+    def failed(i, exc):
+        nonlocal isolation
+        if isinstance(exc, MountoptError):
+            raise exc  # the input's error, as it is (not retried)
+        if attempts[i] <= retries:
+            submit([i])
+        elif not isinstance(exc, BrokenProcessPool):
+            raise TaskFailed(names[i], attempts[i], exc) from exc
+        else:
+            # Its worker's death may have been another task's: it is told apart by running
+            # it alone, where a death can only be its own.
+            attempts[i] += 1
+            result, isolation = _alone(function, tasks[i], names[i], attempts[i], isolation)
+            keep(i, result)
 
     isolation = None  # the one-worker pool of _alone, while it lasts
     try:
-        for i in range(n):
-            submit(i)
+        for chunk in _guided_chunks(list(range(n)), workers):
+            submit(chunk)
         while pending:
             completed, _ = wait(list(pending), return_when=FIRST_COMPLETED)
             for future in completed:
-                i, pool = pending.pop(future)
+                chunk, pool = pending.pop(future)
                 exc = future.exception()
                 if exc is None:
-                    if not done[i]:  # kept once, by its position
-                        results[i] = future.result()
-                        keep(i)
+                    for i, (ok, value) in zip(chunk, future.result()):
+                        if ok:
+                            keep(i, value)
+                        else:
+                            failed(i, value)
                     continue
-                if isinstance(exc, MountoptError):
-                    raise exc  # the input's error, as it is (not retried)
                 if isinstance(exc, BrokenProcessPool):
                     # A worker died: its pool is unusable and every unfinished future of that
-                    # pool fails with it. Each is re-run on a fresh pool, within its retries.
+                    # pool fails with it. Each task is re-run on a fresh pool, within its
+                    # retries.
                     _drop_pool(workers, pool, broken=True)
-                if attempts[i] > retries:
-                    if not isinstance(exc, BrokenProcessPool):
-                        raise TaskFailed(names[i], attempts[i], exc) from exc
-                    # Its worker's death may have been another task's: it is told apart by
-                    # running it alone, where a death can only be its own.
-                    attempts[i] += 1
-                    results[i], isolation = _alone(function, tasks[i], names[i], attempts[i],
-                                                   isolation)
-                    keep(i)
+                elif len(chunk) > 1:
+                    # The chunk as a whole failed (a result that does not pickle, say): its
+                    # tasks are sent again one by one, uncharged, to be judged each on its own.
+                    for i in chunk:
+                        attempts[i] -= 1
+                        submit([i])
                     continue
-                submit(i)
+                for i in chunk:
+                    failed(i, exc)
     except BaseException as exc:
         for future in pending:
             future.cancel()

@@ -96,3 +96,22 @@ def dies_once_tasks(folder, n: int, victim: int, first_seed: int) -> tuple:
         if i != victim:
             (folder / f"never-{i}").write_text("")
     return tasks, runs
+
+
+def fails_once_logged(task):
+    """:func:`fails_once`, recording every run (its index, a line each) in ``runs``."""
+    index, seed, marker, runs = task
+    with open(runs, "a", encoding="utf-8") as handle:
+        handle.write(f"{index}\n")
+    return fails_once((index, seed, marker))
+
+
+def unpicklable_if_victim(task):
+    """A result that cannot be pickled (a lock) for the task whose index is ``victim``, on every
+    attempt; ``seeded`` of the others."""
+    import threading
+
+    index, seed, victim = task
+    if index == victim:
+        return threading.Lock()
+    return seeded((index, seed))

@@ -211,3 +211,51 @@ def test_ending_a_broken_pool_terminates_every_worker_it_still_has():
     executor._end_broken(pool)
     worker.join(timeout=30)  # SIGTERM: at once; 30 s only bounds a failure
     assert not worker.is_alive()
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 4])
+def test_guided_chunks_cover_every_task_once_in_order_largest_first(workers):
+    assert executor._guided_chunks(list(range(9)), 2) == [[0, 1, 2], [3, 4], [5], [6], [7],
+                                                          [8]]
+    for n in range(1, 80):
+        chunks = executor._guided_chunks(list(range(n)), workers)
+        assert [i for chunk in chunks for i in chunk] == list(range(n))
+        sizes = [len(chunk) for chunk in chunks]
+        assert sizes == sorted(sizes, reverse=True)
+        per = executor.CHUNKS_PER_WORKER * workers
+        assert all(size <= -(-(n - sum(sizes[:k])) // per)
+                   for k, size in enumerate(sizes))  # ≤ 1/(c w) of what is left, rounded up
+        # the batch ends on single tasks, the last c w - 1 chunks (all of them for n ≤ c w),
+        # so that the workers finish together
+        assert set(sizes[-min(n, per - 1):]) == {1}
+
+
+def test_a_task_that_fails_inside_a_chunk_is_retried_alone_and_its_chunk_mates_run_once(
+        tmp_path):
+    # 9 tasks on 2 workers: the first chunk holds tasks 0, 1 and 2; task 1 fails once.
+    runs = tmp_path / "runs"
+    tasks = [(i, 1000 + i, str(tmp_path / ("fail" if i == 1 else f"never-{i}")), str(runs))
+             for i in range(9)]
+    for i in range(9):
+        if i != 1:
+            (tmp_path / f"never-{i}").write_text("")
+    results = run_tasks(helpers.fails_once_logged, tasks, settings=PROCESSES, retries=1)
+    assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
+    ran = [int(line) for line in runs.read_text().split()]
+    assert sorted(ran) == [0, 1, 1, 2, 3, 4, 5, 6, 7, 8]
+
+
+def test_a_chunk_whose_results_do_not_pickle_is_split_and_only_its_culprit_is_named():
+    # task 2 shares the first chunk (0, 1, 2) with two innocent tasks: the chunk's result does
+    # not pickle, its tasks are sent again one by one uncharged (without retries, a charged
+    # task 0 would be named), and only task 2 fails on its own.
+    tasks = [(i, 1000 + i, 2) for i in range(9)]
+    with pytest.raises(TaskFailed) as info:
+        run_tasks(helpers.unpicklable_if_victim, tasks, settings=PROCESSES,
+                  names=[f"variant {i}" for i in range(9)], retries=0)
+    assert info.value.name == "variant 2"
+    assert str(info.value).startswith("task 'variant 2' failed after 1 attempt: ")
+    # and without the culprit every result comes back, in order
+    innocent = [(i, 1000 + i, -1) for i in range(9)]
+    assert _same(run_tasks(helpers.unpicklable_if_victim, innocent, settings=PROCESSES),
+                 [helpers.seeded((i, s)) for i, s, _ in innocent])

@@ -406,7 +406,8 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
              "feasible_starts": sum(r.feasible for r in records)}
     if diagnosis is not None:
         stats["infeasibility"] = diagnosis.to_dict()
-    return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
+    # The best start's vehicle was built by its verification (problem.space.vehicle(x)).
+    return LayoutResult(status=status, x=records[best].x, vehicle=checks[best].analysis.vehicle,
                         verification=checks[best], baseline=baseline, starts=tuple(records),
                         stats=stats, message=message, multipliers=lams[best],
                         diagnosis=diagnosis)
