@@ -48,6 +48,8 @@ def test_the_kkt_sensitivity_is_the_central_difference_of_re_solved_problems(shi
     assert t.active.tolist() == [True]  # the travel limit binds the chassis response
     # IPOPT's dual infeasibility is ≤ tol = 1e-8 (scaled); the rebuilt optimum agrees to that
     assert t.residual <= 1e-6
+    # the direction's KKT system is consistent: its least-squares solution solves it
+    assert t.kkt_residual <= 1e-6
     h = 1e-5  # m: 0.014 % of the travel's payoff range, small beside any active-set change
     ends = []
     for sign in (1.0, -1.0):
@@ -152,6 +154,19 @@ def test_sensitivity_of_an_equality_constrained_quadratic():
     # min ½ wᵀ w s.t. w0 + w1 = b: w = (b/2, b/2), dw/db = (½, ½)
     dw = sensitivity(np.eye(2), np.array([[1.0, 1.0]]), np.array([[1.0]]))
     np.testing.assert_allclose(dw[:, 0], [0.5, 0.5], rtol=0, atol=1e-15)
+    _, residual = sensitivity(np.eye(2), np.array([[1.0, 1.0]]), np.array([[1.0]]),
+                              with_residual=True)
+    assert residual <= 1e-15  # consistent: round-off of a 3 × 3 solve
+
+
+def test_an_inconsistent_kkt_system_says_so_by_its_residual():
+    # w0 held at +1 and at +2 at once: least squares gives w0 = 1.5 and leaves the two row
+    # equations off by ∓0.5 (stationarity, dw + Cᵀ dμ = 0, is met), so the relative residual
+    # is ‖(0.5, 0.5)‖ / ‖(1, 2)‖ = √(0.5 / 5)
+    dw, residual = sensitivity(np.eye(2), np.array([[1.0, 0.0], [1.0, 0.0]]),
+                               np.array([[1.0], [2.0]]), with_residual=True)
+    np.testing.assert_allclose(dw[:, 0], [1.5, 0.0], rtol=0, atol=1e-12)
+    assert residual == pytest.approx(np.sqrt(0.1), rel=1e-12)
 
 
 def _with_pareto(repo_root, table):

@@ -56,8 +56,8 @@ from ..nlp.solve import LayoutResult, solve_layout
 from ..verify import objective_scales, objective_terms, verify
 from .adaptive import place
 from .interpolate import Interpolated, fractions, neighbour_edges
-from .tangent import (RADIUS_FRACTION, STATIONARITY_TOLERANCE, TANGENT_EVALUATIONS,
-                      predicted_designs, tangent)
+from .tangent import (KKT_TOLERANCE, RADIUS_FRACTION, STATIONARITY_TOLERANCE,
+                      TANGENT_EVALUATIONS, predicted_designs, tangent)
 from .hypervolume import hypervolume, non_dominated
 
 __all__ = ["ParetoPoint", "ParetoFront", "PayoffFailed", "pareto_front", "REFERENCE_MARGIN"]
@@ -384,7 +384,8 @@ def _farthest_neighbours(values) -> np.ndarray:
 def _tangent(design, chosen, point, scales) -> tuple:
     """``(nlp, tangent, evaluations)`` of the ε-problem of ``point`` at its optimum
     (:func:`.tangent.tangent`); the tangent None where it cannot be had (no KKT point to
-    :data:`.tangent.STATIONARITY_TOLERANCE`, or no row at the limit)."""
+    :data:`.tangent.STATIONARITY_TOLERANCE`, a direction's KKT system inconsistent beyond
+    :data:`.tangent.KKT_TOLERANCE`, or no row at the limit)."""
     nlp = build_layout_nlp(_bounded(design, chosen[0], tuple(chosen[1:]), point.limits,
                                     scales), scales)
     try:
@@ -392,7 +393,8 @@ def _tangent(design, chosen, point, scales) -> tuple:
     except (np.linalg.LinAlgError, ValueError):
         # a tangent's calls before its curvature: at least what the failed one spent
         return nlp, None, TANGENT_EVALUATIONS
-    return nlp, (t if t.residual <= STATIONARITY_TOLERANCE else None), t.evaluations
+    usable = t.residual <= STATIONARITY_TOLERANCE and t.kkt_residual <= KKT_TOLERANCE
+    return nlp, (t if usable else None), t.evaluations
 
 
 def _predicted(design, chosen, keys, points, ideal, span, count, scales) -> tuple:

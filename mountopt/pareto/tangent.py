@@ -37,7 +37,7 @@ limits), and one verifier call per predicted design.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -45,8 +45,8 @@ from ..nlp.builder import StartContext
 from ..nlp.formulation import LayoutNLP
 
 __all__ = ["Tangent", "active_rows", "sensitivity", "tangent", "offsets", "predicted_designs",
-           "TANGENT_EVALUATIONS", "STATIONARITY_TOLERANCE", "RADIUS_FRACTION", "ACTIVE_SLACK",
-           "MAX_ADDED_ROUNDS"]
+           "TANGENT_EVALUATIONS", "STATIONARITY_TOLERANCE", "KKT_TOLERANCE", "RADIUS_FRACTION",
+           "ACTIVE_SLACK", "MAX_ADDED_ROUNDS"]
 
 TANGENT_EVALUATIONS = 1 + LayoutNLP.KKT_EVALUATIONS
 """Model evaluations of one tangent before its curvature: the analysis behind the rebuilt
@@ -57,6 +57,13 @@ STATIONARITY_TOLERANCE = 1e-4
 the tangent is used [-]: IPOPT stops at a dual infeasibility of ``tol`` (1e-8 scaled) and the
 rebuilt auxiliaries agree with its own to round-off; a larger residual means the active set (or
 the rebuilt point) is not IPOPT's, and the point gets no predictions."""
+
+KKT_TOLERANCE = 1e-6
+"""Largest relative residual of a direction's KKT system (:attr:`Tangent.kkt_residual`) for
+which the tangent is used [-]. A direction solves ``[H Cᵀ; C 0]`` by least squares, which also
+answers an inconsistent system (dependent active rows asked for different changes); there it
+is no sensitivity, and the point gets no predictions. On pareto-4cyl the 17 directions of the
+shipped sweep have residuals of 4e-8 at most (the stationarity of the rebuilt optimum)."""
 
 RADIUS_FRACTION = 0.25
 """The predictions around a front optimum reach this fraction of the distance to its farthest
@@ -84,6 +91,9 @@ class Tangent:
         Which ε limits are active.
     residual : float [-]
         Relative stationarity residual at ``w`` with the least-squares multipliers.
+    kkt_residual : float [-]
+        The largest relative residual of the KKT systems of the directions
+        (:func:`sensitivity`): a direction is a sensitivity only where it is round-off.
     g, lbg, ubg : (n_g,) arrays
         The scaled rows at ``w`` and their bounds; ``J`` their Jacobian.
     lbw, ubw : (n_w,) arrays
@@ -94,6 +104,8 @@ class Tangent:
         The active rows and bounds (:func:`active_rows`), ε rows excluded.
     limit_rows : (m, n_w) array
         The gradient of each constrained term [its SI unit per IPOPT unit].
+    limit_mask : (n_g,) bool array
+        The rows of ``g`` that pose the ε limits (never held: their terms move instead).
     curvature_g, curvature_limits : (m, m, n_g), (m, m, m) arrays
         ``s_iᵀ ∇²c s_j`` of every row and of every constrained term along the directions
         ``s_i`` (zero for inactive limits): the second-order part of :meth:`step`.
@@ -116,14 +128,16 @@ class Tangent:
     held_g: np.ndarray
     held_w: np.ndarray
     limit_rows: np.ndarray
+    limit_mask: np.ndarray
+    kkt_residual: float = 0.0
     curvature_g: np.ndarray = None
     curvature_limits: np.ndarray = None
     evaluations: int = 0
     clusters: np.ndarray = None
 
-    def _solve(self, moved, held_g, held_w, target_g, target_w) -> np.ndarray:
+    def _solve(self, moved, held_g, held_w, target_g, target_w, with_residual=False):
         """The KKT step with the held rows at ``target_g``, the bounds at ``target_w`` and the
-        active constrained terms moved by ``moved`` [SI]."""
+        active constrained terms moved by ``moved`` [SI] (:func:`sensitivity`)."""
         active = np.flatnonzero(self.active)
         rows_g, rows_w = np.flatnonzero(held_g), np.flatnonzero(held_w)
         clusters = np.zeros((0, len(self.w))) if self.clusters is None else self.clusters
@@ -131,7 +145,8 @@ class Tangent:
                        clusters])
         rhs = np.concatenate([target_g[rows_g], np.asarray(moved, float)[active],
                               target_w[rows_w], np.zeros(len(clusters))])
-        return sensitivity(self.H, C, rhs[:, None])[:, 0]
+        out = sensitivity(self.H, C, rhs[:, None], with_residual=with_residual)
+        return (out[0][:, 0], out[1]) if with_residual else out[:, 0]
 
     def step(self, delta) -> np.ndarray:
         """``dw`` for the limits moved by ``delta`` [SI, per constrained term].
@@ -140,7 +155,11 @@ class Tangent:
         (an inactive one cannot move the optimum). A row or bound the linearised step would
         cross is then held at its bound too, and the step solved again (at most
         :data:`MAX_ADDED_ROUNDS` rounds): the first-order optimum with the inequalities, as far
-        as their linearisation tells, instead of a step out of the feasible set.
+        as their linearisation tells, instead of a step out of the feasible set. Held rows can
+        then outnumber what the variables can move: that system is solved by least squares (in
+        the shipped sweep, 488 of its 1 410 step solves had relative residuals above 1e-6, up
+        to 0.43), so a step is a proposal, and only the verifier decides whether its design is
+        kept.
         """
         held_g, held_w = self.held_g.copy(), self.held_w.copy()
         upper = np.abs(self.ubg - self.g) < np.abs(self.g - self.lbg)
@@ -173,14 +192,6 @@ class Tangent:
         bend_g = 0.5 * np.einsum("i,j,ijk->k", delta, delta, self.curvature_g)
         bend_t = 0.5 * np.einsum("i,j,ijk->k", delta, delta, self.curvature_limits)
         return dw + self._solve(-bend_t, held_g, held_w, -bend_g, np.zeros(len(self.w)))
-
-    @property
-    def limit_mask(self) -> np.ndarray:
-        """The rows of ``g`` that pose the ε limits (never held: their terms move instead)."""
-        return self._limit_mask
-
-    def __post_init__(self):
-        object.__setattr__(self, "_limit_mask", np.zeros(len(self.g), dtype=bool))
 
 
 INSIDE = 5e-3
@@ -231,7 +242,7 @@ def active_rows(g, lbg, ubg, lam_g=None) -> np.ndarray:
     return held
 
 
-def sensitivity(H, C, rhs) -> np.ndarray:
+def sensitivity(H, C, rhs, *, with_residual: bool = False):
     """``dw`` of the KKT system ``[H Cᵀ; C 0] [dw; dμ] = [0; r]`` for each column of ``rhs``.
 
     Parameters
@@ -243,17 +254,27 @@ def sensitivity(H, C, rhs) -> np.ndarray:
     rhs : (a, m) array
         The change of each active row's bound, per column.
 
+    with_residual : bool
+        Also return the relative residual of the system.
+
     Returns
     -------
     (n, m) array
         Least squares (the minimum-norm solution when the matrix is singular, e.g. dependent
         active rows).
+    float, with ``with_residual``
+        ``‖K z − b‖ / ‖b‖`` [-]: round-off where the system is consistent; larger where the
+        rows asked for cannot all be held (more rows than the variables can move, or
+        contradictory ones), and ``dw`` is then only their least-squares compromise.
     """
     H, C, rhs = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (H, C, rhs))
     n, a = H.shape[0], C.shape[0]
     K = np.block([[H, C.T], [C, np.zeros((a, a))]])
     b = np.vstack([np.zeros((n, rhs.shape[1])), rhs])
-    return np.linalg.lstsq(K, b, rcond=None)[0][:n]
+    z = np.linalg.lstsq(K, b, rcond=None)[0]
+    if not with_residual:
+        return z[:n]
+    return z[:n], float(np.linalg.norm(K @ z - b) / max(np.linalg.norm(b), 1e-300))
 
 
 def _limit_groups(nlp: LayoutNLP, limits) -> list:
@@ -318,14 +339,12 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
         limit_mask[rows] = True
         limit_rows[j] = V[value_index]  # the term itself held at its limit, not its posed rows
     t = Tangent(w, np.zeros((len(w), len(limits))), active, residual, g, lbg, ubg, J, lbw, ubw,
-                H, held_g & ~limit_mask, held_w, limit_rows,
+                H, held_g & ~limit_mask, held_w, limit_rows, limit_mask,
                 clusters=cluster_rows(b, context, w))
-    object.__setattr__(t, "_limit_mask", limit_mask)
     zero = np.zeros(len(g)), np.zeros(len(w))
-    directions = np.column_stack([t._solve(np.eye(len(limits))[j], t.held_g, t.held_w, *zero)
-                                  if active[j] else np.zeros(len(w))
-                                  for j in range(len(limits))])
-    object.__setattr__(t, "directions", directions)
+    solved = [t._solve(np.eye(len(limits))[j], t.held_g, t.held_w, *zero, with_residual=True)
+              if active[j] else (np.zeros(len(w)), 0.0) for j in range(len(limits))]
+    directions = np.column_stack([dw for dw, _ in solved])
     # the curvature of every row along each pair of active directions (one call per pair)
     m = len(limits)
     curvature_g, curvature_limits = np.zeros((m, m, len(g))), np.zeros((m, m, m))
@@ -340,10 +359,9 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
             calls += 1
             curvature_g[i, j] = curvature_g[j, i] = q_g
             curvature_limits[i, j] = curvature_limits[j, i] = q_v[index]
-    object.__setattr__(t, "curvature_g", curvature_g)
-    object.__setattr__(t, "curvature_limits", curvature_limits)
-    object.__setattr__(t, "evaluations", TANGENT_EVALUATIONS + calls)
-    return t
+    return replace(t, directions=directions, kkt_residual=max(r for _, r in solved),
+                   curvature_g=curvature_g,
+                   curvature_limits=curvature_limits, evaluations=TANGENT_EVALUATIONS + calls)
 
 
 CLUSTER = 1e-3
