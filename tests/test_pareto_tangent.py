@@ -109,7 +109,14 @@ def test_predicted_designs_are_verified_labelled_and_counted(shipped, predicted2
     # the tangents (analysis, KKT pieces, curvature) and every verifier call are evaluations
     eps = [p for p in optima if p.role == "epsilon" and p.on_front]
     assert front.evaluations == 1 + sum(p.evaluations for p in optima) + front.prediction_calls
-    assert front.prediction_calls >= len(predicted) + 5 * len(eps)
+    # each front ε-optimum (3 here) has a usable tangent: its analysis and KKT pieces, one
+    # curvature call (one active limit) and 6 verifier calls, feasible or not (12 of 18 are;
+    # the 3 and the 12 pin this code's own output on the shipped problem, which no independent
+    # reference counts: they change only with the sweep or the tangents)
+    from mountopt.pareto.tangent import TANGENT_EVALUATIONS
+
+    assert len(eps) == 3 and len(predicted) == 12
+    assert front.prediction_calls == len(eps) * (TANGENT_EVALUATIONS + 1 + 6)
     counts = front.counts
     assert counts["predicted"] == len(predicted)
     assert counts["front_predicted"] == sum(p.on_front for p in predicted)
