@@ -132,3 +132,26 @@ def test_a_term_without_a_verified_optimum_exits_1_and_writes_nothing(repo_root,
     assert captured.out.startswith("mountopt pareto: chassis_response minimised alone has no "
                                    "verified optimum (infeasible: ")
     assert not out.exists()
+
+
+def test_a_robust_design_is_refused_before_the_sweep_and_writes_nothing(repo_root, tmp_path,
+                                                                        capsys):
+    # A Pareto sweep poses and verifies the nominal constraints only: a robust file's front
+    # would call optima verified that no scenario of its tolerance box checked.
+    data = tomllib.loads((repo_root / "problems" / "pareto-4cyl.toml").read_text("utf-8"))
+    data["optimize"]["robust"] = "rates"
+    data["tolerances"] = {"rate_percent": 10, "seed": 1}
+    path, out = tmp_path / "robust-front.toml", tmp_path / "out"
+    path.write_text(dumps_toml(data), encoding="utf-8")
+    status = main(["pareto", str(path), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2 and not out.exists()
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert (f"{path}: key 'optimize.robust': got 'rates'; no [optimize] robust with a Pareto "
+            "front") in err
+    # and the API refuses the design itself, whichever settings it is given
+    from mountopt.design.pareto import ParetoSettings
+    from mountopt.pareto import pareto_front
+
+    with pytest.raises(ValueError, match=r"^pareto_front: no \[optimize\] robust"):
+        pareto_front(design_problem(load_problem(path)), ParetoSettings((0, 1), 3))

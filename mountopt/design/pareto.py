@@ -17,7 +17,7 @@ from .kinds import objective_kind
 from .spec import DesignProblem
 
 __all__ = ["ParetoSettings", "pareto_settings", "DEFAULT_POINTS", "DEFAULT_ADAPTIVE_POINTS",
-           "METHODS", "PREDICT_MAX", "COUNT_RANGES", "checked_overrides"]
+           "METHODS", "PREDICT_MAX", "COUNT_RANGES", "ROBUST_REFUSED", "checked_overrides"]
 
 METHODS = ("grid", "adaptive")
 """How the ε limits are placed: a uniform grid swept in warm-started chains, or one at a time
@@ -37,6 +37,13 @@ COUNT_RANGES = {"points": (2, 50), "interpolate": (0, 20), "predict": (0, PREDIC
 """The integers each count of ``[optimize.pareto]`` allows, ``(lowest, highest)``: in the file,
 on the command line (``--points``, ``--interpolate``, ``--predict``) and as
 :func:`mountopt.pareto_front`'s keywords."""
+
+
+ROBUST_REFUSED = ("no [optimize] robust with a Pareto front: the sweep poses and verifies "
+                  "the constraints at the nominal design only; remove it for a nominal front, "
+                  "or solve the robust design with mountopt solve (docs/pareto.md)")
+"""Why a robust design has no Pareto front (yet): its optima would be called verified while
+no scenario of the tolerance box was posed or checked."""
 
 
 def checked_overrides(source: str, flags: bool = False, **changes) -> dict:
@@ -123,6 +130,8 @@ def pareto_settings(problem: Problem, design: DesignProblem) -> ParetoSettings:
     if "pareto" not in section:
         raise reader.error(key, MISSING, "an [optimize.pareto] table is needed for a Pareto "
                                          "front (docs/pareto.md)")
+    if design.robust is not None:
+        raise reader.error("optimize.robust", section.get("robust"), ROBUST_REFUSED)
     table = reader.table(section["pareto"], key, ("objectives", "points", "method", "interpolate",
                                                      "predict"),
                          required=("objectives",))

@@ -47,7 +47,7 @@ import numpy as np
 
 from ..design.kinds import objective_kind
 from ..design.kinds.objective_limit import limit_constraint
-from ..design.pareto import ParetoSettings
+from ..design.pareto import ROBUST_REFUSED, ParetoSettings
 from ..design.spec import DesignProblem
 from ..errors import MountoptError
 from ..executor import ExecutorSettings, run_tasks
@@ -449,7 +449,14 @@ def pareto_front(design: DesignProblem, settings: ParetoSettings, *,
     Returns
     -------
     ParetoFront
+
+    Raises
+    ------
+    ValueError
+        A robust design (:data:`mountopt.design.pareto.ROBUST_REFUSED`).
     """
+    if design.robust is not None:
+        raise ValueError(f"pareto_front: {ROBUST_REFUSED}")
     began = time.perf_counter()
     chosen = settings.objectives
     k = len(chosen)
