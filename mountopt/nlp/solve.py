@@ -10,6 +10,7 @@ that, the least-violating point found, reported with status ``"infeasible"`` or 
 from __future__ import annotations
 
 import hashlib
+import multiprocessing
 import pickle
 import time
 from dataclasses import dataclass, field
@@ -268,7 +269,8 @@ def _keep(digest: str, nlp: LayoutNLP) -> None:
 def _start_task(task) -> tuple:
     """One task, in whichever process runs it.
 
-    A start (index ≥ 1): ``(record, verification, multipliers)``. The baseline task
+    A start (index ≥ 1): ``(record, verification, multipliers)``, the verification pickled
+    when a worker process runs it (:func:`_verification`). The baseline task
     (:data:`BASELINE_TASK`): ``(verification at the baseline, (IPOPT variables, rows))``; it is
     the last task of the batch, a short one that fills a worker's idle time at the end instead
     of running in the parent before the starts.
@@ -277,8 +279,21 @@ def _start_task(task) -> tuple:
     nlp = _cached_nlp(digest, blob)
     if index == BASELINE_TASK:
         return verify(nlp.problem, x0, nlp.scales), nlp.size
-    return _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales, multipliers,
-                      options)
+    record, check, lam = _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales,
+                                    multipliers, options)
+    if multiprocessing.parent_process() is not None:  # a worker: the parent gets bytes
+        check = pickle.dumps(check, protocol=pickle.HIGHEST_PROTOCOL)
+    return record, check, lam
+
+
+def _verification(check) -> Verification:
+    """A start's verification, unpickled if a worker sent it as bytes.
+
+    A start's verification (17 KB, most of it the start's analysis) is needed only for the
+    start chosen. Sent as bytes, it costs the pool's result thread a copy instead of an
+    unpickling (8 starts: 1.7 of that thread's 2.9 ms per batch, on the cores the workers
+    need), and only the chosen one is unpickled. Either way it is the same verification."""
+    return pickle.loads(check) if isinstance(check, bytes) else check
 
 
 def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
@@ -368,7 +383,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
                          + [f"verification of the baseline of {problem.name}"],
                          progress=shown if report is not None else None)
     baseline, (n_w, n_g) = outcomes.pop()
-    records, checks, lams = (list(column) for column in zip(*outcomes))
+    records, sent, lams = (list(column) for column in zip(*outcomes))
     good = [i for i, r in enumerate(records) if r.feasible and r.status in SUCCESS]
     if good:
         lowest = min(records[i].objective for i in good)
@@ -376,6 +391,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
         # earliest start, so that reports do not depend on round-off.
         tie = 1e-9 * max(1.0, abs(lowest))
         best = min(i for i in good if records[i].objective <= lowest + tie)
+        check = _verification(sent[best])
         status = "optimal"
         message = (f"optimal: start {best + 1} of {len(records)}, verified objective "
                    f"{records[best].objective:.6g} (baseline {baseline.objective:.6g}); every "
@@ -384,9 +400,10 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
         best = min(range(len(records)), key=lambda i: (records[i].violation,
                                                        not records[i].feasible,
                                                        records[i].objective))
+        check = _verification(sent[best])
         solved = [r for r in records if r.status != "failed" or r.iterations > 0]
         status = "infeasible" if solved else "failed"
-        violated = ", ".join(c.title for c in checks[best].violated[:4]) or "none"
+        violated = ", ".join(c.title for c in check.violated[:4]) or "none"
         reason = ("no start reached a verifier-feasible point where IPOPT converged"
                   if status == "infeasible" else "IPOPT failed on every start")
         message = (f"{status}: {reason} (IPOPT: "
@@ -407,7 +424,7 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
     if diagnosis is not None:
         stats["infeasibility"] = diagnosis.to_dict()
     # The best start's vehicle was built by its verification (problem.space.vehicle(x)).
-    return LayoutResult(status=status, x=records[best].x, vehicle=checks[best].analysis.vehicle,
-                        verification=checks[best], baseline=baseline, starts=tuple(records),
+    return LayoutResult(status=status, x=records[best].x, vehicle=check.analysis.vehicle,
+                        verification=check, baseline=baseline, starts=tuple(records),
                         stats=stats, message=message, multipliers=lams[best],
                         diagnosis=diagnosis)
