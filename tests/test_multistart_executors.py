@@ -41,6 +41,12 @@ def _solve_view(result) -> dict:
                             "starts": [r.to_dict() for r in result.starts],
                             "checks": [(c.title, c.value, c.margin)
                                        for c in result.verification.checks],
+                            # the chosen start's analysis (sent as bytes by a worker) and the
+                            # vehicle built by its verification
+                            "frequencies_hz":
+                                result.verification.analysis.grounded.frequencies_hz.tolist(),
+                            "terms": result.verification.terms,
+                            "mounts_m": [m.position.tolist() for m in result.vehicle.mounts],
                             "stats": result.stats})
 
 
