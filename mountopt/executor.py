@@ -211,18 +211,25 @@ def _end_broken(pool) -> None:
 
 CHUNKS_PER_WORKER = 2
 """``c``: local processes send the tasks in guided chunks, each of ``ceil(r / (c w))`` of the
-``r`` tasks not yet sent (``w`` workers), so the first chunks are large and the last ``c w - 1``
-or more are single tasks, which even out the workers' ends. Each message costs the parent
-about half a millisecond of CPU (its threads' pickling, pipes and wake-ups), taken from the
-workers' cores: 8 IPOPT starts of 11 ms and the baseline's verification go as chunks of 3, 2,
-1, 1, 1 and 1 instead of 9 messages (measured in docs/studies.md)."""
+``r`` tasks not yet sent (``w`` workers), at most :data:`MAX_CHUNK`, so the first chunks are
+large and at least the last ``min(n, c w - 1)`` of a batch of ``n`` are single tasks, which even
+out the workers' ends. Each message costs the parent about half a millisecond of CPU (its
+threads' pickling, pipes and wake-ups), taken from the workers' cores: on 2 workers, the 8
+IPOPT starts of 11 ms and the baseline's verification of ``solve_layout`` go as chunks of 3,
+2, 1, 1, 1 and 1 instead of 9 messages (measured in docs/studies.md)."""
+
+MAX_CHUNK = 4
+"""The most tasks in one chunk. A chunk reports its tasks' progress when it ends, and a worker
+killed under it loses the chunk's finished tasks too (they are re-run), so long batches (a
+study's hundreds of blocks) are cut no coarser than this."""
 
 
 def _guided_chunks(indices: list, workers: int) -> list:
-    """``indices`` cut into consecutive guided chunks (:data:`CHUNKS_PER_WORKER`)."""
+    """``indices`` cut into consecutive guided chunks (:data:`CHUNKS_PER_WORKER`,
+    :data:`MAX_CHUNK`)."""
     chunks, at = [], 0
     while at < len(indices):
-        size = -(-(len(indices) - at) // (CHUNKS_PER_WORKER * workers))
+        size = min(MAX_CHUNK, -(-(len(indices) - at) // (CHUNKS_PER_WORKER * workers)))
         chunks.append(indices[at:at + size])
         at += size
     return chunks
@@ -311,8 +318,10 @@ def _processes(function, tasks, names, progress, retries, workers):
                     # retries.
                     _drop_pool(workers, pool, broken=True)
                 elif len(chunk) > 1:
-                    # The chunk as a whole failed (a result that does not pickle, say): its
-                    # tasks are sent again one by one, uncharged, to be judged each on its own.
+                    # The chunk as a whole failed (a task or result that does not pickle, or a
+                    # task that raised SystemExit or KeyboardInterrupt, which _chunk does not
+                    # hold back): its tasks are sent again one by one, uncharged, to be judged
+                    # each on its own.
                     for i in chunk:
                         attempts[i] -= 1
                         submit([i])
@@ -447,7 +456,9 @@ def run_tasks(function, tasks, *, settings: ExecutorSettings | None = None, name
         A name per task for error messages (default ``"task 1"``, ``"task 2"``, …).
     progress : callable, optional
         ``progress(done, total, index, result)`` in this process as each task completes
-        (``done`` counts completions; ``index`` is the task's position).
+        (``done`` counts completions; ``index`` is the task's position); with local
+        processes, for the tasks of a chunk together when the chunk ends
+        (:data:`CHUNKS_PER_WORKER`).
     retries : int
         Extra attempts of a task that raises or whose worker dies (≥ 0).
 

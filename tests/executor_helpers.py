@@ -86,16 +86,8 @@ def kills_if_victim(task):
 
 def dies_once_tasks(folder, n: int, victim: int, first_seed: int) -> tuple:
     """``(tasks, runs)``: ``n`` tasks of :func:`dies_once` in which only task ``victim`` kills
-    its worker (the others find their marker already there), seeds from ``first_seed``, and
-    the file that records every run."""
-    folder = Path(folder)
-    runs = folder / "runs"
-    tasks = [(i, first_seed + i, str(folder / ("die" if i == victim else f"never-{i}")),
-              str(runs)) for i in range(n)]
-    for i in range(n):
-        if i != victim:
-            (folder / f"never-{i}").write_text("")
-    return tasks, runs
+    its worker (:func:`marked_tasks`)."""
+    return marked_tasks(folder, n, victim, first_seed)
 
 
 def fails_once_logged(task):
@@ -115,3 +107,45 @@ def unpicklable_if_victim(task):
     if index == victim:
         return threading.Lock()
     return seeded((index, seed))
+
+
+def unpicklable_once(task):
+    """A result that cannot be pickled (a lock) on the first attempt of the task that finds no
+    marker; ``seeded`` afterwards and for the others. Every run is recorded in ``runs``."""
+    import threading
+
+    index, seed, marker, runs = task
+    with open(runs, "a", encoding="utf-8") as handle:
+        handle.write(f"{index}\n")
+    marker = Path(marker)
+    if not marker.exists():
+        marker.write_text("unpicklable once", encoding="utf-8")
+        return threading.Lock()
+    return seeded((index, seed))
+
+
+def refuses_if_victim(task):
+    """A MountoptError (an input's error) from the task whose index is ``victim``, counting its
+    attempts in ``count_file``; ``seeded`` of the others."""
+    from mountopt.errors import MountoptError
+
+    index, seed, victim, count_file = task
+    if index == victim:
+        with open(count_file, "a", encoding="utf-8") as handle:
+            handle.write("x")
+        raise MountoptError(f"variant {index}: key 'x': got -1; expected ≥ 0")
+    return seeded((index, seed))
+
+
+def marked_tasks(folder, n: int, victim: int, first_seed: int) -> tuple:
+    """``(tasks, runs)``: ``n`` tasks ``(index, seed, marker, runs)`` in which only the task
+    ``victim`` finds no marker (its first attempt misbehaves), seeds from ``first_seed``, and
+    the file that records every run."""
+    folder = Path(folder)
+    runs = folder / "runs"
+    tasks = [(i, first_seed + i, str(folder / ("marker" if i == victim else f"never-{i}")),
+              str(runs)) for i in range(n)]
+    for i in range(n):
+        if i != victim:
+            (folder / f"never-{i}").write_text("")
+    return tasks, runs

@@ -74,8 +74,11 @@ def test_an_input_error_in_a_task_is_raised_as_it_is_without_retry(settings, tmp
 @pytest.mark.parametrize("victim, n", [(3, 8), (0, 60)], ids=["mid-batch", "while-submitting"])
 def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n):
     tasks, runs = helpers.dies_once_tasks(tmp_path, n, victim, 1000)
-    results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1)
+    seen, progress = _progress_log()
+    results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1,
+                        progress=progress)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
+    assert _reported_once_each(seen, n)
     ran = [int(line) for line in runs.read_text().split()]
     assert ran.count(victim) == 2  # the attempt that killed its worker, then the re-run
     # and the pool works again afterwards
@@ -213,49 +216,75 @@ def test_ending_a_broken_pool_terminates_every_worker_it_still_has():
     assert not worker.is_alive()
 
 
-@pytest.mark.parametrize("workers", [1, 2, 3, 4])
-def test_guided_chunks_cover_every_task_once_in_order_largest_first(workers):
+def test_nine_tasks_on_two_workers_go_as_chunks_of_3_2_1_1_1_1():
     assert executor._guided_chunks(list(range(9)), 2) == [[0, 1, 2], [3, 4], [5], [6], [7],
                                                           [8]]
-    for n in range(1, 80):
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 4])
+def test_guided_chunks_cover_every_task_once_in_order_largest_first(workers):
+    per = executor.CHUNKS_PER_WORKER * workers
+    for n in range(1, 400, 3):
         chunks = executor._guided_chunks(list(range(n)), workers)
         assert [i for chunk in chunks for i in chunk] == list(range(n))
         sizes = [len(chunk) for chunk in chunks]
-        assert sizes == sorted(sizes, reverse=True)
-        per = executor.CHUNKS_PER_WORKER * workers
+        assert sizes == sorted(sizes, reverse=True) and max(sizes) <= executor.MAX_CHUNK
         assert all(size <= -(-(n - sum(sizes[:k])) // per)
                    for k, size in enumerate(sizes))  # ≤ 1/(c w) of what is left, rounded up
-        # the batch ends on single tasks, the last c w - 1 chunks (all of them for n ≤ c w),
-        # so that the workers finish together
+        # the batch ends on single tasks, at least the last c w - 1 chunks (all of them for
+        # n ≤ c w), so that the workers finish together
         assert set(sizes[-min(n, per - 1):]) == {1}
 
 
-def test_a_task_that_fails_inside_a_chunk_is_retried_alone_and_its_chunk_mates_run_once(
-        tmp_path):
-    # 9 tasks on 2 workers: the first chunk holds tasks 0, 1 and 2; task 1 fails once.
-    runs = tmp_path / "runs"
-    tasks = [(i, 1000 + i, str(tmp_path / ("fail" if i == 1 else f"never-{i}")), str(runs))
-             for i in range(9)]
-    for i in range(9):
-        if i != 1:
-            (tmp_path / f"never-{i}").write_text("")
-    results = run_tasks(helpers.fails_once_logged, tasks, settings=PROCESSES, retries=1)
+def _progress_log():
+    seen = []
+    return seen, lambda done, total, index, result: seen.append((done, index))
+
+
+def _reported_once_each(seen, n):
+    return [d for d, _ in seen] == list(range(1, n + 1)) and sorted(i for _, i in seen) \
+        == list(range(n))
+
+
+@pytest.mark.parametrize("function, retries, reruns", [
+    # task 1 raises once: it alone is retried, its chunk-mates 0 and 2 ran once
+    (helpers.fails_once_logged, 1, [1]),
+    # task 1's first result does not pickle, so the first chunk (0, 1, 2) fails as a whole:
+    # its three tasks run again one by one, uncharged (without retries, a charge would fail
+    # them)
+    (helpers.unpicklable_once, 0, [0, 1, 2]),
+], ids=["raises once", "result does not pickle once"])
+def test_a_task_that_misbehaves_once_inside_a_chunk_loses_nothing(tmp_path, function, retries,
+                                                                  reruns):
+    # 9 tasks on 2 workers: the first chunk holds tasks 0, 1 and 2
+    tasks, runs = helpers.marked_tasks(tmp_path, 9, 1, 1000)
+    seen, progress = _progress_log()
+    results = run_tasks(function, tasks, settings=PROCESSES, retries=retries,
+                        progress=progress)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
-    ran = [int(line) for line in runs.read_text().split()]
-    assert sorted(ran) == [0, 1, 1, 2, 3, 4, 5, 6, 7, 8]
+    assert sorted(int(line) for line in runs.read_text().split()) == sorted(
+        list(range(9)) + reruns)
+    assert _reported_once_each(seen, 9)
 
 
-def test_a_chunk_whose_results_do_not_pickle_is_split_and_only_its_culprit_is_named():
-    # task 2 shares the first chunk (0, 1, 2) with two innocent tasks: the chunk's result does
-    # not pickle, its tasks are sent again one by one uncharged (without retries, a charged
-    # task 0 would be named), and only task 2 fails on its own.
+def test_a_chunk_whose_results_never_pickle_names_only_its_culprit():
+    # task 2 shares the first chunk (0, 1, 2) with two innocent tasks: after the uncharged split
+    # only task 2 fails on its own (without retries, a charged task 0 would be named)
     tasks = [(i, 1000 + i, 2) for i in range(9)]
     with pytest.raises(TaskFailed) as info:
         run_tasks(helpers.unpicklable_if_victim, tasks, settings=PROCESSES,
                   names=[f"variant {i}" for i in range(9)], retries=0)
     assert info.value.name == "variant 2"
     assert str(info.value).startswith("task 'variant 2' failed after 1 attempt: ")
-    # and without the culprit every result comes back, in order
-    innocent = [(i, 1000 + i, -1) for i in range(9)]
-    assert _same(run_tasks(helpers.unpicklable_if_victim, innocent, settings=PROCESSES),
-                 [helpers.seeded((i, s)) for i, s, _ in innocent])
+
+
+def test_an_input_error_inside_a_chunk_is_raised_as_it_is_without_retry(tmp_path):
+    from mountopt.errors import MountoptError
+
+    count = tmp_path / "count"
+    tasks = [(i, 1000 + i, 1, str(count)) for i in range(9)]  # task 1: in the first chunk
+    with pytest.raises(MountoptError) as info:
+        run_tasks(helpers.refuses_if_victim, tasks, settings=PROCESSES, retries=2)
+    assert not isinstance(info.value, TaskFailed)
+    assert str(info.value) == "variant 1: key 'x': got -1; expected ≥ 0"
+    assert count.read_text() == "x"

@@ -281,18 +281,21 @@ def _start_task(task) -> tuple:
         return verify(nlp.problem, x0, nlp.scales), nlp.size
     record, check, lam = _run_start(nlp, index, origin, x0, nlp.problem.settings, nlp.scales,
                                     multipliers, options)
-    if multiprocessing.parent_process() is not None:  # a worker: the parent gets bytes
+    if multiprocessing.parent_process() is not None:  # a worker process: bytes (see below)
         check = pickle.dumps(check, protocol=pickle.HIGHEST_PROTOCOL)
     return record, check, lam
 
 
 def _verification(check) -> Verification:
-    """A start's verification, unpickled if a worker sent it as bytes.
+    """A start's verification, unpickled if it came as bytes.
 
     A start's verification (17 KB, most of it the start's analysis) is needed only for the
-    start chosen. Sent as bytes, it costs the pool's result thread a copy instead of an
-    unpickling (8 starts: 1.7 of that thread's 2.9 ms per batch, on the cores the workers
-    need), and only the chosen one is unpickled. Either way it is the same verification."""
+    start chosen. A start run in a process that multiprocessing started (a pool's or a Dask
+    nanny's worker; also a serial solve inside such a worker, as a Pareto chain's) returns it
+    pickled: the pool's result thread then copies bytes instead of unpickling (8 starts: 1.7
+    of that thread's 2.9 ms per batch, on the cores the workers need), and only the chosen one
+    is unpickled. A start run in the main process keeps it as it is. Either way it is the same
+    verification, bit for bit."""
     return pickle.loads(check) if isinstance(check, bytes) else check
 
 
@@ -423,8 +426,9 @@ def solve_layout(problem: DesignProblem, *, x0=None, starts: int | None = None,
              "feasible_starts": sum(r.feasible for r in records)}
     if diagnosis is not None:
         stats["infeasibility"] = diagnosis.to_dict()
-    # The best start's vehicle was built by its verification (problem.space.vehicle(x)).
-    return LayoutResult(status=status, x=records[best].x, vehicle=check.analysis.vehicle,
+    # Not check.analysis.vehicle: with rate curves, that is the operating vehicle of the curb
+    # load case (its dynamic rates, no characteristic), not the design.
+    return LayoutResult(status=status, x=records[best].x, vehicle=problem.space.vehicle(records[best].x),
                         verification=check, baseline=baseline, starts=tuple(records),
                         stats=stats, message=message, multipliers=lams[best],
                         diagnosis=diagnosis)

@@ -62,8 +62,9 @@ KKT_TOLERANCE = 1e-6
 """Largest relative residual of a direction's KKT system (:attr:`Tangent.kkt_residual`) for
 which the tangent is used [-]. A direction solves ``[H Cᵀ; C 0]`` by least squares, which also
 answers an inconsistent system (dependent active rows asked for different changes); there it
-is no sensitivity, and the point gets no predictions. On pareto-4cyl the 17 directions of the
-shipped sweep have residuals of 4e-8 at most (the stationarity of the rebuilt optimum)."""
+is no sensitivity, and the point gets no predictions. In the sweep of the shipped
+pareto-4cyl (``mountopt pareto problems/pareto-4cyl.toml``, :func:`sensitivity` instrumented,
+2026-12-15), the 17 directions had residuals of 4e-8 at most."""
 
 RADIUS_FRACTION = 0.25
 """The predictions around a front optimum reach this fraction of the distance to its farthest
@@ -93,7 +94,8 @@ class Tangent:
         Relative stationarity residual at ``w`` with the least-squares multipliers.
     kkt_residual : float [-]
         The largest relative residual of the KKT systems of the directions
-        (:func:`sensitivity`): a direction is a sensitivity only where it is round-off.
+        (:func:`sensitivity`): a direction is a sensitivity only where it is round-off (NaN:
+        not computed, and the tangent is not used).
     g, lbg, ubg : (n_g,) arrays
         The scaled rows at ``w`` and their bounds; ``J`` their Jacobian.
     lbw, ubw : (n_w,) arrays
@@ -129,13 +131,14 @@ class Tangent:
     held_w: np.ndarray
     limit_rows: np.ndarray
     limit_mask: np.ndarray
-    kkt_residual: float = 0.0
+    kkt_residual: float = np.nan
     curvature_g: np.ndarray = None
     curvature_limits: np.ndarray = None
     evaluations: int = 0
     clusters: np.ndarray = None
 
-    def _solve(self, moved, held_g, held_w, target_g, target_w, with_residual=False):
+    def _solve(self, moved, held_g, held_w, target_g, target_w,
+               with_residual: bool = False) -> np.ndarray | tuple:
         """The KKT step with the held rows at ``target_g``, the bounds at ``target_w`` and the
         active constrained terms moved by ``moved`` [SI] (:func:`sensitivity`)."""
         active = np.flatnonzero(self.active)
@@ -157,9 +160,9 @@ class Tangent:
         :data:`MAX_ADDED_ROUNDS` rounds): the first-order optimum with the inequalities, as far
         as their linearisation tells, instead of a step out of the feasible set. Held rows can
         then outnumber what the variables can move: that system is solved by least squares (in
-        the shipped sweep, 488 of its 1 410 step solves had relative residuals above 1e-6, up
-        to 0.43), so a step is a proposal, and only the verifier decides whether its design is
-        kept.
+        the shipped sweep, measured as for :data:`KKT_TOLERANCE`, 488 of its 1 410 step solves
+        had relative residuals above 1e-6, up to 0.43), so a step is a proposal, and only the
+        verifier decides whether its design is kept.
         """
         held_g, held_w = self.held_g.copy(), self.held_w.copy()
         upper = np.abs(self.ubg - self.g) < np.abs(self.g - self.lbg)
@@ -253,19 +256,19 @@ def sensitivity(H, C, rhs, *, with_residual: bool = False):
         Gradients of the active rows (and bounds).
     rhs : (a, m) array
         The change of each active row's bound, per column.
-
     with_residual : bool
         Also return the relative residual of the system.
 
     Returns
     -------
-    (n, m) array
+    dw : (n, m) array
         Least squares (the minimum-norm solution when the matrix is singular, e.g. dependent
         active rows).
-    float, with ``with_residual``
-        ``‖K z − b‖ / ‖b‖`` [-]: round-off where the system is consistent; larger where the
-        rows asked for cannot all be held (more rows than the variables can move, or
-        contradictory ones), and ``dw`` is then only their least-squares compromise.
+    residual : float [-]
+        Only with ``with_residual``: ``‖K z − b‖ / ‖b‖``, round-off where the system is
+        consistent; larger where the rows asked for cannot all be held (more rows than the
+        variables can move, or contradictory ones), and ``dw`` is then only their
+        least-squares compromise.
     """
     H, C, rhs = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (H, C, rhs))
     n, a = H.shape[0], C.shape[0]
