@@ -273,7 +273,7 @@ def _processes(function, tasks, names, progress, retries, workers):
 
     def keep(i, result):
         nonlocal finished
-        if done[i]:  # kept once, by its position
+        if done[i]:  # kept once, by its position (defensive: no path delivers a task twice)
             return
         results[i] = result
         done[i] = True
@@ -458,7 +458,7 @@ def run_tasks(function, tasks, *, settings: ExecutorSettings | None = None, name
         ``progress(done, total, index, result)`` in this process as each task completes
         (``done`` counts completions; ``index`` is the task's position); with local
         processes, for the tasks of a chunk together when the chunk ends
-        (:data:`CHUNKS_PER_WORKER`).
+        (:data:`CHUNKS_PER_WORKER`, :data:`MAX_CHUNK`).
     retries : int
         Extra attempts of a task that raises or whose worker dies (≥ 0).
 

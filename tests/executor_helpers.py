@@ -39,7 +39,8 @@ def always_fails(task):
 
 def dies_once(task):
     """Kill the worker process under this task on its first attempt (``os._exit``); a plain
-    ``seeded`` result afterwards. Runs once per attempt: ``runs`` counts them."""
+    ``seeded`` result afterwards. Runs once per attempt: ``runs`` counts them (tasks from
+    :func:`marked_tasks`)."""
     index, seed, marker, runs = task
     with open(runs, "a", encoding="utf-8") as handle:
         handle.write(f"{index}\n")
@@ -60,16 +61,6 @@ def always_dies(task):
     os._exit(17)
 
 
-def refuses_input(task):
-    """Raise a MountoptError (an input's error found inside a task), counting the attempts."""
-    from mountopt.errors import MountoptError
-
-    index, count_file = task
-    with open(count_file, "a", encoding="utf-8") as handle:
-        handle.write("x")
-    raise MountoptError(f"variant {index}: key 'x': got -1; expected ≥ 0")
-
-
 def process_of(task) -> tuple:
     """``(index, the id of the process that ran the task)``."""
     return task, os.getpid()
@@ -82,12 +73,6 @@ def kills_if_victim(task):
     if index == victim:
         os._exit(17)
     return seeded((index, seed))
-
-
-def dies_once_tasks(folder, n: int, victim: int, first_seed: int) -> tuple:
-    """``(tasks, runs)``: ``n`` tasks of :func:`dies_once` in which only task ``victim`` kills
-    its worker (:func:`marked_tasks`)."""
-    return marked_tasks(folder, n, victim, first_seed)
 
 
 def fails_once_logged(task):
@@ -109,17 +94,19 @@ def unpicklable_if_victim(task):
     return seeded((index, seed))
 
 
-def unpicklable_once(task):
-    """A result that cannot be pickled (a lock) on the first attempt of the task that finds no
-    marker; ``seeded`` afterwards and for the others. Every run is recorded in ``runs``."""
+def unpicklable_twice(task):
+    """A result that cannot be pickled (a lock) on the first two runs of the task whose marker
+    counts them (the one that finds no marker at first); ``seeded`` afterwards and for the
+    others. Every run is recorded in ``runs``."""
     import threading
 
     index, seed, marker, runs = task
     with open(runs, "a", encoding="utf-8") as handle:
         handle.write(f"{index}\n")
     marker = Path(marker)
-    if not marker.exists():
-        marker.write_text("unpicklable once", encoding="utf-8")
+    unpicklable_so_far = len(marker.read_text()) if marker.exists() else 0
+    if unpicklable_so_far < 2 and not marker.name.startswith("never-"):
+        marker.write_text("x" * (unpicklable_so_far + 1), encoding="utf-8")
         return threading.Lock()
     return seeded((index, seed))
 

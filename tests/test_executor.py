@@ -33,12 +33,12 @@ def test_results_come_back_in_task_order_bit_for_bit(settings):
 
 
 def test_progress_counts_every_completion_once():
-    seen = []
-    run_tasks(helpers.seeded, _seeded_tasks(5), settings=PROCESSES,
-              progress=lambda done, total, index, result: seen.append((done, total, index)))
-    assert [d for d, _, _ in seen] == [1, 2, 3, 4, 5]
-    assert {t for _, t, _ in seen} == {5}
-    assert sorted(i for _, _, i in seen) == [0, 1, 2, 3, 4]
+    totals = set()
+    seen, log = _progress_log()
+    run_tasks(helpers.seeded, _seeded_tasks(9), settings=PROCESSES,
+              progress=lambda done, total, index, result: (totals.add(total),
+                                                           log(done, total, index, result)))
+    assert _reported_once_each(seen, 9) and totals == {9}
 
 
 @pytest.mark.parametrize("settings", [SERIAL, PROCESSES], ids=["serial", "processes"])
@@ -65,7 +65,8 @@ def test_an_input_error_in_a_task_is_raised_as_it_is_without_retry(settings, tmp
 
     count = tmp_path / "count"
     with pytest.raises(MountoptError) as info:
-        run_tasks(helpers.refuses_input, [(3, str(count))], settings=settings, retries=2)
+        run_tasks(helpers.refuses_if_victim, [(3, 1003, 3, str(count))], settings=settings,
+                  retries=2)
     assert not isinstance(info.value, TaskFailed)
     assert str(info.value) == "variant 3: key 'x': got -1; expected ≥ 0"
     assert count.read_text() == "x"  # one attempt: the same input fails the same way again
@@ -73,7 +74,7 @@ def test_an_input_error_in_a_task_is_raised_as_it_is_without_retry(settings, tmp
 
 @pytest.mark.parametrize("victim, n", [(3, 8), (0, 60)], ids=["mid-batch", "while-submitting"])
 def test_a_killed_worker_loses_no_task_and_counts_none_twice(tmp_path, victim, n):
-    tasks, runs = helpers.dies_once_tasks(tmp_path, n, victim, 1000)
+    tasks, runs = helpers.marked_tasks(tmp_path, n, victim, 1000)
     seen, progress = _progress_log()
     results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=1,
                         progress=progress)
@@ -107,7 +108,7 @@ def test_the_task_that_kills_its_workers_is_named_not_one_that_shared_its_pool(v
 
 
 def test_a_task_that_only_shared_a_broken_pool_gets_its_result_even_without_retries(tmp_path):
-    tasks, runs = helpers.dies_once_tasks(tmp_path, 6, 2, 1000)
+    tasks, runs = helpers.marked_tasks(tmp_path, 6, 2, 1000)
     results = run_tasks(helpers.dies_once, tasks, settings=PROCESSES, retries=0)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
     ran = [int(line) for line in runs.read_text().split()]
@@ -229,8 +230,9 @@ def test_guided_chunks_cover_every_task_once_in_order_largest_first(workers):
         assert [i for chunk in chunks for i in chunk] == list(range(n))
         sizes = [len(chunk) for chunk in chunks]
         assert sizes == sorted(sizes, reverse=True) and max(sizes) <= executor.MAX_CHUNK
-        assert all(size <= -(-(n - sum(sizes[:k])) // per)
-                   for k, size in enumerate(sizes))  # ≤ 1/(c w) of what is left, rounded up
+        # each is 1/(c w) of what is left, rounded up, and at most MAX_CHUNK
+        assert sizes == [min(executor.MAX_CHUNK, -(-(n - sum(sizes[:k])) // per))
+                         for k in range(len(sizes))]
         # the batch ends on single tasks, at least the last c w - 1 chunks (all of them for
         # n ≤ c w), so that the workers finish together
         assert set(sizes[-min(n, per - 1):]) == {1}
@@ -249,12 +251,13 @@ def _reported_once_each(seen, n):
 @pytest.mark.parametrize("function, retries, reruns", [
     # task 1 raises once: it alone is retried, its chunk-mates 0 and 2 ran once
     (helpers.fails_once_logged, 1, [1]),
-    # task 1's first result does not pickle, so the first chunk (0, 1, 2) fails as a whole:
-    # its three tasks run again one by one, uncharged (without retries, a charge would fail
-    # them)
-    (helpers.unpicklable_once, 0, [0, 1, 2]),
-], ids=["raises once", "result does not pickle once"])
-def test_a_task_that_misbehaves_once_inside_a_chunk_loses_nothing(tmp_path, function, retries,
+    # task 1's result does not pickle on its first two runs: the first chunk (0, 1, 2) fails
+    # as a whole and its tasks run again one by one, uncharged; task 1 fails once more on its
+    # own and is retried. Had the split been charged, that retry would have been its third
+    # attempt, beyond retries=1, and it would have been named instead.
+    (helpers.unpicklable_twice, 1, [0, 1, 1, 2]),
+], ids=["raises once", "result does not pickle twice"])
+def test_a_task_that_misbehaves_inside_a_chunk_loses_nothing(tmp_path, function, retries,
                                                                   reruns):
     # 9 tasks on 2 workers: the first chunk holds tasks 0, 1 and 2
     tasks, runs = helpers.marked_tasks(tmp_path, 9, 1, 1000)
@@ -269,7 +272,7 @@ def test_a_task_that_misbehaves_once_inside_a_chunk_loses_nothing(tmp_path, func
 
 def test_a_chunk_whose_results_never_pickle_names_only_its_culprit():
     # task 2 shares the first chunk (0, 1, 2) with two innocent tasks: after the uncharged split
-    # only task 2 fails on its own (without retries, a charged task 0 would be named)
+    # only task 2 fails, on its own, after 1 attempt (a charged split would make it 2)
     tasks = [(i, 1000 + i, 2) for i in range(9)]
     with pytest.raises(TaskFailed) as info:
         run_tasks(helpers.unpicklable_if_victim, tasks, settings=PROCESSES,

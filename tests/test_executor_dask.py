@@ -40,7 +40,7 @@ def test_a_failing_task_is_retried_then_named(local_cluster, tmp_path):  # noqa:
 
 def test_a_killed_dask_worker_loses_no_task(local_cluster, tmp_path):  # noqa: F811
     _, settings = local_cluster
-    tasks, runs = helpers.dies_once_tasks(tmp_path, 10, 4, 50)
+    tasks, runs = helpers.marked_tasks(tmp_path, 10, 4, 50)
     results = run_tasks(helpers.dies_once, tasks, settings=settings)
     assert _same(results, [helpers.seeded((i, s)) for i, s, _, _ in tasks])
     ran = [int(line) for line in runs.read_text().split()]

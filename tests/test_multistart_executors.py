@@ -42,7 +42,7 @@ def _solve_view(result) -> dict:
                             "checks": [(c.title, c.value, c.margin)
                                        for c in result.verification.checks],
                             # the chosen start's analysis (sent as bytes by a worker) and the
-                            # vehicle built by its verification
+                            # design vehicle of the optimum
                             "frequencies_hz":
                                 result.verification.analysis.grounded.frequencies_hz.tolist(),
                             "terms": result.verification.terms,
