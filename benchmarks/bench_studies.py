@@ -17,6 +17,9 @@ min and median, load before and after):
   start points, choosing the best) is split into before the batch, during it and after it.
   CPU times do not depend much on the load, so this shows where the parallel time goes even on
   a shared machine: the parent's serial part and its CPU taken from the workers.
+* **multi-start against its number of starts** (``--starts-sweep 1,2,4,8,16``): the minimum
+  wall time of ``--sweep-calls`` calls of ``solve_layout`` with each number of starts, serial and
+  in 2 local processes (warm pool, after a warm-up call with the most starts), and their ratio.
 * **scaling and the cost model**: the factorial study ``problems/study-4cyl-mounts.toml``
   (256 variants in 11 tasks, one analysis per variant) and the 8-start multi-start, serial,
   in local processes and on a Dask LocalCluster with 1 and 2 workers. The cost model
@@ -27,13 +30,15 @@ min and median, load before and after):
 Usage::
 
     python benchmarks/bench_studies.py [--pairs 5] [--repeats 3] [--phase-runs 15] [--json PATH]
-                                       [--no-dask]
+                                       [--no-dask] [--multistart-only]
+                                       [--starts-sweep 1,2,4,8,16 [--sweep-calls 9]]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import os
 import statistics
@@ -129,6 +134,25 @@ def _phases(design, executor, repeats):
                   "median": statistics.median(r[key] for r in rows)} for key in rows[0]}
 
 
+def _starts_sweep(design, counts, calls, executors) -> list:
+    """``[{"starts": n, "<executor>_min_s": …}]``: the minimum wall time of ``calls`` calls of
+    each number of starts on each executor (warm: one call with the most starts first)."""
+    for executor in executors.values():
+        _multistart_n(design, max(counts), executor)
+    rows = []
+    for n in counts:
+        row = {"starts": n}
+        for key, executor in executors.items():
+            call = functools.partial(_multistart_n, design, n, executor)
+            row[f"{key}_min_s"] = min(measure(call)[1] for _ in range(calls))
+        rows.append(row)
+    return rows
+
+
+def _multistart_n(design, starts, executor):
+    return solve_layout(design, starts=starts, seed=1, progress=False, executor=executor)
+
+
 def _walls(function, repeats):
     function()  # warm: imports, the pool or the cluster's workers, their NLP caches
     walls = [measure(function)[1] for _ in range(repeats)]
@@ -162,8 +186,21 @@ def main(argv=None) -> int:
                         help="only the multi-start measurements (its pairs and phases)")
     parser.add_argument("--phase-runs", type=int, default=15,
                         help="instrumented multi-start runs per executor (0: none)")
+    parser.add_argument("--starts-sweep", metavar="N,N,…",
+                        help="also time multi-start with each of these numbers of starts, "
+                             "serial and in 2 local processes (e.g. 1,2,4,8,16)")
+    parser.add_argument("--sweep-calls", type=int, default=9,
+                        help="calls per number of starts and executor; the minimum is kept")
     parser.add_argument("--json", metavar="PATH")
     args = parser.parse_args(argv)
+    try:
+        sweep_counts = [int(v) for v in args.starts_sweep.split(",")] if args.starts_sweep \
+            else []
+    except ValueError:
+        parser.error(f"--starts-sweep: got {args.starts_sweep!r}; expected integers ≥ 1 "
+                     "separated by commas, e.g. 1,2,4,8,16")
+    if any(n < 1 for n in sweep_counts) or args.sweep_calls < 1:
+        parser.error("--starts-sweep and --sweep-calls: expected integers ≥ 1")
     print(pin_blas_threads(1))
     before = load_average()
     processes2 = ExecutorSettings("processes", workers=2)
@@ -177,6 +214,10 @@ def main(argv=None) -> int:
     if args.phase_runs:
         phases = {"serial": _phases(design, SERIAL, args.phase_runs),
                   "processes 2": _phases(design, processes2, args.phase_runs)}
+
+    sweep = (_starts_sweep(design, sweep_counts, args.sweep_calls,
+                           {"serial": SERIAL, "processes_2": processes2})
+             if sweep_counts else [])
 
     study = cpu_study = batch = None
     scaling, clusters = [], []
@@ -233,6 +274,12 @@ def main(argv=None) -> int:
         print(f"multi-start phases, {key} ({args.phase_runs} runs, min / median, ms): " + "; ".join(
             f"{name[:-2].replace('_', ' ')} {v['min'] * 1e3:.1f} / {v['median'] * 1e3:.1f}"
             for name, v in table.items()))
+    if sweep:
+        print(f"multi-start against its starts (min of {args.sweep_calls} calls, ms; serial / 2 "
+              "local processes = ratio): " + "; ".join(
+                  f"{r['starts']}: {r['serial_min_s'] * 1e3:.0f} / "
+                  f"{r['processes_2_min_s'] * 1e3:.0f} = "
+                  f"{r['serial_min_s'] / r['processes_2_min_s']:.2f}x" for r in sweep))
     if study is not None:
         print(f"study of {spec.variants} rate variants, batched, in process: wall min "
               f"{study['wall_min_s']:.2f} s, median {study['wall_median_s']:.2f} s; CPU min "
@@ -254,6 +301,7 @@ def main(argv=None) -> int:
         out = {"machine": info, "load_before": before, "load_after": after,
                "multistart": {**multi.to_dict(), "same_optimum": same},
                "multistart_phases": phases,
+               "starts_sweep": sweep,
                "scaling": scaling}
         if study is not None:
             out["study"] = {"variants": spec.variants, **study, "cpu_s": cpu_study}
