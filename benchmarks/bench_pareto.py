@@ -214,7 +214,7 @@ def main(argv=None) -> int:
                                      for r in p.result.starts), "seconds": time.perf_counter() - began,
              "cpu_seconds": time.process_time() - cpu, "front_points": len(front.front),
              "solved_points": front.counts["solved"],
-             "verified_points": sum(p.status == "optimal" for p in front.points),
+             "verified_points": front.counts["verified"],
              "hypervolume": front.hypervolume_normalised}
     span = front.nadir - front.ideal
 

@@ -140,6 +140,11 @@ class ParetoPoint:
     attempts: int
     on_front: bool = False
 
+    @property
+    def sampled(self) -> bool:
+        """An interpolated or predicted design: verified, but no solve's optimum."""
+        return self.role in _SAMPLED
+
 
 @dataclass(frozen=True)
 class ParetoFront:
@@ -205,7 +210,7 @@ class ParetoFront:
         ``interpolated`` and ``predicted`` (verified designs of those roles), ``front`` (on the
         front) and of them ``front_interpolated`` and ``front_predicted``, and
         ``interpolation_calls`` and ``prediction_calls``."""
-        solved = [p for p in self.points if p.role not in _SAMPLED]
+        solved = [p for p in self.points if not p.sampled]
         return {"points": len(self.points), "solved": len(solved),
                 "verified": sum(p.status == "optimal" for p in solved),
                 "infeasible": sum(p.status != "optimal" for p in solved),

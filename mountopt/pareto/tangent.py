@@ -337,7 +337,8 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
     H = np.array(nlp.lagrangian_hessian(w, p, lam))
     limit_mask = np.zeros(len(g), dtype=bool)
     limit_rows, active = np.zeros((len(limits), len(w))), np.zeros(len(limits), dtype=bool)
-    for j, (rows, value_index) in enumerate(_limit_groups(nlp, limits)):
+    groups = _limit_groups(nlp, limits)
+    for j, (rows, value_index) in enumerate(groups):
         active[j] = bool(held_g[rows].any())
         limit_mask[rows] = True
         limit_rows[j] = V[value_index]  # the term itself held at its limit, not its posed rows
@@ -352,7 +353,7 @@ def tangent(nlp: LayoutNLP, x, multipliers: dict, limits) -> Tangent:
     m = len(limits)
     curvature_g, curvature_limits = np.zeros((m, m, len(g))), np.zeros((m, m, m))
     calls = 0
-    index = np.array([value_index for _, value_index in _limit_groups(nlp, limits)])
+    index = np.array([value_index for _, value_index in groups])
     for i in np.flatnonzero(active):
         for j in np.flatnonzero(active):
             if j < i:

@@ -25,16 +25,12 @@ def _points(front, which):
     return np.array([p.terms for p in rows], dtype=float).reshape(-1, len(front.keys))
 
 
-_SAMPLED = ("interpolated", "predicted")
-"""Roles of verified designs that are not optima of an ε-problem (drawn smaller, no edge)."""
-
-
 def _draw_pair(ax, front, i, j, colour=None):
     on = _points(front, lambda p: p.on_front)
     kinds = (("front: optima (verified)", 40, "k",
-              _points(front, lambda p: p.on_front and p.role not in _SAMPLED)),
+              _points(front, lambda p: p.on_front and not p.sampled)),
              ("front: interpolated or predicted designs (verified, not optima)", 12, "none",
-              _points(front, lambda p: p.on_front and p.role in _SAMPLED)))
+              _points(front, lambda p: p.on_front and p.sampled)))
     off = _points(front, lambda p: p.status in ("optimal", "feasible") and not p.on_front)
     payoff = _points(front, lambda p: p.role == "payoff" and p.status == "optimal")
     if len(off):
@@ -90,7 +86,7 @@ def front_png(front, title: str) -> bytes:
             # one legend for the three panels, below them, where it hides no point
             figure.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=4,
                           fontsize=8, frameon=False)
-    optima = sum(p.role not in _SAMPLED for p in front.front)
+    optima = sum(not p.sampled for p in front.front)
     figure.suptitle(f"{title}: Pareto front, {len(front.front)} verified non-dominated points "
                     f"({optima} optima), normalised hypervolume "
                     f"{front.hypervolume_normalised:.4f}", fontsize=10)

@@ -33,7 +33,6 @@ COUPLING_HZ = np.linspace(20.0, 30.0, 101)
 """The paper's band for the coupling-order finding (section 4.2, Figures 8-9) [Hz]."""
 
 
-
 def _torque(vehicle, torque_N_m: float = 1.0) -> np.ndarray:
     return np.concatenate([np.zeros(3), torque_N_m * vehicle.conventions.torque_axis])
 

@@ -161,8 +161,6 @@ def _check(name, kind, value, lower, upper, unit, tolerance, zero_scale=1.0,
                            margin >= -tolerance * scale, scale, constraint)
 
 
-
-
 def _bound_check(variable, value, tolerance) -> ConstraintCheck:
     unit, scale = variable.unit
     return _check(f"{variable.name} within bounds", "bounds", value / scale,
